@@ -159,7 +159,8 @@ class Simulation {
   const TimeStepInfo& time_step() const { return info_; }
   /// Output cadence in steps (the time step is not affected): receivers every sample_every
   /// steps (>= 1), snapshots every snapshot_every steps (0 = none).
-  void set_output_intervals(int sample_every, int snapshot_every);
+  /// A solver that keeps snapshot-only fields overrides this to allocate them (calling the base).
+  virtual void set_output_intervals(int sample_every, int snapshot_every);
 
   /// Runs all steps. Throws RuntimeFailure on blow-up (a non-finite sample, or energy that the
   /// sources cannot explain) after the observer has seen every completed sample.

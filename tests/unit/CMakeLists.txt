@@ -22,3 +22,16 @@ target_link_libraries(test_geometry PRIVATE hpmseis_gmsh)
 target_compile_definitions(test_geometry PRIVATE HPMSEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 hpmseis_unit_test(test_lamb2d test_lamb2d.cpp)
 hpmseis_unit_test(test_pipeline test_pipeline.cpp)
+
+# The reference solvers and the mesher, each tested on its own library.
+function(hpmseis_stage_test name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main hpmseis_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS unit ENVIRONMENT OMP_WAIT_POLICY=passive)
+endfunction()
+hpmseis_stage_test(test_fdm test_fdm.cpp hpmseis_fdm hpmseis_postproc)
+hpmseis_stage_test(test_fem test_fem.cpp hpmseis_fem hpmseis_postproc)
+hpmseis_stage_test(test_mesher test_mesher.cpp hpmseis_mesher hpmseis_gmsh)
+target_compile_definitions(test_mesher PRIVATE HPMSEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

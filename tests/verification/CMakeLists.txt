@@ -14,3 +14,20 @@ add_test(NAME verification.lamb_staircase_conforming COMMAND test_verification
          --gtest_filter=LambVerification.*)
 set_tests_properties(verification.lamb_staircase_conforming PROPERTIES LABELS verification
                      RUN_SERIAL TRUE TIMEOUT 900)
+
+# The reference solvers against the exact solutions (full space: orders of convergence; Lamb).
+function(hpmseis_reference_verification name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main hpmseis_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+endfunction()
+hpmseis_reference_verification(test_verification_fdm test_fdm_reference.cpp hpmseis_fdm
+                               hpmseis_postproc)
+add_test(NAME verification.fdm_fullspace_lamb COMMAND test_verification_fdm)
+set_tests_properties(verification.fdm_fullspace_lamb PROPERTIES LABELS verification
+                     RUN_SERIAL TRUE TIMEOUT 900)
+hpmseis_reference_verification(test_verification_fem test_fem_reference.cpp hpmseis_fem
+                               hpmseis_mesher hpmseis_postproc)
+add_test(NAME verification.fem_fullspace_lamb COMMAND test_verification_fem)
+set_tests_properties(verification.fem_fullspace_lamb PROPERTIES LABELS verification
+                     RUN_SERIAL TRUE TIMEOUT 900)

@@ -1,0 +1,1 @@
+#include "mesher/quad_mesh.hpp"

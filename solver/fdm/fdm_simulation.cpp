@@ -1,0 +1,1 @@
+#include "solver/fdm/fdm_simulation.hpp"

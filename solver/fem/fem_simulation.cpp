@@ -1,0 +1,1 @@
+#include "solver/fem/fem_simulation.hpp"

@@ -1,0 +1,58 @@
+#pragma once
+// Explicit central differences for M a = f_ext - K u with lumped M, written as kick-drift-kick
+// (the same Stormer-Verlet as HPM, so velocities are synchronised with displacements at t^n):
+//   v^{n+1/2} = v^n + (dt/2) a^n,  u^{n+1} = u^n + dt v^{n+1/2},  v^{n+1} = v^{n+1/2} + (dt/2) a^{n+1}.
+// The internal force is computed element by element (f_e = K_e u_e) and gathered per node in a
+// fixed order, so results are bitwise identical for any thread count. Point forces and
+// receivers use the shape functions of the element that contains the point (the adjoint pair).
+#include <cstddef>
+#include <vector>
+
+#include "solver/common/simulation.hpp"
+#include "solver/fem/fem_model.hpp"
+
+namespace hpmseis::solver::fem {
+
+/// A point's coupling to mesh nodes: value(x) = sum_k N_k value_k.
+struct NodeCoupling {
+  std::size_t element = 0;
+  double distance = 0.0;          ///< m outside the mesh (0 inside)
+  std::size_t nodes[4] = {0, 0, 0, 0};
+  double weights[4] = {0, 0, 0, 0};
+  double interpolate(const double* f) const {
+    return weights[0] * f[nodes[0]] + weights[1] * f[nodes[1]] + weights[2] * f[nodes[2]] +
+           weights[3] * f[nodes[3]];
+  }
+};
+
+class FemSimulation final : public Simulation {
+ public:
+  /// Couples sources and receivers (InputError for a point outside the mesh), takes the
+  /// stability limit dt <= 2 / omega_max_bound and picks dt with choose_time_step.
+  /// `sponge` lists mesh nodes.
+  FemSimulation(const FemModel& model, std::vector<PointSource> sources,
+                std::vector<Receiver> receivers, const TimeSettings& time,
+                Sponge sponge = Sponge{});
+
+  const std::vector<NodeCoupling>& receiver_couplings() const { return receiver_coupling_; }
+  const std::vector<NodeCoupling>& source_couplings() const { return source_coupling_; }
+  const Sponge& sponge() const { return sponge_; }
+
+  void step() override;
+  EnergyRecord energy() override;
+  std::vector<ReceiverSample> sample_receivers() const override;
+  FieldView fields() const override;
+  std::size_t memory_bytes() const override;
+
+  /// Sets u = 0 and v = given nodal velocities (free-vibration tests); t = 0.
+  void set_initial_velocity(const std::vector<double>& vx, const std::vector<double>& vy);
+
+ private:
+  const FemModel& model_;
+  std::vector<PointSource> sources_;
+  Sponge sponge_;
+  std::vector<NodeCoupling> source_coupling_, receiver_coupling_;
+  // ... the helper adds the state here
+};
+
+}  // namespace hpmseis::solver::fem

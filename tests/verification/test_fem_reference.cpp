@@ -1,0 +1,2 @@
+#include <gtest/gtest.h>
+// Written next (issue 4).
