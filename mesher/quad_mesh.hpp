@@ -18,7 +18,7 @@ struct QuadMesh {
   std::vector<double> x, y;           ///< node positions (m)
   std::vector<std::int32_t> quads;    ///< 4 node indices per element, counter-clockwise
   std::vector<std::int32_t> material; ///< per element: index into MeshOptions::materials
-  std::string description;            ///< one line for banners, e.g. "structured (transfinite), 2 layers"
+  std::string description;            ///< one line for banners, e.g. "structured transfinite, 3 layer(s), 760 x 400 elements"
   bool structured = false;            ///< every patch transfinite
 
   std::size_t n_nodes() const { return x.size(); }
@@ -44,6 +44,19 @@ struct MeshOptions {
 /// Throws InputError (naming the file / interface / gmsh entity and what to do) when the domain
 /// cannot be meshed with quadrilaterals: a non-positive size, crossing interfaces, a .msh without
 /// quadrilaterals, inverted or degenerate elements.
+///
+/// box / profile: one transfinite patch per layer (bottom, interfaces sorted by height, top),
+/// all with N_x = ceil(longest horizon arc length / element_size) elements across and
+/// ceil(layer's largest thickness / element_size) up. A horizon with at most N_x segments gets a
+/// node on every vertex (elements shared out to minimise the longest, so horizontal edges may
+/// exceed element_size by a fraction of a segment); a finer one is one polyline with nodes at
+/// equal arc-length steps (nodes on the polyline, its vertices between them cut by chords).
+/// Interfaces may extend beyond the sides (they are cut there) but must span the width.
+/// gmsh: a .geo is meshed with Frontal-Delaunay triangles recombined by blossom (Mesh.Algorithm
+/// 6, RecombinationAlgorithm 1; Algorithm 8 crashes in Debian's gmsh 4.8.4) and, if triangles
+/// remain, remeshed at twice the size and subdivided into quads; a .msh must hold first-order
+/// quads only. Nodes used by no quad are dropped. The output is the same on every run.
+/// Do not call while holding a gmsh session of your own (gmsh state is global).
 QuadMesh mesh_domain(const geometry::Domain& domain, const MeshOptions& options);
 
 /// Edge lengths, angles and total area of a mesh (for banners and tests).
