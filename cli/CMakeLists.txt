@@ -4,12 +4,15 @@ add_library(hpmseis_app
   pipeline.cpp
   run_log.cpp
   run_command.cpp
+  method_hpm.cpp
+  method_fdm.cpp
+  method_fem.cpp
   particlize_command.cpp
   exact_command.cpp
   compare_command.cpp
   profile_command.cpp)
 target_link_libraries(hpmseis_app
-  PUBLIC hpmseis_hpm hpmseis_postproc hpmseis_particlizer hpmseis_geometry hpmseis_core
+  PUBLIC hpmseis_hpm hpmseis_fdm hpmseis_fem hpmseis_mesher hpmseis_postproc hpmseis_particlizer hpmseis_geometry hpmseis_core
          tomlplusplus::tomlplusplus
   PRIVATE hpmseis_warnings)
 

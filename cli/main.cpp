@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   hpmseis::app::RunOptions run;
   CLI::App* run_cmd = app.add_subcommand("run", "simulate a scene");
   add_common(run_cmd, run);
-  run_cmd->add_option("--method", run.method, "hpm (default); fdm and fem are planned");
+  run_cmd->add_option("--method", run.method, "hpm (default), fdm (staggered-grid finite differences, box domains) or fem (Q4 finite elements on a gmsh mesh)");
   run_cmd->add_option("--threads", run.threads, "OpenMP threads (default: all cores)");
 
   hpmseis::app::CommonOptions particlize;

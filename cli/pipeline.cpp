@@ -67,39 +67,68 @@ double available_memory_bytes() {
   return 0.0;
 }
 
-/// The absorbing layer along every boundary tagged absorbing: gamma = gamma_max (1 - d/W)^2
-/// within the width W of the boundary, with gamma_max = 3 vp ln(1/R) / (2 W) so that a P wave
-/// crossing the layer twice is attenuated to R = 1e-3 (hpm.md 8). Default W: one dominant
-/// P wavelength vp_max / f0.
-solver::Sponge make_sponge(const Scene& scene, const Discretisation& disc) {
-  solver::Sponge sponge;
-  if (!disc.domain.has_absorbing_boundary()) {
+solver::SpongeProfile sponge_profile(const Scene& scene, const geometry::Domain& domain,
+                                     double spacing, const std::string& spacing_key) {
+  if (!domain.has_absorbing_boundary()) {
     if (scene.absorbing_width)
       throw InputError(scene.where("boundary.width") +
                        ": boundary.width: the domain has no absorbing boundary for a sponge");
-    return sponge;
+    return {};
   }
   double vp_max = 0.0, f0_min = INFINITY;
   for (const auto& m : scene.materials) vp_max = std::max(vp_max, m.vp);
   for (const auto& s : scene.sources) f0_min = std::min(f0_min, s.wavelet.f0);
   const double width = scene.absorbing_width.value_or(vp_max / f0_min);
-  if (width < 5.0 * scene.spacing)
-    throw InputError(strprintf("%s: boundary.width: %s m is less than 5 particle spacings; the "
-                               "sponge needs a smooth profile over many particles (at least %s m)",
+  if (width < 5.0 * spacing)
+    throw InputError(strprintf("%s: boundary.width: %s m is less than 5 spacings (%s = %s m); the "
+                               "sponge needs a smooth profile over many points (at least %s m)",
                                scene.where("boundary.width").c_str(), num(width).c_str(),
-                               num(5.0 * scene.spacing).c_str()));
-  constexpr double kTargetReflection = 1e-3;
-  sponge.width = width;
-  sponge.gamma_max = 3.0 * vp_max * std::log(1.0 / kTargetReflection) / (2.0 * width);
-  const std::vector<double> d = particles::boundary_distance(
-      disc.particles, disc.domain, geometry::BoundaryKind::absorbing, width);
+                               spacing_key.c_str(), num(spacing).c_str(),
+                               num(5.0 * spacing).c_str()));
+  return solver::SpongeProfile::for_velocity(width, vp_max);
+}
+
+solver::Sponge sponge_on_points(const solver::SpongeProfile& profile, const geometry::Domain& domain,
+                                const std::vector<double>& x, const std::vector<double>& y) {
+  solver::Sponge sponge;
+  if (!(profile.width > 0.0)) return sponge;
+  sponge.width = profile.width;
+  sponge.gamma_max = profile.gamma_max;
+  const std::vector<double> d =
+      particles::boundary_distance(x, y, domain, geometry::BoundaryKind::absorbing, profile.width);
   for (std::size_t i = 0; i < d.size(); ++i)
-    if (d[i] < width) {
-      const double r = 1.0 - d[i] / width;
+    if (d[i] < profile.width) {
       sponge.node.push_back(static_cast<std::int32_t>(i));
-      sponge.gamma.push_back(sponge.gamma_max * r * r);
+      sponge.gamma.push_back(profile.gamma(d[i]));
     }
   return sponge;
+}
+
+solver::Sponge make_sponge(const Scene& scene, const Discretisation& disc) {
+  return sponge_on_points(sponge_profile(scene, disc.domain, scene.spacing, "particles.spacing"),
+                          disc.domain, disc.particles.x, disc.particles.y);
+}
+
+void check_source_resolution(const Scene& scene, double spacing, const std::string& spacing_key,
+                             const std::string& points) {
+  double v_min = INFINITY;
+  for (const auto& m : scene.materials) v_min = std::min(v_min, m.vs > 0 ? m.vs : m.vp);
+  for (std::size_t k = 0; k < scene.sources.size(); ++k) {
+    const auto& w = scene.sources[k].wavelet;
+    const double lambda_min = v_min / w.max_frequency();
+    if (lambda_min < 2.0 * spacing) {
+      const std::string key = strprintf("source.%zu.f0", k);
+      throw InputError(strprintf(
+          "%s: %s: f0 = %s Hz has wavelengths down to %s m (%s m/s at 2.5 f0 = %s Hz), shorter "
+          "than two spacings (%s = %s m): the %s cannot carry them. Use f0 <= %s Hz "
+          "(15 points per wavelength need f0 <= %s Hz) or %s <= %s m",
+          scene.where(key).c_str(), key.c_str(), num(w.f0).c_str(), num(lambda_min).c_str(),
+          num(v_min).c_str(), num(w.max_frequency()).c_str(), spacing_key.c_str(),
+          num(spacing).c_str(), points.c_str(), num(v_min / (2.5 * 2.0 * spacing)).c_str(),
+          num(v_min / (2.5 * 15.0 * spacing)).c_str(), spacing_key.c_str(),
+          num(lambda_min / 15.0).c_str()));
+    }
+  }
 }
 
 geometry::Domain build_domain(const Scene& scene) {
@@ -118,7 +147,7 @@ geometry::Domain build_domain(const Scene& scene) {
   return d;
 }
 
-Discretisation discretise(const Scene& scene) {
+Discretisation place_points(const Scene& scene) {
   Discretisation d;
   auto t0 = std::chrono::steady_clock::now();
   d.domain = build_domain(scene);
@@ -139,6 +168,10 @@ Discretisation discretise(const Scene& scene) {
                  d.receivers[k].position);
   }
 
+  return d;
+}
+
+void fill_particles(const Scene& scene, Discretisation& d) {
   const double n_est = particles::lattice_particle_count(d.domain, scene.spacing);
   const double need = n_est * kBytesPerParticle;
   const double avail = available_memory_bytes();
@@ -149,7 +182,7 @@ Discretisation discretise(const Scene& scene) {
         scene.where("particles.spacing").c_str(), num(scene.spacing).c_str(), n_est, need / 1e9,
         avail / 1e9));
 
-  t0 = std::chrono::steady_clock::now();
+  const auto t0 = std::chrono::steady_clock::now();
   particles::LatticeSpec spec(scene.spacing, 0);
   spec.surface = scene.surface;
   for (const auto& m : scene.materials) spec.material_names.push_back(m.name);
@@ -168,6 +201,12 @@ Discretisation discretise(const Scene& scene) {
     throw;
   }
   d.seconds_particles = seconds_since(t0);
+}
+
+
+Discretisation discretise(const Scene& scene) {
+  Discretisation d = place_points(scene);
+  fill_particles(scene, d);
   return d;
 }
 

@@ -24,14 +24,35 @@ struct Discretisation {
 /// The scene's domain (box, profile or gmsh model, with its layers), validated.
 geometry::Domain build_domain(const Scene& scene);
 
-/// Builds the domain and fills it with particles; places on-surface sources and receivers;
-/// checks that sources and receivers lie in the solid and that the particles fit in memory.
+/// Builds the domain and places the sources and receivers (on-surface ones moved onto the
+/// surface), checking that they lie in the solid: what every method needs.
+Discretisation place_points(const Scene& scene);
+
+/// Fills the domain of `disc` with particles (HPM), after a memory check.
+void fill_particles(const Scene& scene, Discretisation& disc);
+
+/// place_points + fill_particles.
 Discretisation discretise(const Scene& scene);
 
-/// The sponge for the boundaries tagged absorbing (empty if there are none): gamma =
-/// gamma_max (1 - d/W)^2 within the width W (boundary.width, default one dominant P wavelength
-/// vp_max / f0), gamma_max = 3 vp ln(1/R) / (2 W) with R = 1e-3.
+/// The damping profile of the sponge along the boundaries tagged absorbing (width 0 if there
+/// are none): width W = boundary.width, default one dominant P wavelength vp_max / f0; gamma_max
+/// = 3 vp ln(1/R) / (2 W) with R = 1e-3. `spacing` is the method's h (the sponge needs W >= 5 h)
+/// and `spacing_key` the scene key it comes from, for messages.
+solver::SpongeProfile sponge_profile(const Scene& scene, const geometry::Domain& domain,
+                                     double spacing, const std::string& spacing_key);
+
+/// The sponge on points (x[i], y[i]) (particles or mesh nodes) within the profile's width of
+/// an absorbing boundary: gamma = gamma_max (1 - d/W)^2.
+solver::Sponge sponge_on_points(const solver::SpongeProfile& profile, const geometry::Domain& domain,
+                                const std::vector<double>& x, const std::vector<double>& y);
+
+/// The HPM sponge: sponge_on_points over the particles.
 solver::Sponge make_sponge(const Scene& scene, const Discretisation& disc);
+
+/// Refuses a source whose band the discretisation of spacing h cannot represent: wavelengths
+/// shorter than two spacings at 2.5 f0. `spacing_key` names the scene key of h.
+void check_source_resolution(const Scene& scene, double spacing, const std::string& spacing_key,
+                             const std::string& points);
 
 /// Creates `dir` (and parents); throws RuntimeFailure with a clear message if it cannot.
 void create_output_directory(const std::string& dir);

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "cli/commands.hpp"
+#include "cli/method_setup.hpp"
 #include "cli/pipeline.hpp"
 #include "cli/run_log.hpp"
 #include "cli/scene.hpp"
@@ -14,8 +15,6 @@
 #include "core/format.hpp"
 #include "postproc/json.hpp"
 #include "postproc/seismogram_csv.hpp"
-#include "solver/hpm/hpm_model.hpp"
-#include "solver/hpm/hpm_simulation.hpp"
 #ifdef HPMSEIS_WITH_VTK
 #include "postproc/vtk_output.hpp"
 #endif
@@ -24,11 +23,6 @@ namespace fs = std::filesystem;
 
 namespace hpmseis::app {
 namespace {
-
-using clock_type = std::chrono::steady_clock;
-double seconds_since(clock_type::time_point t0) {
-  return std::chrono::duration<double>(clock_type::now() - t0).count();
-}
 
 std::string mb(double bytes) { return strprintf("%.1f MB", bytes / 1e6); }
 
@@ -41,8 +35,10 @@ void clear_previous_outputs(const fs::path& dir) {
       const std::string name = e.path().filename().string();
       const std::string ext = e.path().extension().string();
       if ((std::string(sub) == "seismograms" && ext == ".csv") ||
-          (std::string(sub) == "snapshots" && name.rfind("particles", 0) == 0 &&
-           (ext == ".vtp" || ext == ".pvd" || ext == ".tmp")))
+          (std::string(sub) == "snapshots" &&
+           (name.rfind("particles", 0) == 0 || name.rfind("grid", 0) == 0 ||
+            name.rfind("mesh", 0) == 0) &&
+           (ext == ".vtp" || ext == ".vti" || ext == ".vtu" || ext == ".pvd" || ext == ".tmp")))
         fs::remove(e.path());
     }
   }
@@ -53,29 +49,6 @@ void clear_previous_outputs(const fs::path& dir) {
 int steps_for(double interval, double dt, std::size_t n_steps) {
   const double steps = std::round(interval / dt);
   return static_cast<int>(std::max(1.0, std::min(steps, static_cast<double>(n_steps) + 1.0)));
-}
-
-/// Refuses a source whose band the particles cannot represent: wavelengths shorter than two
-/// spacings (the lattice Nyquist limit) at the top of the band (2.5 f0 for a Ricker).
-void check_source_resolution(const Scene& scene) {
-  double v_min = INFINITY;
-  for (const auto& m : scene.materials) v_min = std::min(v_min, m.vs > 0 ? m.vs : m.vp);
-  for (std::size_t k = 0; k < scene.sources.size(); ++k) {
-    const auto& w = scene.sources[k].wavelet;
-    const double lambda_min = v_min / w.max_frequency();
-    if (lambda_min < 2.0 * scene.spacing) {
-      const std::string key = strprintf("source.%zu.f0", k);
-      throw InputError(strprintf(
-          "%s: %s: f0 = %s Hz has wavelengths down to %s m (%s m/s at 2.5 f0 = %s Hz), shorter "
-          "than two particle spacings (%s m): the particles cannot carry them. Use f0 <= %s Hz "
-          "(15 points per wavelength need f0 <= %s Hz) or a spacing <= %s m",
-          scene.where(key).c_str(), key.c_str(), num(w.f0).c_str(), num(lambda_min).c_str(),
-          num(v_min).c_str(), num(w.max_frequency()).c_str(), num(2.0 * scene.spacing).c_str(),
-          num(v_min / (2.5 * 2.0 * scene.spacing)).c_str(),
-          num(v_min / (2.5 * 15.0 * scene.spacing)).c_str(),
-          num(lambda_min / 15.0).c_str()));
-    }
-  }
 }
 
 /// Refuses a run whose outputs would not fit on the disk of `dir`.
@@ -98,20 +71,17 @@ void check_output_size(const Scene& scene, const fs::path& dir, double bytes) {
 class RunOutput : public solver::Observer {
  public:
   RunOutput(const fs::path& dir, const Scene& scene, const Discretisation& disc,
-            const solver::HpmSimulation& sim, double sample_interval, RunLog& log)
+            const MethodSetup& method, double sample_interval, RunLog& log)
       : log_(log), start_(clock_type::now()), last_print_(start_) {
     for (std::size_t r = 0; r < scene.receivers.size(); ++r) {
       postproc::SeismogramInfo info;
       info.receiver = scene.receivers[r].name;
       info.requested = scene.receivers[r].position;
       info.used = disc.receivers[r].position;  // interpolated, not snapped (on_surface: moved)
-      info.method = "hpm";
+      info.method = method.name;
       info.scene = scene.path;
       info.sample_interval = sample_interval;
-      const auto& c = sim.receiver_couplings()[r];
-      info.notes.push_back(strprintf(
-          "interpolation: MLS about particle %zu at %s m from the receiver, %zu particles",
-          c.nearest, num(c.distance).c_str(), c.particles.size()));
+      info.notes.push_back(method.receiver_notes[r]);
       csv_.emplace_back((dir / "seismograms" / (info.receiver + ".csv")).string(), info);
     }
     energy_ = std::make_unique<LineFile>((dir / "energy.csv").string());
@@ -121,7 +91,7 @@ class RunOutput : public solver::Observer {
 #ifdef HPMSEIS_WITH_VTK
     if (scene.snapshot_interval > 0.0)
       series_ = std::make_unique<postproc::SnapshotSeries>((dir / "snapshots").string(),
-                                                           "particles");
+                                                           method.series);
 #endif
   }
 
@@ -136,8 +106,19 @@ class RunOutput : public solver::Observer {
   void snapshot(std::size_t index, const solver::FieldView& f) override {
 #ifdef HPMSEIS_WITH_VTK
     if (!series_) return;
-    series_->write(index, f.time, f.n, f.ref_x, f.ref_y,
-                   {{"displacement_m", 2, f.ux, f.uy}, {"velocity_m_per_s", 2, f.vx, f.vy}});
+    const std::vector<postproc::PointArray> arrays{{"displacement_m", 2, f.ux, f.uy},
+                                                   {"velocity_m_per_s", 2, f.vx, f.vy}};
+    switch (f.layout) {
+      case solver::FieldView::Layout::points:
+        series_->write(index, f.time, f.n, f.ref_x, f.ref_y, arrays);
+        break;
+      case solver::FieldView::Layout::grid:
+        series_->write_grid(index, f.time, f.nx, f.ny, f.x0, f.y0, f.h, arrays);
+        break;
+      case solver::FieldView::Layout::quads:
+        series_->write_quads(index, f.time, f.n, f.ref_x, f.ref_y, f.cells, f.n_cells, arrays);
+        break;
+    }
     flush();
 #else
     (void)index;
@@ -198,13 +179,14 @@ std::string output_directory(const CommonOptions& options, const std::string& sc
 
 int run_command(const RunOptions& options) {
   const auto t_total = clock_type::now();
-  if (options.method != "hpm") {
-    if (options.method == "fdm" || options.method == "fem")
-      throw InputError("--method " + options.method +
-                       ": the reference solvers are not available yet in this version; use "
-                       "--method hpm");
-    throw InputError("--method " + options.method + ": unknown method; use hpm");
-  }
+  MethodSetup (*setup)(const Scene&, Discretisation&) = nullptr;
+  if (options.method == "hpm") setup = setup_hpm;
+  else if (options.method == "fdm") setup = setup_fdm;
+  else if (options.method == "fem") setup = setup_fem;
+  else
+    throw InputError("--method " + options.method +
+                     ": unknown method; use hpm (the particle method), fdm (staggered-grid "
+                     "finite differences, box domains) or fem (Q4 finite elements)");
   if (options.threads) {
     const int max_threads = 4 * omp_get_num_procs();
     if (*options.threads < 1 || *options.threads > max_threads)
@@ -223,27 +205,10 @@ int run_command(const RunOptions& options) {
                      ": output.snapshot_interval: this build has no VTK; rebuild with VTK");
 #endif
   }
-  check_source_resolution(scene);
-  Discretisation disc = discretise(scene);
-  auto t0 = clock_type::now();
-  const solver::HpmModel model(disc.particles, scene.materials, scene.hpm);
-  const double seconds_model = seconds_since(t0);
-
-  t0 = clock_type::now();
-  const solver::TimeSettings time = scene.time;
-  std::unique_ptr<solver::HpmSimulation> sim;
-  try {
-    sim = std::make_unique<solver::HpmSimulation>(model, disc.sources, disc.receivers, time,
-                                                  make_sponge(scene, disc));
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    if (msg.rfind("dt = ", 0) == 0) throw InputError(scene.where("time.dt") + ": time.dt: " + msg);
-    if (msg.rfind("duration = ", 0) == 0)
-      throw InputError(scene.where("time.duration") + ": time.duration: " + msg);
-    throw;
-  }
-  const double seconds_stability = seconds_since(t0);
-  const solver::TimeStepInfo& ts = sim->time_step();
+  Discretisation disc = place_points(scene);
+  MethodSetup method = setup(scene, disc);
+  solver::Simulation& sim = *method.sim;
+  const solver::TimeStepInfo& ts = sim.time_step();
 
   // Receiver sampling and snapshot intervals in whole steps.
   int sample_every = 1;
@@ -263,16 +228,16 @@ int run_command(const RunOptions& options) {
       scene.snapshot_interval > 0
           ? steps_for(scene.snapshot_interval, ts.dt, ts.n_steps)
           : 0;
-  sim->set_output_intervals(sample_every, snapshot_every);
+  sim.set_output_intervals(sample_every, snapshot_every);
 
-  // Output size: CSV rows of ~80 bytes, snapshots of at most ~80 bytes per particle.
+  // Output size: CSV rows of ~80 bytes, snapshots of at most ~80 bytes per point.
   const fs::path dir = output_directory(options, scene.output_directory);
   {
     const double steps = static_cast<double>(ts.n_steps);
     const double rows = steps / sample_every + 1.0;
     double bytes = 80.0 * rows * static_cast<double>(scene.receivers.size()) + 110.0 * steps / 10.0;
     if (snapshot_every)
-      bytes += 80.0 * (steps / snapshot_every + 1.0) * static_cast<double>(disc.particles.size());
+      bytes += 80.0 * (steps / snapshot_every + 1.0) * static_cast<double>(method.n_points);
     check_output_size(scene, dir, bytes);
   }
 
@@ -288,126 +253,60 @@ int run_command(const RunOptions& options) {
   log.open((dir / "run.log").string());
 
   // Banner.
-  const auto& p = disc.particles;
   double f_max = 0.0;
   for (const auto& s : scene.sources) f_max = std::max(f_max, s.wavelet.max_frequency());
-  // Material ranges over the materials that particles actually carry.
+  // Slowest waves of the materials present (the first material fills what nothing claims).
   double vs_min = INFINITY, vp_min = INFINITY;
   for (std::size_t m = 0; m < scene.materials.size(); ++m) {
-    if (m < disc.fill.per_material.size() && disc.fill.per_material[m] == 0) continue;
+    if (options.method == "hpm" && m < disc.fill.per_material.size() &&
+        disc.fill.per_material[m] == 0)
+      continue;
     const auto& mt = scene.materials[m];
     vs_min = std::min(vs_min, mt.vs > 0 ? mt.vs : mt.vp);
     vp_min = std::min(vp_min, mt.vp);
   }
-  const double ppw_s = vs_min / f_max / scene.spacing, ppw_p = vp_min / f_max / scene.spacing;
-  const double memory = static_cast<double>(model.memory_bytes() + sim->memory_bytes()) +
-                        static_cast<double>(p.size()) * (3 * sizeof(double) + 5);
-  log.line("hpmseis " HPMSEIS_VERSION ": HPM run of \"" + scene.title + "\" (" + scene.path + ")");
-  log.line("  method       Hamiltonian particle method (Takekawa et al. 2011), 2D plane strain, " +
-           std::string(scene.hpm.nonlinear ? "finite strain (Green-Lagrange, St Venant-Kirchhoff)"
-                                           : "small strain (linear elastic)"));
+  const double h = method.spacing;
+  const double ppw_s = vs_min / f_max / h, ppw_p = vp_min / f_max / h;
+  const double memory = method.memory;
+  const double n_points = static_cast<double>(method.n_points);
+  log.line("hpmseis " HPMSEIS_VERSION ": " + method.title + " run of \"" + scene.title + "\" (" +
+           scene.path + ")");
   log.line("  domain       " + disc.domain.description);
   log.line(strprintf("  boundary     %s m free surface, %s m absorbing; area %.6g m^2",
                      num(disc.domain.boundary_length(geometry::BoundaryKind::free)).c_str(),
                      num(disc.domain.boundary_length(geometry::BoundaryKind::absorbing)).c_str(),
                      disc.domain.area()));
-  log.line(strprintf("  particles    %zu, h = %s m, %s surface%s; influence radius %s h; weight %s",
-                     p.size(), num(scene.spacing).c_str(),
-                     scene.surface == particles::SurfaceMode::conforming ? "conforming" : "staircase",
-                     scene.surface == particles::SurfaceMode::conforming
-                         ? strprintf(" (%zu on the surface)", disc.fill.n_surface_particles).c_str()
-                         : "",
-                     num(scene.hpm.influence_radius).c_str(), solver::weight_name(scene.hpm.weight)));
-  log.line(strprintf("  neighbours   min %zu / mean %.2f / max %zu per particle; %zu interior "
-                     "(stencil) + %zu surface/irregular; max cond(A_i) %.3g",
-                     model.min_neighbours, model.mean_neighbours, model.max_neighbours,
-                     model.n_regular(), model.irregular.size(), model.max_condition_number));
-  for (std::size_t m = 0; m < scene.materials.size(); ++m) {
-    const auto& mt = scene.materials[m];
-    log.line(strprintf("  material %zu   %s: vp %s m/s, vs %s m/s, rho %s kg/m^3 (Poisson %.3f, "
-                       "E %.4g Pa), %zu particles",
-                       m, mt.name.c_str(), num(mt.vp).c_str(), num(mt.vs).c_str(),
-                       num(mt.rho).c_str(), mt.poisson(), mt.young(),
-                       m < disc.fill.per_material.size() ? disc.fill.per_material[m] : 0));
-  }
-  log.line(scene.hpm.artificial_force_ratio > 0
-               ? strprintf("  artificial   E_hat = %s E (Kondo et al. 2010; C_i = %s V_i E_hat / tr A_i)",
-                           num(scene.hpm.artificial_force_ratio).c_str(),
-                           num(scene.hpm.artificial_force_factor).c_str())
-               : std::string("  artificial   off (E_hat = 0): expect zero-energy particle oscillations"));
-  for (std::size_t k = 0; k < scene.sources.size(); ++k) {
-    const auto& s = scene.sources[k];
-    log.line(strprintf("  source %zu     %s [%s, %s] amplitude %s %s at (%s, %s) m; Ricker f0 %s Hz, "
-                       "t0 %s s; spread over %zu particles",
-                       k, s.type == solver::SourceType::force ? "force" : "velocity injection",
-                       num(s.direction.x).c_str(), num(s.direction.y).c_str(),
-                       num(s.amplitude).c_str(), s.type == solver::SourceType::force ? "N/m" : "m/s",
-                       num(s.position.x).c_str(), num(s.position.y).c_str(),
-                       num(s.wavelet.f0).c_str(), num(s.wavelet.t0).c_str(),
-                       sim->source_couplings()[k].particles.size()));
-  }
+  for (const auto& line : method.banner) log.line(line);
   log.line(strprintf("  receivers    %zu%s", scene.receivers.size(),
                      scene.receivers.empty() ? " (none: no seismograms will be written)" : ""));
-  if (!sim->sponge().node.empty())
-    log.line(strprintf("  sponge       %s m wide along the absorbing boundaries, gamma_max %.4g 1/s "
-                       "(quadratic ramp, v <- v exp(-gamma dt)); %zu particles (%.1f %%)",
-                       num(sim->sponge().width).c_str(), sim->sponge().gamma_max,
-                       sim->sponge().node.size(),
-                       100.0 * static_cast<double>(sim->sponge().node.size()) /
-                           static_cast<double>(p.size())));
-  if (!sim->sponge().node.empty()) {
-    // The sponge damps whatever it covers: say so when that is a source, a receiver or most
-    // of the model.
-    const auto& sp = sim->sponge();
-    std::vector<char> in(p.size(), 0);
-    for (std::int32_t i : sp.node) in[static_cast<std::size_t>(i)] = 1;
-    auto covered = [&](const solver::PointCoupling& c) { return in[c.nearest] != 0; };
-    for (std::size_t k = 0; k < sim->source_couplings().size(); ++k)
-      if (covered(sim->source_couplings()[k]))
-        log.line(strprintf("  warning      source %zu lies inside the sponge: its waves are damped "
-                           "at birth; narrow boundary.width or move the source", k));
-    for (std::size_t r = 0; r < sim->receiver_couplings().size(); ++r)
-      if (covered(sim->receiver_couplings()[r]))
-        log.line(strprintf("  warning      receiver '%s' lies inside the sponge: its seismogram "
-                           "is damped", disc.receivers[r].name.c_str()));
-    if (2 * sp.node.size() > p.size())
-      log.line(strprintf("  warning      the sponge covers %.0f %% of the particles; the model is "
-                         "small for a %s m sponge (narrow boundary.width or enlarge the model)",
-                         100.0 * static_cast<double>(sp.node.size()) / static_cast<double>(p.size()),
-                         num(sp.width).c_str()));
-  }
-  log.line(strprintf("  stability    omega_max = %.5g rad/s (%d power iterations%s): dt limit %s s, "
-                     "Courant %.3f",
-                     ts.stability.omega_max, ts.stability.iterations,
-                     ts.stability.converged ? "" : ", not fully converged",
-                     num(ts.stability.dt_limit).c_str(),
-                     ts.vp_max * ts.stability.dt_limit / scene.spacing));
+  log.line(strprintf("  stability    %s: dt limit %s s, Courant %.3f", ts.stability.method.c_str(),
+                     num(ts.stability.dt_limit).c_str(), ts.courant_limit()));
   log.line(strprintf("  time step    dt = %s s (%s; %.2f of the limit), Courant vp dt/h = %.3f; "
                      "%zu steps to t = %s s",
                      num(ts.dt).c_str(), ts.user_dt ? "from the scene" : "default",
                      ts.dt / ts.stability.dt_limit, ts.courant, ts.n_steps,
                      num(static_cast<double>(ts.n_steps) * ts.dt).c_str()));
   log.line(strprintf("  resolution   %.1f points per minimum S wavelength, %.1f per P (vs %s, vp %s "
-                     "m/s at 2.5 f0 = %s Hz)",
-                     ppw_s, ppw_p, num(vs_min).c_str(), num(vp_min).c_str(), num(f_max).c_str()));
+                     "m/s at 2.5 f0 = %s Hz; h = %s m)",
+                     ppw_s, ppw_p, num(vs_min).c_str(), num(vp_min).c_str(), num(f_max).c_str(),
+                     num(h).c_str()));
+  for (const auto& w : method.warnings) log.line("  warning      " + w);
   for (std::size_t k = 0; k < scene.sources.size(); ++k)
     if (scene.sources[k].wavelet.t0 > scene.time.duration)
       log.line(strprintf("  warning      source %zu peaks at t0 = %s s, after the end of the run", k,
                          num(scene.sources[k].wavelet.t0).c_str()));
-  if (vs_min == vp_min && scene.materials[0].vs == 0.0)
-    log.line("  warning      vs = 0 (a fluid): E = 0, so the artificial force (a ratio of E) is zero "
-             "and nothing suppresses particle oscillations");
   if (!ts.stability.converged)
-    log.line("  note         the power iteration did not settle; the dt limit keeps a 5 % margin");
+    log.line("  note         the stability iteration did not settle; the dt limit keeps a 5 % margin");
   if (ts.dt > ts.stability.dt_limit)
     log.line("  warning      dt is ABOVE the stability limit (time.allow_unstable = true): "
              "expect a blow-up; this is for stability studies only");
   if (ppw_s < 15.0)
     log.line(strprintf("  warning      fewer than 15 points per S wavelength: expect dispersion "
-                       "of the S wave (hpm.md section 6); use h <= %s m",
-                       num(vs_min / f_max / 15.0).c_str()));
-  log.line(strprintf("  memory       %s (%.0f bytes per particle)", mb(memory).c_str(),
-                     memory / static_cast<double>(p.size())));
+                       "of the S wave (docs/method.md); use %s <= %s m",
+                       method.spacing_key.c_str(), num(vs_min / f_max / 15.0).c_str()));
+  log.line(strprintf("  memory       %s (%.0f bytes per %s)", mb(memory).c_str(),
+                     memory / n_points,
+                     method.points.substr(0, method.points.size() - 1).c_str()));
   log.line(strprintf("  threads      %d (OpenMP; results are identical for any count)", threads));
   log.line(strprintf("  output       %s: seismograms every %d step(s) = %s s%s", dir.string().c_str(),
                      sample_every, num(sample_every * ts.dt).c_str(),
@@ -418,55 +317,44 @@ int run_command(const RunOptions& options) {
   summary["hpmseis_version"] = HPMSEIS_VERSION;
   summary["scene"] = scene.path;
   summary["title"] = scene.title;
-  summary["method"] = "hpm";
+  summary["method"] = method.name;
   summary["status"] = "running";
-  summary["n_particles"] = p.size();
-  summary["spacing"] = scene.spacing;
+  summary["n_points"] = method.n_points;
+  summary["points"] = method.points;
+  summary["spacing"] = h;
   summary["dt"] = ts.dt;
   summary["dt_limit"] = ts.stability.dt_limit;
   summary["dt_user"] = ts.user_dt;
   summary["courant"] = ts.courant;
-  summary["courant_limit"] = ts.vp_max * ts.stability.dt_limit / scene.spacing;
+  summary["courant_limit"] = ts.courant_limit();
   summary["omega_max"] = ts.stability.omega_max;
+  summary["stability_method"] = ts.stability.method;
   summary["n_steps"] = ts.n_steps;
   summary["duration"] = static_cast<double>(ts.n_steps) * ts.dt;
   summary["threads"] = threads;
   summary["memory_bytes"] = memory;
   summary["points_per_s_wavelength"] = ppw_s;
   summary["seismogram_sample_interval"] = sample_every * ts.dt;
-  summary["hpm"] = postproc::Json::object();
-  summary["hpm"]["influence_radius"] = scene.hpm.influence_radius;
-  summary["hpm"]["weight"] = solver::weight_name(scene.hpm.weight);
-  summary["hpm"]["artificial_force"] = scene.hpm.artificial_force_ratio;
-  summary["hpm"]["nonlinear"] = scene.hpm.nonlinear;
-  if (!sim->sponge().node.empty()) {
-    summary["sponge"] = postproc::Json::object();
-    summary["sponge"]["width"] = sim->sponge().width;
-    summary["sponge"]["gamma_max"] = sim->sponge().gamma_max;
-    summary["sponge"]["n_particles"] = sim->sponge().node.size();
-  }
+  if (const auto* members = method.summary.members())
+    for (const auto& [key, value] : *members) summary[key] = value;
   summary["receivers"] = postproc::Json::array();
   for (std::size_t r = 0; r < scene.receivers.size(); ++r) {
-    postproc::Json rj = postproc::Json::object();
-    const auto& c = sim->receiver_couplings()[r];
+    postproc::Json rj = method.receiver_fields[r];
     rj["name"] = scene.receivers[r].name;
     rj["requested_position"] = vec_json(scene.receivers[r].position);
     rj["used_position"] = vec_json(disc.receivers[r].position);
-    rj["nearest_particle"] = c.nearest;
-    rj["nearest_particle_position"] = vec_json({model.ref_x[c.nearest], model.ref_y[c.nearest]});
     rj["file"] = "seismograms/" + scene.receivers[r].name + ".csv";
     summary["receivers"].push_back(rj);
   }
   summary["sources"] = postproc::Json::array();
   for (std::size_t k = 0; k < scene.sources.size(); ++k) {
-    postproc::Json sj = postproc::Json::object();
+    postproc::Json sj = method.source_fields[k];
     sj["requested_position"] = vec_json(scene.sources[k].position);
     sj["used_position"] = vec_json(disc.sources[k].position);
-    sj["n_particles"] = sim->source_couplings()[k].particles.size();
     summary["sources"].push_back(sj);
   }
   // Output files first: if one cannot be created, no "running" summary is left behind.
-  RunOutput output(dir, scene, disc, *sim, sample_every * ts.dt, log);
+  RunOutput output(dir, scene, disc, method, sample_every * ts.dt, log);
   const std::string summary_path = (dir / "summary.json").string();
   write_file_atomically(summary_path, summary.dump());
 
@@ -475,7 +363,7 @@ int run_command(const RunOptions& options) {
   std::string failure;
   const auto t_loop = clock_type::now();
   try {
-    result = sim->run(output);
+    result = sim.run(output);
   } catch (const RuntimeFailure& e) {
     failure = e.what();
   }
@@ -483,20 +371,26 @@ int run_command(const RunOptions& options) {
   output.close();
 
   const double total = seconds_since(t_total);
-  const double steps = static_cast<double>(sim->steps_done());
-  const double rate = seconds_loop > 0 ? steps * static_cast<double>(p.size()) / seconds_loop : 0.0;
+  const double steps = static_cast<double>(sim.steps_done());
+  const double rate = seconds_loop > 0 ? steps * n_points / seconds_loop : 0.0;
   postproc::Json wall = postproc::Json::object();
   wall["domain"] = disc.seconds_domain;
-  wall["particles"] = disc.seconds_particles;
-  wall["neighbours_and_model"] = seconds_model;
-  wall["stability_estimate"] = seconds_stability;
+  std::string phases = strprintf("domain %.2f", disc.seconds_domain);
+  for (const auto& [phase, seconds] : method.wall) {
+    wall[phase] = seconds;
+    std::string label = phase;
+    for (char& c : label)
+      if (c == '_') c = ' ';
+    phases += strprintf(", %s %.2f", label.c_str(), seconds);
+  }
   wall["time_loop"] = seconds_loop;
   wall["time_loop_output"] = result.seconds_observer;
   wall["total"] = total;
   summary["wall_seconds"] = wall;
-  summary["steps_done"] = sim->steps_done();
-  summary["end_time"] = sim->time();
-  summary["particle_steps_per_second"] = rate;
+  summary["steps_done"] = sim.steps_done();
+  summary["end_time"] = sim.time();
+  summary["point_steps_per_second"] = rate;
+  if (method.name == "hpm") summary["particle_steps_per_second"] = rate;
   summary["energy_drift"] = result.energy_balance_error;
   summary["max_energy"] = result.max_energy;
   summary["snapshots"] = output.snapshot_count();
@@ -504,23 +398,22 @@ int run_command(const RunOptions& options) {
   if (!failure.empty()) summary["error"] = failure;
   write_file_atomically(summary_path, summary.dump());
 
-  log.line(strprintf("timings (s)    domain %.2f, particles %.2f, neighbours+model %.2f, stability "
-                     "%.2f, time loop %.2f (output %.2f), total %.2f",
-                     disc.seconds_domain, disc.seconds_particles, seconds_model,
-                     seconds_stability, seconds_loop, result.seconds_observer, total));
-  log.line(strprintf("throughput     %.3g particle-steps/s (%zu steps x %zu particles)", rate,
-                     sim->steps_done(), p.size()));
+  log.line(strprintf("timings (s)    %s, time loop %.2f (output %.2f), total %.2f", phases.c_str(),
+                     seconds_loop, result.seconds_observer, total));
+  log.line(strprintf("throughput     %.3g %s-steps/s (%zu steps x %zu %s)", rate,
+                     method.points.substr(0, method.points.size() - 1).c_str(), sim.steps_done(),
+                     method.n_points, method.points.c_str()));
   if (!failure.empty()) {
     log.line("FAILED         " + failure);
-    log.line("outputs up to t = " + num(sim->time()) + " s are in " + dir.string());
+    log.line("outputs up to t = " + num(sim.time()) + " s are in " + dir.string());
     std::fprintf(stderr, "hpmseis: error: %s\n", failure.c_str());
     return 3;
   }
   log.line(strprintf("energy         balance error %.3g (max |H - H0 - W_sources + D_sponge| / max H)",
                      result.energy_balance_error));
-  log.line("done           outputs in " + dir.string() + " (run.log, summary.json, energy.csv, " +
-           (scene.receivers.empty() ? std::string() : "seismograms/") +
-           (snapshot_every ? ", snapshots/particles.pvd" : "") + ")");
+  log.line("done           outputs in " + dir.string() + " (run.log, summary.json, energy.csv" +
+           (scene.receivers.empty() ? std::string() : ", seismograms/") +
+           (snapshot_every ? ", snapshots/" + method.series + ".pvd" : std::string()) + ")");
   return 0;
 }
 

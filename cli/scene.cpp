@@ -508,6 +508,29 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     r.finish();
   }
 
+  // [fdm] and [fem]: the reference solvers (used with --method fdm / fem).
+  scene.fdm_spacing = scene.spacing;
+  if (const toml::table* fdm = top.table("fdm")) {
+    TableReader r(ctx, *fdm, "fdm", "[fdm]");
+    if (const auto order = r.number("order")) {
+      if (*order != 2.0 && *order != 4.0)
+        r.fail("order", num(*order) + ": use 2 or 4 (the spatial order of the staggered-grid "
+                                      "operators; default 4)");
+      scene.fdm_order = static_cast<int>(*order);
+    }
+    scene.fdm_spacing = r.number("spacing").value_or(scene.spacing);
+    if (!(scene.fdm_spacing > 0.0)) r.fail("spacing", "must be > 0 m (default: particles.spacing)");
+    r.finish();
+  }
+  scene.fem_element_size = scene.spacing;
+  if (const toml::table* fem = top.table("fem")) {
+    TableReader r(ctx, *fem, "fem", "[fem]");
+    scene.fem_element_size = r.number("element_size").value_or(scene.spacing);
+    if (!(scene.fem_element_size > 0.0))
+      r.fail("element_size", "must be > 0 m (default: particles.spacing)");
+    r.finish();
+  }
+
   // [time]
   const toml::table* time = top.table("time");
   if (!time) top.missing("time", "the [time] table with the duration");

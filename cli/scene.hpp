@@ -36,6 +36,9 @@ struct Scene {
   double spacing = 0.0;  ///< [particles] spacing h (m)
   particles::SurfaceMode surface = particles::SurfaceMode::staircase;  ///< [particles] surface
   solver::HpmParameters hpm;
+  int fdm_order = 4;              ///< [fdm] order: 2 or 4
+  double fdm_spacing = 0.0;       ///< [fdm] spacing (m); default particles.spacing
+  double fem_element_size = 0.0;  ///< [fem] element_size (m); default particles.spacing
   solver::TimeSettings time;  ///< duration, dt, safety (steps intervals filled by the app)
 
   std::vector<solver::PointSource> sources;

@@ -9,28 +9,15 @@
 #include <fstream>
 #include <iterator>
 #include <map>
-#include <regex>
-#include <mutex>
 #include <set>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "geometry/gmsh_session.hpp"
 #include "geometry/validate.hpp"
 
 namespace hpmseis::geometry {
 namespace {
-
-/// gmsh keeps global state: one model at a time, initialised and finalised around each read.
-std::mutex gmsh_mutex;
-
-struct GmshSession {
-  GmshSession() {
-    gmsh::initialize(0, nullptr, false);
-    gmsh::option::setNumber("General.Terminal", 0);   // silent (pitfall: it prints by default)
-    gmsh::option::setNumber("General.Verbosity", 1);  // errors only, into the logger
-  }
-  ~GmshSession() { gmsh::finalize(); }
-};
 
 Vec2 point_of(int tag) {
   std::vector<double> xyz;
@@ -182,36 +169,6 @@ Ring ring_of(const std::vector<const Piece*>& pieces) {
   return r;
 }
 
-/// A .geo file is a gmsh script: refuse the commands that end the program or run others.
-void check_geo_script(const std::string& file) {
-  std::ifstream in(file);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  // Drop comments and strings before looking for the command words.
-  std::string code;
-  for (std::size_t k = 0; k < text.size(); ++k) {
-    if (text.compare(k, 2, "//") == 0) {
-      while (k < text.size() && text[k] != '\n') ++k;
-    } else if (text.compare(k, 2, "/*") == 0) {
-      const std::size_t e = text.find("*/", k + 2);
-      k = e == std::string::npos ? text.size() : e + 1;
-    } else if (text[k] == '"') {
-      const std::size_t e = text.find('"', k + 1);
-      k = e == std::string::npos ? text.size() : e;
-      code += ' ';
-    } else {
-      code += text[k];
-    }
-  }
-  for (const char* word : {"SystemCall", "NonBlockingSystemCall", "Exit", "Abort", "OnelabRun",
-                           "Include", "Merge", "Shell"}) {
-    const std::regex re(std::string("\\b") + word + "\\b");
-    if (std::regex_search(code, re))
-      throw InputError(file + ": the .geo script uses '" + word +
-                       "'; hpmseis reads self-contained models and does not run commands that "
-                       "exit, include other files or start programs; remove it");
-  }
-}
-
 /// MSH files before format 4 have no entity topology: refuse them with a way out.
 void check_msh_version(const std::string& file) {
   std::ifstream in(file);
@@ -239,7 +196,6 @@ Domain read_gmsh_domain(const std::string& file, const std::vector<std::string>&
     check_msh_version(file);
   else
     throw InputError(file + ": a gmsh model must be a .geo or .msh file");
-  std::lock_guard<std::mutex> lock(gmsh_mutex);
   GmshSession session;
   try {
     gmsh::open(file);

@@ -6,12 +6,12 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
-#include <mutex>
 #include <queue>
 #include <utility>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "geometry/gmsh_session.hpp"
 
 namespace hpmseis::mesher {
 namespace {
@@ -20,25 +20,6 @@ using geometry::Domain;
 
 /// gmsh needs about 0.4 GB per million quads (measured: 370 MB for a 1000 x 1000 box).
 constexpr double kMaxElements = 3e7;
-
-/// gmsh keeps global state: one model at a time. (geometry/gmsh_domain.cpp has its own lock;
-/// the two must not run concurrently in different threads.)
-std::mutex gmsh_mutex;
-
-/// gmsh initialised, silent and single-threaded for the lifetime of the object; finalised even
-/// when meshing throws.
-struct GmshSession {
-  GmshSession() {
-    gmsh::initialize(0, nullptr, false);
-    gmsh::option::setNumber("General.Terminal", 0);   // silent (gmsh prints by default)
-    gmsh::option::setNumber("General.Verbosity", 1);  // errors only, into the logger
-    gmsh::option::setNumber("General.NumThreads", 1);  // deterministic output
-    gmsh::option::setNumber("Mesh.MaxNumThreads2D", 1);
-  }
-  ~GmshSession() { gmsh::finalize(); }
-  GmshSession(const GmshSession&) = delete;
-  GmshSession& operator=(const GmshSession&) = delete;
-};
 
 /// Index of a material name in the scene's list; "" (unclaimed ground) is the first material.
 std::int32_t material_index(const std::string& name, const std::vector<std::string>& materials,
@@ -580,8 +561,10 @@ QuadMesh mesh_domain(const Domain& domain, const MeshOptions& options) {
                      "'; the mesher knows \"box\", \"profile\" and \"gmsh\"");
   QuadMesh mesh;
   {
-    std::lock_guard<std::mutex> lock(gmsh_mutex);
-    GmshSession session;
+    // The .geo is a script run by gmsh: the same refusal of commands as when it was read.
+    if (domain.type == "gmsh" && std::filesystem::path(options.gmsh_file).extension() == ".geo")
+      geometry::check_geo_script(options.gmsh_file);
+    geometry::GmshSession session;
     try {
       mesh = domain.type == "gmsh" ? mesh_gmsh_model(options) : mesh_layers(domain, options);
     } catch (const InputError&) {

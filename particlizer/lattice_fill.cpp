@@ -109,7 +109,17 @@ double lattice_particle_count(const geometry::Domain& domain, double spacing) {
 std::vector<double> boundary_distance(const ParticleSet& ps, const geometry::Domain& domain,
                                       geometry::BoundaryKind kind, double radius,
                                       std::vector<long>* nearest) {
-  const std::size_t n = ps.size();
+  return boundary_distance(ps.x, ps.y, domain, kind, radius, nearest);
+}
+
+std::vector<double> boundary_distance(const std::vector<double>& px, const std::vector<double>& py,
+                                      const geometry::Domain& domain, geometry::BoundaryKind kind,
+                                      double radius, std::vector<long>* nearest) {
+  struct Points {
+    const std::vector<double>& x;
+    const std::vector<double>& y;
+  } ps{px, py};
+  const std::size_t n = px.size();
   std::vector<double> dist(n, std::numeric_limits<double>::infinity());
   if (nearest) nearest->assign(n, -1);
   if (n == 0) return dist;

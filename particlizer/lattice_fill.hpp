@@ -53,5 +53,9 @@ double lattice_particle_count(const geometry::Domain& domain, double spacing);
 std::vector<double> boundary_distance(const ParticleSet& ps, const geometry::Domain& domain,
                                       geometry::BoundaryKind k, double radius,
                                       std::vector<long>* nearest = nullptr);
+/// The same for any points (x[i], y[i]) (m): mesh or grid nodes.
+std::vector<double> boundary_distance(const std::vector<double>& x, const std::vector<double>& y,
+                                      const geometry::Domain& domain, geometry::BoundaryKind k,
+                                      double radius, std::vector<long>* nearest = nullptr);
 
 }  // namespace hpmseis::particles

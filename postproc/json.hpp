@@ -31,6 +31,8 @@ class Json {
 
   /// Object member (inserted if absent).
   Json& operator[](const std::string& key);
+  /// The members of an object (nullptr for any other value).
+  const Object* members() const { return std::get_if<Object>(&value_); }
   /// Appends to an array.
   void push_back(Json v);
 

@@ -4,6 +4,7 @@
 #include <vtkCellType.h>
 #include <vtkDoubleArray.h>
 #include <vtkIdTypeArray.h>
+#include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -11,6 +12,7 @@
 #include <vtkSmartPointer.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLPolyDataWriter.h>
+#include <vtkXMLImageDataWriter.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
 #include <cstdio>
@@ -29,6 +31,26 @@ struct VtkParticles {
   vtkNew<vtkIdTypeArray> offsets, connectivity;
   std::vector<vtkSmartPointer<vtkDoubleArray>> data;
 };
+
+/// A VTK array of n tuples from a PointArray (vectors get z = 0).
+vtkSmartPointer<vtkDoubleArray> make_array(const PointArray& a, std::size_t n) {
+  auto arr = vtkSmartPointer<vtkDoubleArray>::New();
+  arr->SetName(a.name.c_str());
+  const int nc = a.components == 1 ? 1 : 3;
+  arr->SetNumberOfComponents(nc);
+  arr->SetNumberOfTuples(static_cast<vtkIdType>(n));
+  double* v = arr->GetPointer(0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (nc == 1) {
+      v[i] = a.data[i];
+    } else {
+      v[3 * i] = a.data_y ? a.data[i] : a.data[2 * i];
+      v[3 * i + 1] = a.data_y ? a.data_y[i] : a.data[2 * i + 1];
+      v[3 * i + 2] = 0.0;
+    }
+  }
+  return arr;
+}
 
 void fill(VtkParticles& out, std::size_t n, const double* x, const double* y,
           const std::vector<PointArray>& arrays) {
@@ -51,24 +73,7 @@ void fill(VtkParticles& out, std::size_t n, const double* x, const double* y,
   vtkIdType* con = out.connectivity->GetPointer(0);
   for (vtkIdType i = 0; i <= nn; ++i) off[i] = i;
   for (vtkIdType i = 0; i < nn; ++i) con[i] = i;
-  for (const PointArray& a : arrays) {
-    auto arr = vtkSmartPointer<vtkDoubleArray>::New();
-    arr->SetName(a.name.c_str());
-    const int nc = a.components == 1 ? 1 : 3;
-    arr->SetNumberOfComponents(nc);
-    arr->SetNumberOfTuples(nn);
-    double* v = arr->GetPointer(0);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (nc == 1) {
-        v[i] = a.data[i];
-      } else {
-        v[3 * i] = a.data_y ? a.data[i] : a.data[2 * i];
-        v[3 * i + 1] = a.data_y ? a.data_y[i] : a.data[2 * i + 1];
-        v[3 * i + 2] = 0.0;
-      }
-    }
-    out.data.push_back(arr);
-  }
+  for (const PointArray& a : arrays) out.data.push_back(make_array(a, n));
 }
 
 /// Writes `tmp` with the configured writer and renames it to `path`.
@@ -117,13 +122,75 @@ void write_particles_vtu(const std::string& path, std::size_t n, const double* x
   write_then_rename(writer, path);
 }
 
+void write_grid_vti(const std::string& path, int nx, int ny, double x0, double y0, double h,
+                    const std::vector<PointArray>& arrays) {
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(nx, ny, 1);
+  image->SetOrigin(x0, y0, 0.0);
+  image->SetSpacing(h, h, h);
+  const std::size_t n = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+  for (const PointArray& a : arrays) image->GetPointData()->AddArray(make_array(a, n));
+  vtkNew<vtkXMLImageDataWriter> writer;
+  writer->SetInputData(image);
+  writer->SetCompressorTypeToZLib();  // readable by meshio and every ParaView
+  write_then_rename(writer, path);
+}
+
+void write_quads_vtu(const std::string& path, std::size_t n, const double* x, const double* y,
+                     const std::int32_t* cells, std::size_t n_cells,
+                     const std::vector<PointArray>& arrays) {
+  VtkParticles vp;
+  fill(vp, n, x, y, arrays);
+  const auto nc = static_cast<vtkIdType>(n_cells);
+  vtkNew<vtkIdTypeArray> offsets, connectivity;
+  offsets->SetNumberOfTuples(nc + 1);
+  connectivity->SetNumberOfTuples(4 * nc);
+  vtkIdType* off = offsets->GetPointer(0);
+  vtkIdType* con = connectivity->GetPointer(0);
+  for (vtkIdType e = 0; e <= nc; ++e) off[e] = 4 * e;
+  for (vtkIdType k = 0; k < 4 * nc; ++k) con[k] = cells[k];
+  vtkNew<vtkCellArray> quads;
+  quads->SetData(offsets, connectivity);
+  vtkNew<vtkUnstructuredGrid> grid;
+  grid->SetPoints(vp.points);
+  grid->SetCells(VTK_QUAD, quads);
+  for (auto& a : vp.data) grid->GetPointData()->AddArray(a);
+  vtkNew<vtkXMLUnstructuredGridWriter> writer;
+  writer->SetInputData(grid);
+  writer->SetCompressorTypeToZLib();  // meshio reads zlib- and lzma-compressed data, not LZ4
+  write_then_rename(writer, path);
+}
+
 SnapshotSeries::SnapshotSeries(std::string directory, std::string name)
     : directory_(std::move(directory)), name_(std::move(name)) {}
 
+std::string SnapshotSeries::file_name(std::size_t index, const char* ext) const {
+  return strprintf("%s_%06zu.%s", name_.c_str(), index, ext);
+}
+
 void SnapshotSeries::write(std::size_t index, double t, std::size_t n, const double* x,
                            const double* y, const std::vector<PointArray>& arrays) {
-  const std::string file = strprintf("%s_%06zu.vtp", name_.c_str(), index);
+  const std::string file = file_name(index, "vtp");
   write_particles_vtp(directory_ + "/" + file, n, x, y, arrays);
+  add(t, file);
+}
+
+void SnapshotSeries::write_grid(std::size_t index, double t, int nx, int ny, double x0, double y0,
+                                double h, const std::vector<PointArray>& arrays) {
+  const std::string file = file_name(index, "vti");
+  write_grid_vti(directory_ + "/" + file, nx, ny, x0, y0, h, arrays);
+  add(t, file);
+}
+
+void SnapshotSeries::write_quads(std::size_t index, double t, std::size_t n, const double* x,
+                                 const double* y, const std::int32_t* cells, std::size_t n_cells,
+                                 const std::vector<PointArray>& arrays) {
+  const std::string file = file_name(index, "vtu");
+  write_quads_vtu(directory_ + "/" + file, n, x, y, cells, n_cells, arrays);
+  add(t, file);
+}
+
+void SnapshotSeries::add(double t, const std::string& file) {
   entries_.emplace_back(t, file);
   std::string pvd =
       "<?xml version=\"1.0\"?>\n"

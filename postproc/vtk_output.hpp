@@ -3,6 +3,7 @@
 // indexed by a .pvd collection that is rewritten atomically after every snapshot, so a run that
 // dies leaves a loadable series up to its last completed snapshot.
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -24,17 +25,38 @@ void write_particles_vtp(const std::string& path, std::size_t n, const double* x
 void write_particles_vtu(const std::string& path, std::size_t n, const double* x,
                          const double* y, const std::vector<PointArray>& arrays);
 
-/// A ParaView time series: DIR/NAME.pvd listing DIR/NAME_000000.vtp, ...
+/// Writes a regular grid of nx x ny nodes at (x0 + i h, y0 + j h) (m), arrays per node with
+/// index i + nx j, to a .vti file (vtkImageData), atomically.
+void write_grid_vti(const std::string& path, int nx, int ny, double x0, double y0, double h,
+                    const std::vector<PointArray>& arrays);
+
+/// Writes a quadrilateral mesh (n nodes at (x, y), n_cells x 4 counter-clockwise node indices)
+/// with per-node arrays to a .vtu file (VTK_QUAD cells), atomically.
+void write_quads_vtu(const std::string& path, std::size_t n, const double* x, const double* y,
+                     const std::int32_t* cells, std::size_t n_cells,
+                     const std::vector<PointArray>& arrays);
+
+/// A ParaView time series: DIR/NAME.pvd listing DIR/NAME_000000.EXT, ... The .pvd is rewritten
+/// atomically after every file, so it always lists complete files only.
 class SnapshotSeries {
  public:
   SnapshotSeries(std::string directory, std::string name);
-  /// Writes snapshot `index` at time t (s) and rewrites the .pvd to include it.
+  /// Particles (.vtp) at time t (s).
   void write(std::size_t index, double t, std::size_t n, const double* x, const double* y,
              const std::vector<PointArray>& arrays);
+  /// A regular grid (.vti) at time t (s).
+  void write_grid(std::size_t index, double t, int nx, int ny, double x0, double y0, double h,
+                  const std::vector<PointArray>& arrays);
+  /// A quadrilateral mesh (.vtu) at time t (s).
+  void write_quads(std::size_t index, double t, std::size_t n, const double* x, const double* y,
+                   const std::int32_t* cells, std::size_t n_cells,
+                   const std::vector<PointArray>& arrays);
   std::string pvd_path() const { return directory_ + "/" + name_ + ".pvd"; }
   std::size_t count() const { return entries_.size(); }
 
  private:
+  std::string file_name(std::size_t index, const char* ext) const;
+  void add(double t, const std::string& file);
   std::string directory_, name_;
   std::vector<std::pair<double, std::string>> entries_;  // (time, file name)
 };

@@ -16,7 +16,9 @@ namespace hpmseis::solver::fem {
 class FemModel {
  public:
   /// Precomputes element matrices and masses. Throws InputError for an element with a
-  /// non-positive Jacobian at a Gauss point (naming the element and its corners).
+  /// non-positive Jacobian at a Gauss point (naming the element and its corners). Elements are
+  /// deduplicated by material and corner offsets relative to corner 0, quantised to 1e-9 of the
+  /// mesh's shortest edge.
   FemModel(const mesher::QuadMesh& mesh, const std::vector<Material>& materials);
 
   std::size_t n_nodes() const { return x.size(); }
@@ -41,9 +43,11 @@ class FemModel {
   std::size_t memory_bytes() const;
 };
 
-/// Finds the element containing p (with its natural coordinates xi, eta in [-1, 1]); a point
-/// within `tolerance` (m) outside the mesh is projected onto the nearest element edge.
-/// Returns false when p is farther away.
+/// Finds the element containing p (with its natural coordinates xi, eta in [-1, 1]; the first
+/// in element order when p lies on a shared edge); a point within `tolerance` (m) outside the
+/// mesh is projected onto the nearest element edge. Returns false when p is farther away, with
+/// `out` then naming the nearest element and its distance (for messages). Brute force over the
+/// elements with a bounding-box prefilter: meant for a few points.
 struct ElementPoint {
   std::size_t element = 0;
   double xi = 0.0, eta = 0.0;

@@ -1,1 +1,367 @@
 #include "solver/fem/fem_simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "core/format.hpp"
+#include "core/fpu.hpp"
+#include "core/reduce.hpp"
+
+namespace hpmseis::solver::fem {
+namespace {
+
+/// Points up to this fraction of the shortest edge outside the mesh are projected onto it
+/// (a receiver on a curved free surface lies off the chords of the mesh edges).
+constexpr double kOutsideTolerance = 0.5;
+
+}  // namespace
+
+FemSimulation::FemSimulation(const FemModel& model, std::vector<PointSource> sources,
+                             std::vector<Receiver> receivers, const TimeSettings& time,
+                             Sponge sponge)
+    : Simulation(time, std::move(receivers), "mesh"), model_(model), sources_(std::move(sources)),
+      sponge_(std::move(sponge)) {
+  flush_subnormals_to_zero();  // the calling thread (sources, receivers, serial parts)
+  if (sponge_.node.size() != sponge_.gamma.size())
+    throw InputError("sponge: node and gamma lists differ in length");
+  for (std::size_t k = 0; k < sponge_.node.size(); ++k)
+    if (sponge_.node[k] < 0 || static_cast<std::size_t>(sponge_.node[k]) >= model.n_nodes() ||
+        !(sponge_.gamma[k] >= 0.0) || !std::isfinite(sponge_.gamma[k]))
+      throw InputError("sponge: invalid node index or damping coefficient");
+  if (!(time.duration > 0.0) || !std::isfinite(time.duration))
+    throw InputError("duration = " + num(time.duration) + " s must be > 0");
+  for (std::size_t s = 0; s < sources_.size(); ++s)
+    source_coupling_.push_back(couple(sources_[s].position.x, sources_[s].position.y,
+                                      strprintf("[[source]] %zu", s)));
+  for (const Receiver& r : receivers_)
+    receiver_coupling_.push_back(couple(r.position.x, r.position.y, "receiver '" + r.name + "'"));
+
+  // Central differences with lumped M are stable for dt <= 2 / omega_max, and the element
+  // bound omega_max_bound >= omega_max of the assembled M^-1 K.
+  StabilityEstimate st;
+  st.omega_max = model_.omega_max_bound;
+  st.dt_limit = 2.0 / model_.omega_max_bound;
+  st.method = "element eigenvalue bound (max over elements of M_e^-1 K_e)";
+  info_ = choose_time_step(time, st, model_.vp_max, model_.min_edge, what_);
+  sponge_factor_.resize(sponge_.gamma.size());
+  for (std::size_t k = 0; k < sponge_.gamma.size(); ++k)
+    sponge_factor_[k] = std::exp(-sponge_.gamma[k] * info_.dt);
+
+  const std::size_t n = model_.n_nodes();
+  ux_.assign(n, 0.0);
+  uy_.assign(n, 0.0);
+  vx_.assign(n, 0.0);
+  vy_.assign(n, 0.0);
+  ax_.assign(n, 0.0);
+  ay_.assign(n, 0.0);
+  fe_.assign(8 * model_.n_elements(), 0.0);
+  // At rest and unstrained: a^0 holds f^ext(0) / m.
+  element_forces();
+  gather_acceleration();
+  apply_sources(0.0, false);
+}
+
+NodeCoupling FemSimulation::couple(double px, double py, const std::string& what) const {
+  const double tolerance = kOutsideTolerance * model_.min_edge;
+  ElementPoint p;
+  if (!locate(model_, px, py, tolerance, p))
+    throw InputError(strprintf(
+        "%s at (%s, %s) m lies outside the mesh (nearest element %zu is %s m away; points up to "
+        "%s m outside are moved onto the mesh edge): move it inside the domain",
+        what.c_str(), num(px).c_str(), num(py).c_str(), p.element, num(p.distance).c_str(),
+        num(tolerance).c_str()));
+  NodeCoupling c;
+  c.element = p.element;
+  c.distance = p.distance;
+  shape_functions(p.xi, p.eta, c.weights);
+  for (std::size_t a = 0; a < 4; ++a)
+    c.nodes[a] = static_cast<std::size_t>(model_.quads[4 * p.element + a]);
+  return c;
+}
+
+std::size_t FemSimulation::memory_bytes() const {
+  return sizeof(double) * (6 * ux_.size() + fe_.size() + 2 * sponge_.gamma.size()) +
+         sizeof(std::int32_t) * sponge_.node.size();
+}
+
+void FemSimulation::set_initial_velocity(const std::vector<double>& vx,
+                                         const std::vector<double>& vy) {
+  if (vx.size() != ux_.size() || vy.size() != ux_.size())
+    throw InputError("initial velocity: one value per mesh node expected");
+  std::fill(ux_.begin(), ux_.end(), 0.0);
+  std::fill(uy_.begin(), uy_.end(), 0.0);
+  vx_ = vx;
+  vy_ = vy;
+  step_ = 0;
+  source_work_ = 0.0;
+  sponge_loss_ = 0.0;
+  element_forces();
+  gather_acceleration();
+  apply_sources(0.0, false);
+}
+
+namespace {
+
+/// f_e = K_e u_e for element e.
+inline void element_force(std::ptrdiff_t e, const std::int32_t* quads, const std::int32_t* which,
+                          const double* mats, const double* ux, const double* uy, double* fe) {
+  const std::int32_t* q = quads + 4 * e;
+  double ue[8];
+  for (int a = 0; a < 4; ++a) {
+    ue[2 * a] = ux[q[a]];
+    ue[2 * a + 1] = uy[q[a]];
+  }
+  // f = K u as a sum of columns (K_e is exactly symmetric: column j = row j), 8 lanes wide.
+  const double* k = mats + 64 * static_cast<std::ptrdiff_t>(which[e]);
+  double f[8];
+#pragma omp simd
+  for (int i = 0; i < 8; ++i) f[i] = k[i] * ue[0];
+  for (int j = 1; j < 8; ++j) {
+#pragma omp simd
+    for (int i = 0; i < 8; ++i) f[i] += k[8 * j + i] * ue[j];
+  }
+  double* out = fe + 8 * e;
+#pragma omp simd
+  for (int i = 0; i < 8; ++i) out[i] = f[i];
+}
+
+/// The internal force at node i gathered in CSR (element) order, divided by the mass.
+inline void node_acceleration(std::ptrdiff_t i, const std::int64_t* begin,
+                              const std::int32_t* slot, const double* fe, const double* im,
+                              double& a_x, double& a_y) {
+  double fx = 0.0, fy = 0.0;
+  for (std::int64_t k = begin[i]; k < begin[i + 1]; ++k) {
+    const std::int64_t s = 2 * static_cast<std::int64_t>(slot[k]);
+    fx += fe[s];
+    fy += fe[s + 1];
+  }
+  a_x = -fx * im[i];
+  a_y = -fy * im[i];
+}
+
+}  // namespace
+
+void FemSimulation::element_forces() {
+  const auto ne = static_cast<std::ptrdiff_t>(model_.n_elements());
+#pragma omp parallel
+  {
+    flush_subnormals_to_zero();
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t e = 0; e < ne; ++e)
+      element_force(e, model_.quads.data(), model_.element_matrix.data(), model_.matrices.data(),
+                    ux_.data(), uy_.data(), fe_.data());
+  }
+}
+
+void FemSimulation::gather_acceleration() {
+  const auto n = static_cast<std::ptrdiff_t>(model_.n_nodes());
+#pragma omp parallel
+  {
+    flush_subnormals_to_zero();
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i)
+      node_acceleration(i, model_.node_begin.data(), model_.node_slot.data(), fe_.data(),
+                        model_.inv_mass.data(), ax_[static_cast<std::size_t>(i)],
+                        ay_[static_cast<std::size_t>(i)]);
+  }
+}
+
+void FemSimulation::internal_step(double dt) {
+  const double half_dt = 0.5 * dt;
+  const std::int32_t* quads = model_.quads.data();
+  const std::int32_t* which = model_.element_matrix.data();
+  const double* mats = model_.matrices.data();
+  const std::int64_t* begin = model_.node_begin.data();
+  const std::int32_t* slot = model_.node_slot.data();
+  const double* im = model_.inv_mass.data();
+  double* fe = fe_.data();
+  double* ux = ux_.data();
+  double* uy = uy_.data();
+  double* vx = vx_.data();
+  double* vy = vy_.data();
+  double* ax = ax_.data();
+  double* ay = ay_.data();
+  const auto n = static_cast<std::ptrdiff_t>(model_.n_nodes());
+  const auto ne = static_cast<std::ptrdiff_t>(model_.n_elements());
+  // One parallel region, three static loops (the implicit barriers order them). Chunking the
+  // passes so that element forces are gathered while still in cache was tried and was slower
+  // on 2 cores (barrier cost): at 1e6 elements 5.4e7 element-steps/s with 16384-element chunks,
+  // 1.1e8 with 131072, 1.3e8 unchunked (OMP_WAIT_POLICY=passive).
+#pragma omp parallel
+  {
+    flush_subnormals_to_zero();
+    // Opening half kick and drift.
+#pragma omp for simd schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      vx[i] += half_dt * ax[i];
+      vy[i] += half_dt * ay[i];
+      ux[i] += dt * vx[i];
+      uy[i] += dt * vy[i];
+    }
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t e = 0; e < ne; ++e) element_force(e, quads, which, mats, ux, uy, fe);
+    // a^{n+1} = -f / m gathered per node, and the closing half kick.
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      double a_x, a_y;
+      node_acceleration(i, begin, slot, fe, im, a_x, a_y);
+      ax[i] = a_x;
+      ay[i] = a_y;
+      vx[i] += half_dt * a_x;
+      vy[i] += half_dt * a_y;
+    }
+  }
+}
+
+void FemSimulation::apply_sources(double t, bool kick) {
+  const double half_dt = 0.5 * info_.dt;
+  for (std::size_t s = 0; s < sources_.size(); ++s) {
+    const PointSource& src = sources_[s];
+    const NodeCoupling& c = source_coupling_[s];
+    const double amp = src.amplitude * src.wavelet.value(t);
+    for (std::size_t q = 0; q < 4; ++q) {
+      if (c.weights[q] == 0.0) continue;
+      const std::size_t k = c.nodes[q];
+      if (src.type == SourceType::force) {
+        // f_k = N_k F(t): acceleration N_k F / m_k, and its share of the closing half kick.
+        const double dax = c.weights[q] * amp * src.direction.x * model_.inv_mass[k];
+        const double day = c.weights[q] * amp * src.direction.y * model_.inv_mass[k];
+        ax_[k] += dax;
+        ay_[k] += day;
+        if (kick) {
+          vx_[k] += half_dt * dax;
+          vy_[k] += half_dt * day;
+        }
+      } else if (kick) {
+        // Injected velocity; its kinetic energy counts as source work.
+        const double dvx = c.weights[q] * amp * src.direction.x;
+        const double dvy = c.weights[q] * amp * src.direction.y;
+        const double m = 1.0 / model_.inv_mass[k];
+        source_work_ += m * (vx_[k] * dvx + vy_[k] * dvy + 0.5 * (dvx * dvx + dvy * dvy));
+        vx_[k] += dvx;
+        vy_[k] += dvy;
+      }
+    }
+  }
+}
+
+double FemSimulation::source_power(double t) const {
+  double p = 0.0;
+  for (std::size_t s = 0; s < sources_.size(); ++s) {
+    const PointSource& src = sources_[s];
+    if (src.type != SourceType::force) continue;
+    const NodeCoupling& c = source_coupling_[s];
+    const double amp = src.amplitude * src.wavelet.value(t);
+    p += amp * (src.direction.x * c.interpolate(vx_.data()) +
+                src.direction.y * c.interpolate(vy_.data()));
+  }
+  return p;
+}
+
+double FemSimulation::source_power_half(double t, double half_dt) const {
+  double p = 0.0;
+  for (std::size_t s = 0; s < sources_.size(); ++s) {
+    const PointSource& src = sources_[s];
+    if (src.type != SourceType::force) continue;
+    const NodeCoupling& c = source_coupling_[s];
+    double v_x = 0.0, v_y = 0.0;
+    for (std::size_t q = 0; q < 4; ++q) {
+      const std::size_t k = c.nodes[q];
+      v_x += c.weights[q] * (vx_[k] + half_dt * ax_[k]);
+      v_y += c.weights[q] * (vy_[k] + half_dt * ay_[k]);
+    }
+    p += src.amplitude * src.wavelet.value(t) * (src.direction.x * v_x + src.direction.y * v_y);
+  }
+  return p;
+}
+
+void FemSimulation::step() {
+  const double dt = info_.dt, half_dt = 0.5 * dt;
+  // Work of the force sources, exactly as the kicks do it (as HPM): a kick changes v from v_b
+  // to v_a with the share (dt/2) f_ext / m, which adds (dt/2) F . (v_src,b + v_src,a) / 2.
+  // The fused pass applies both half kicks of the internal force, so v^{n+1/2} at the source
+  // nodes is predicted beforehand.
+  const double t_open = time();
+  const double t = static_cast<double>(step_ + 1) * dt;  // time() after this step
+  const double p_before = source_power(t_open);
+  const double p_open = source_power_half(t_open, half_dt);
+  const double p_half = source_power_half(t, half_dt);
+  source_work_ += 0.5 * half_dt * (p_before + p_open);
+  // Opening half kick, drift, a^{n+1} from the internal force and its closing half kick.
+  internal_step(dt);
+  ++step_;
+  apply_sources(t, true);
+  source_work_ += 0.5 * half_dt * (p_half + source_power(t));
+  if (!sponge_.node.empty()) apply_sponge();
+}
+
+void FemSimulation::apply_sponge() {
+  // v <- v exp(-gamma dt); the kinetic energy removed is m |v|^2 (1 - f^2) / 2 (as HPM).
+  double* vx = vx_.data();
+  double* vy = vy_.data();
+  const double* im = model_.inv_mass.data();
+  const std::int32_t* idx = sponge_.node.data();
+  const double* f = sponge_factor_.data();
+  sponge_loss_ += deterministic_sum(sponge_.node.size(), [&](std::size_t k) {
+    const auto i = static_cast<std::size_t>(idx[k]);
+    const double v2 = vx[i] * vx[i] + vy[i] * vy[i];
+    vx[i] *= f[k];
+    vy[i] *= f[k];
+    return 0.5 * v2 * (1.0 - f[k] * f[k]) / im[i];
+  });
+}
+
+EnergyRecord FemSimulation::energy() {
+  EnergyRecord e;
+  e.time = time();
+  const double* vx = vx_.data();
+  const double* vy = vy_.data();
+  const double* im = model_.inv_mass.data();
+  e.kinetic = deterministic_sum(ux_.size(), [&](std::size_t i) {
+    return 0.5 * (vx[i] * vx[i] + vy[i] * vy[i]) / im[i];
+  });
+  // 1/2 u^T K u = 1/2 sum_e u_e . f_e with the element forces of the current u.
+  const double* ux = ux_.data();
+  const double* uy = uy_.data();
+  const double* fe = fe_.data();
+  const std::int32_t* quads = model_.quads.data();
+  e.elastic = 0.5 * deterministic_sum(model_.n_elements(), [&](std::size_t el) {
+    double s = 0.0;
+    for (std::size_t a = 0; a < 4; ++a) {
+      const auto i = static_cast<std::size_t>(quads[4 * el + a]);
+      s += ux[i] * fe[8 * el + 2 * a] + uy[i] * fe[8 * el + 2 * a + 1];
+    }
+    return s;
+  });
+  e.source_work = source_work_;
+  e.sponge_loss = sponge_loss_;
+  return e;
+}
+
+std::vector<ReceiverSample> FemSimulation::sample_receivers() const {
+  std::vector<ReceiverSample> out;
+  out.reserve(receiver_coupling_.size());
+  for (const NodeCoupling& c : receiver_coupling_)
+    out.push_back({c.interpolate(vx_.data()), c.interpolate(vy_.data()),
+                   c.interpolate(ux_.data()), c.interpolate(uy_.data())});
+  return out;
+}
+
+FieldView FemSimulation::fields() const {
+  FieldView f;
+  f.layout = FieldView::Layout::quads;
+  f.n = ux_.size();
+  f.time = time();
+  f.ref_x = model_.x.data();
+  f.ref_y = model_.y.data();
+  f.ux = ux_.data();
+  f.uy = uy_.data();
+  f.vx = vx_.data();
+  f.vy = vy_.data();
+  f.cells = model_.quads.data();
+  f.n_cells = model_.n_elements();
+  return f;
+}
+
+}  // namespace hpmseis::solver::fem

@@ -6,6 +6,8 @@
 // fixed order, so results are bitwise identical for any thread count. Point forces and
 // receivers use the shape functions of the element that contains the point (the adjoint pair).
 #include <cstddef>
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include "solver/common/simulation.hpp"
@@ -52,7 +54,25 @@ class FemSimulation final : public Simulation {
   std::vector<PointSource> sources_;
   Sponge sponge_;
   std::vector<NodeCoupling> source_coupling_, receiver_coupling_;
-  // ... the helper adds the state here
+
+  NodeCoupling couple(double px, double py, const std::string& what) const;
+  void element_forces();  ///< fe_ = K_e u_e for every element (set-up)
+  /// a = -f / m from the element forces (per-node gather in CSR order; set-up).
+  void gather_acceleration();
+  /// One step's opening half kick and drift, element forces, and the gather with the closing
+  /// half kick of the internal force, in one parallel region.
+  void internal_step(double dt);
+  /// sum over force sources of F(t) . v(x_src), with v^{n+1/2} = v^n + (dt/2) a^n predicted
+  /// at the source nodes (rounded exactly as the kick rounds it).
+  double source_power_half(double t, double half_dt) const;
+  void apply_sources(double t, bool kick);
+  double source_power(double t) const;  ///< sum over force sources of F(t) . v(x_src)
+  void apply_sponge();
+
+  std::vector<double> sponge_factor_;             ///< exp(-gamma dt)
+  std::vector<double> ux_, uy_, vx_, vy_, ax_, ay_;  ///< per node
+  std::vector<double> fe_;  ///< per element: K_e u_e (8 values, dofs ux0 uy0 ux1 uy1 ...)
+  double source_work_ = 0.0, sponge_loss_ = 0.0;
 };
 
 }  // namespace hpmseis::solver::fem

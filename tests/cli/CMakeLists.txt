@@ -41,7 +41,7 @@ cli_test(set_index_out_of_range ${EXPECT} 2 "'source' has only 1 entries"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set source.3.f0=10)
 cli_test(toml_syntax_error ${EXPECT} 2 "bad_syntax.toml:3:[0-9]+: TOML syntax error"
          -- ${HPMSEIS} run ${CMAKE_CURRENT_SOURCE_DIR}/scenes/bad_syntax.toml)
-cli_test(sponge_too_thin ${EXPECT} 2 "boundary.width: 3 m is less than 5 particle spacings"
+cli_test(sponge_too_thin ${EXPECT} 2 "boundary.width: 3 m is less than 5 spacings \\(particles.spacing = 1 m\\)"
          -- ${HPMSEIS} run ${SCENES}/small.toml "--set=boundary.absorbing=[\"left\"]" --set boundary.width=3)
 cli_test(unknown_method ${EXPECT} 2 "--method xyz: unknown method"
          -- ${HPMSEIS} run ${SCENES}/small.toml --method xyz)
@@ -76,7 +76,7 @@ cli_test(nan_in_toml ${EXPECT} 2 "material.0.vp: must be a finite number"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set material.0.vp=nan)
 cli_test(t0_absurd ${EXPECT} 2 "source.0.t0: t0 = 1e\\+300 s is beyond"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set source.0.t0=1e300)
-cli_test(source_unresolved ${EXPECT} 2 "source.0.f0: f0 = 20000 Hz has wavelengths down to .* shorter than two particle spacings"
+cli_test(source_unresolved ${EXPECT} 2 "source.0.f0: f0 = 20000 Hz has wavelengths down to .* shorter than two spacings \\(particles.spacing"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set source.0.f0=20000)
 cli_test(safety_with_dt ${EXPECT} 2 "time.safety: has no effect when time.dt is given"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set time.dt=1e-4 --set time.safety=0.5)
@@ -130,3 +130,36 @@ endforeach()
 add_test(NAME cli.particlize_writes_particles
          COMMAND sh -c "rm -rf ${WORK}/particlize && ${HPMSEIS} particlize ${SCENES}/small.toml --out ${WORK}/particlize -q && test -s ${WORK}/particlize/particles.vtp && grep -q '\"n_particles\": 40000' ${WORK}/particlize/summary.json && grep -q '\"n_free_surface\": 796' ${WORK}/particlize/summary.json")
 set_tests_properties(cli.particlize_writes_particles PROPERTIES LABELS cli)
+
+# The reference solvers through the command line: their input errors, and one run of each
+# method on the same scene whose outputs share one layout (compared pairwise with `compare`).
+cli_test(fdm_refuses_profile ${EXPECT} 2 "domain.type = \"profile\": --method fdm models a box only"
+         --absent ${WORK}/fdm_profile -- ${HPMSEIS} run ${SCENES}/profile.toml --method fdm --out ${WORK}/fdm_profile)
+cli_test(fdm_spacing_not_divisor ${EXPECT} 2 "fdm.spacing: 0.7 m does not divide the box's x extent 200 m"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --method fdm --set fdm.spacing=0.7)
+cli_test(fdm_bad_order ${EXPECT} 2 "fdm.order: 3: use 2 or 4"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --method fdm --set fdm.order=3)
+cli_test(fdm_dt_above_limit ${EXPECT} 2 "time.dt: dt = 0.001 s exceeds the stability limit .* of this grid"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --method fdm --set time.dt=1e-3)
+cli_test(fem_bad_element_size ${EXPECT} 2 "fem.element_size: must be > 0 m"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --method fem --set fem.element_size=-1)
+cli_test(fem_dt_above_limit ${EXPECT} 2 "time.dt: dt = 0.001 s exceeds the stability limit .* of this mesh"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --method fem --set time.dt=1e-3)
+add_test(NAME cli.three_methods_one_layout
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/three_methods.sh ${HPMSEIS} ${SCENES}/small.toml ${WORK}/three ${Python3_EXECUTABLE})
+set_tests_properties(cli.three_methods_one_layout PROPERTIES LABELS cli ENVIRONMENT OMP_WAIT_POLICY=passive)
+# The samples the reference solvers apply to (FDM: boxes; FEM: every domain type), shortened.
+# (two_layers: the unstructured gmsh mesh at 2 m, the 1 m one takes 30 s to build.)
+foreach(case "fdm;paper_fig2;samples/paper_fig2.toml;1" "fdm;fullspace_small;samples/fullspace_small.toml;1"
+             "fem;paper_fig7;samples/paper_fig7/paper_fig7.toml;1" "fem;two_layers;samples/gmsh/two_layers.toml;2"
+             "fem;jacksboro_crossmtn;samples/terrain/jacksboro_crossmtn.toml;10")
+  list(GET case 0 method)
+  list(GET case 1 stem)
+  list(GET case 2 file)
+  list(GET case 3 size)
+  add_test(NAME sample.${method}.${stem}
+           COMMAND ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/${file} --method ${method}
+                   --out ${WORK}/sample_${method}_${stem} -q --set time.duration=0.01
+                   --set fem.element_size=${size})
+  set_tests_properties(sample.${method}.${stem} PROPERTIES LABELS sample ENVIRONMENT OMP_WAIT_POLICY=passive)
+endforeach()

@@ -2,19 +2,19 @@
 add_executable(test_verification test_fullspace.cpp test_sponge.cpp test_lamb.cpp)
 target_link_libraries(test_verification PRIVATE hpmseis_app GTest::gtest_main hpmseis_warnings)
 target_include_directories(test_verification PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_verification PRIVATE HPMSEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME verification.fullspace_paper_fig2 COMMAND test_verification
          --gtest_filter=FullSpaceVerification.PaperFig2SetupConvergesToTheExactSolution)
-set_tests_properties(verification.fullspace_paper_fig2 PROPERTIES LABELS verification
+set_tests_properties(verification.fullspace_paper_fig2 PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 900)
 add_test(NAME verification.sponge_reflection COMMAND test_verification
          --gtest_filter=Sponge.AbsorbsTheWavefieldAtTheBoxSide)
-set_tests_properties(verification.sponge_reflection PROPERTIES LABELS verification
+set_tests_properties(verification.sponge_reflection PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 600)
 add_test(NAME verification.lamb_staircase_conforming COMMAND test_verification
          --gtest_filter=LambVerification.*)
-set_tests_properties(verification.lamb_staircase_conforming PROPERTIES LABELS verification
+set_tests_properties(verification.lamb_staircase_conforming PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 900)
-
 # The reference solvers against the exact solutions (full space: orders of convergence; Lamb).
 function(hpmseis_reference_verification name source)
   add_executable(${name} ${source})
@@ -24,10 +24,10 @@ endfunction()
 hpmseis_reference_verification(test_verification_fdm test_fdm_reference.cpp hpmseis_fdm
                                hpmseis_postproc)
 add_test(NAME verification.fdm_fullspace_lamb COMMAND test_verification_fdm)
-set_tests_properties(verification.fdm_fullspace_lamb PROPERTIES LABELS verification
+set_tests_properties(verification.fdm_fullspace_lamb PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 900)
 hpmseis_reference_verification(test_verification_fem test_fem_reference.cpp hpmseis_fem
                                hpmseis_mesher hpmseis_postproc)
 add_test(NAME verification.fem_fullspace_lamb COMMAND test_verification_fem)
-set_tests_properties(verification.fem_fullspace_lamb PROPERTIES LABELS verification
+set_tests_properties(verification.fem_fullspace_lamb PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 900)

@@ -1,0 +1,160 @@
+// `hpmseis run --method fdm`: the staggered-grid finite-difference reference on a box.
+#include <cmath>
+#include <memory>
+
+#include "cli/method_setup.hpp"
+#include "core/format.hpp"
+#include "solver/fdm/fdm_model.hpp"
+#include "solver/fdm/fdm_simulation.hpp"
+
+namespace hpmseis::app {
+namespace {
+
+/// Cells of size h across [a, b], or an InputError naming fdm.spacing.
+int cells_across(const Scene& scene, double a, double b, double h, const char* axis) {
+  const double n = (b - a) / h;
+  const double rounded = std::round(n);
+  if (rounded < 1.0 || std::fabs(n - rounded) > 1e-6 * std::max(1.0, n))
+    throw InputError(strprintf(
+        "%s: fdm.spacing: %s m does not divide the box's %s extent %s m (%.6g cells); the grid "
+        "lines must lie on the box sides. Set fdm.spacing (default particles.spacing) to a "
+        "divisor of %s m",
+        scene.where("fdm.spacing").c_str(), num(h).c_str(), axis, num(b - a).c_str(), n,
+        num(b - a).c_str()));
+  if (rounded > 2e9) throw InputError(scene.where("fdm.spacing") + ": fdm.spacing: too small");
+  return static_cast<int>(rounded);
+}
+
+}  // namespace
+
+MethodSetup setup_fdm(const Scene& scene, Discretisation& disc) {
+  MethodSetup s;
+  s.name = "fdm";
+  s.title = "FDM";
+  s.points = "grid nodes";
+  s.spacing = scene.fdm_spacing;
+  s.spacing_key = "fdm.spacing";
+  s.series = "grid";
+  const geometry::Domain& d = disc.domain;
+  if (scene.domain_type != "box")
+    throw InputError(strprintf(
+        "%s: domain.type = \"%s\": --method fdm models a box only (its free surface is flat, by "
+        "stress imaging on the grid lines); for a non-flat surface use --method fem (the "
+        "reference for topography) or --method hpm",
+        scene.where("domain.type").c_str(), scene.domain_type.c_str()));
+  check_source_resolution(scene, s.spacing, s.spacing_key, "grid nodes");
+
+  auto t0 = clock_type::now();
+  auto model = std::make_shared<solver::fdm::FdmModel>();
+  const double h = s.spacing;
+  model->grid.x0 = d.xmin;
+  model->grid.y0 = d.ymin;
+  model->grid.h = h;
+  model->grid.nx = cells_across(scene, d.xmin, d.xmax, h, "x");
+  model->grid.ny = cells_across(scene, d.ymin, d.ymax, h, "y");
+  model->order = scene.fdm_order == 2 ? solver::fdm::Order::second : solver::fdm::Order::fourth;
+  model->materials = scene.materials;
+  const auto nxn = static_cast<std::size_t>(model->grid.nx) + 1;
+  const auto nyn = static_cast<std::size_t>(model->grid.ny) + 1;
+  const double n_nodes = static_cast<double>(nxn) * static_cast<double>(nyn);
+  // sxx, syy, sxy, vx, vy, ux, uy, buoyancies and moduli: about 14 doubles per node.
+  const double need = n_nodes * 14.0 * sizeof(double);
+  const double avail = available_memory_bytes();
+  if (avail > 0.0 && need > 0.9 * avail)
+    throw InputError(strprintf(
+        "%s: fdm.spacing: %s m gives %.3g grid nodes, which need about %.1f GB of memory, but only "
+        "%.1f GB are available; use a larger fdm.spacing",
+        scene.where("fdm.spacing").c_str(), num(h).c_str(), n_nodes, need / 1e9, avail / 1e9));
+  model->material.assign(nxn * nyn, 0);
+  std::vector<std::size_t> per_material(scene.materials.size(), 0);
+  const bool layered = !d.interfaces.empty() || !d.regions.empty();
+  for (std::size_t j = 0; j < nyn; ++j)
+    for (std::size_t i = 0; i < nxn; ++i) {
+      std::int32_t m = 0;
+      if (layered) {
+        const std::string name = d.material_at(
+            {model->grid.x0 + static_cast<double>(i) * h, model->grid.y0 + static_cast<double>(j) * h});
+        for (std::size_t k = 0; k < scene.materials.size(); ++k)
+          if (!name.empty() && scene.materials[k].name == name) m = static_cast<std::int32_t>(k);
+      }
+      model->material[i + nxn * j] = m;
+      ++per_material[static_cast<std::size_t>(m)];
+    }
+  solver::fdm::validate(*model);
+  s.model = model;
+  s.wall.emplace_back("grid", seconds_since(t0));
+
+  t0 = clock_type::now();
+  solver::fdm::AbsorbingSides sides;
+  for (const auto& side : scene.box.absorbing_sides) {
+    if (side == "left") sides.left = true;
+    if (side == "right") sides.right = true;
+    if (side == "bottom") sides.bottom = true;
+    if (side == "top") sides.top = true;
+  }
+  const solver::SpongeProfile profile = sponge_profile(scene, d, h, s.spacing_key);
+  auto sim = with_time_keys(scene, [&] {
+    return std::make_unique<solver::fdm::FdmSimulation>(*model, disc.sources, disc.receivers,
+                                                        scene.time, sides, profile);
+  });
+  s.wall.emplace_back("set_up", seconds_since(t0));
+  s.n_points = nxn * nyn;
+  s.memory = static_cast<double>(sim->memory_bytes() + model->material.size() * sizeof(std::int32_t));
+
+  const int order = scene.fdm_order;
+  s.banner.push_back(strprintf(
+      "  method       staggered-grid finite differences, velocity-stress (Virieux 1986), "
+      "%s-order in space (%s), 2nd-order leap-frog in time; free surfaces by stress imaging "
+      "(Levander 1988)",
+      order == 4 ? "4th" : "2nd", order == 4 ? "Levander 1988: 9/8, -1/24" : "1, -1"));
+  s.banner.push_back(strprintf(
+      "  grid         %d x %d cells, h = %s m, %zu normal-stress nodes (x %s..%s, y %s..%s m)",
+      model->grid.nx, model->grid.ny, num(h).c_str(), nxn * nyn, num(d.xmin).c_str(),
+      num(d.xmax).c_str(), num(d.ymin).c_str(), num(d.ymax).c_str()));
+  for (std::size_t m = 0; m < scene.materials.size(); ++m) {
+    const auto& mt = scene.materials[m];
+    s.banner.push_back(strprintf(
+        "  material %zu   %s: vp %s m/s, vs %s m/s, rho %s kg/m^3 (Poisson %.3f), %zu nodes", m,
+        mt.name.c_str(), num(mt.vp).c_str(), num(mt.vs).c_str(), num(mt.rho).c_str(),
+        mt.poisson(), per_material[m]));
+  }
+  for (std::size_t k = 0; k < scene.sources.size(); ++k) {
+    const auto& src = scene.sources[k];
+    s.banner.push_back(strprintf(
+        "  source %zu     %s [%s, %s] amplitude %s %s at (%s, %s) m; Ricker f0 %s Hz, t0 %s s; "
+        "interpolated onto the vx and vy grids",
+        k, src.type == solver::SourceType::force ? "force" : "velocity injection",
+        num(src.direction.x).c_str(), num(src.direction.y).c_str(), num(src.amplitude).c_str(),
+        src.type == solver::SourceType::force ? "N/m" : "m/s", num(disc.sources[k].position.x).c_str(),
+        num(disc.sources[k].position.y).c_str(), num(src.wavelet.f0).c_str(),
+        num(src.wavelet.t0).c_str()));
+  }
+  if (sides.any())
+    s.banner.push_back(strprintf(
+        "  sponge       %s m wide along the absorbing sides, gamma_max %.4g 1/s (quadratic ramp, "
+        "v <- v exp(-gamma dt)); %zu velocity nodes",
+        num(profile.width).c_str(), profile.gamma_max, sim->sponge_nodes()));
+  if (sides.any()) {
+    s.summary["sponge"] = postproc::Json::object();
+    s.summary["sponge"]["width"] = profile.width;
+    s.summary["sponge"]["gamma_max"] = profile.gamma_max;
+    s.summary["sponge"]["n_points"] = sim->sponge_nodes();
+  }
+  s.summary["n_grid_nodes"] = nxn * nyn;
+  s.summary["fdm"] = postproc::Json::object();
+  s.summary["fdm"]["order"] = order;
+  s.summary["fdm"]["spacing"] = h;
+  s.summary["fdm"]["nx"] = model->grid.nx;
+  s.summary["fdm"]["ny"] = model->grid.ny;
+  for (std::size_t r = 0; r < scene.receivers.size(); ++r) {
+    s.receiver_notes.push_back(strprintf(
+        "interpolation: %s on the staggered vx and vy grids (h = %s m)",
+        order == 4 ? "4 x 4 cubic Lagrange (bilinear near the edges)" : "bilinear", num(h).c_str()));
+    s.receiver_fields.push_back(postproc::Json::object());
+  }
+  for (std::size_t k = 0; k < scene.sources.size(); ++k) s.source_fields.push_back(postproc::Json::object());
+  s.sim = std::move(sim);
+  return s;
+}
+
+}  // namespace hpmseis::app

@@ -1,0 +1,127 @@
+// `hpmseis run --method fem`: a gmsh quadrilateral mesh of the domain and the Q4 reference.
+#include <cmath>
+#include <memory>
+
+#include "cli/method_setup.hpp"
+#include "core/format.hpp"
+#include "mesher/quad_mesh.hpp"
+#include "solver/fem/fem_model.hpp"
+#include "solver/fem/fem_simulation.hpp"
+
+namespace hpmseis::app {
+namespace {
+
+// Mesh + model + fields: about 40 doubles per element on a structured mesh (measured ~300 B).
+constexpr double kBytesPerElement = 400.0;
+
+}  // namespace
+
+MethodSetup setup_fem(const Scene& scene, Discretisation& disc) {
+  MethodSetup s;
+  s.name = "fem";
+  s.title = "FEM";
+  s.points = "mesh nodes";
+  s.spacing = scene.fem_element_size;
+  s.spacing_key = "fem.element_size";
+  s.series = "mesh";
+  const geometry::Domain& d = disc.domain;
+  check_source_resolution(scene, s.spacing, s.spacing_key, "elements");
+  const double n_est = d.area() / (s.spacing * s.spacing);
+  const double avail = available_memory_bytes();
+  if (avail > 0.0 && n_est * kBytesPerElement > 0.9 * avail)
+    throw InputError(strprintf(
+        "%s: fem.element_size: %s m gives about %.3g elements, which need about %.1f GB of "
+        "memory, but only %.1f GB are available; use a larger fem.element_size",
+        scene.where("fem.element_size").c_str(), num(s.spacing).c_str(), n_est,
+        n_est * kBytesPerElement / 1e9, avail / 1e9));
+
+  auto t0 = clock_type::now();
+  mesher::MeshOptions options;
+  options.element_size = s.spacing;
+  for (const auto& m : scene.materials) options.materials.push_back(m.name);
+  options.gmsh_file = scene.gmsh_file;
+  const mesher::QuadMesh mesh = mesher::mesh_domain(d, options);
+  const mesher::MeshQuality quality = mesher::mesh_quality(mesh);
+  s.wall.emplace_back("meshing", seconds_since(t0));
+
+  t0 = clock_type::now();
+  auto model = std::make_shared<const solver::fem::FemModel>(mesh, scene.materials);
+  s.model = model;
+  s.wall.emplace_back("element_matrices", seconds_since(t0));
+
+  t0 = clock_type::now();
+  const solver::SpongeProfile profile = sponge_profile(scene, d, s.spacing, s.spacing_key);
+  const solver::Sponge sponge = sponge_on_points(profile, d, model->x, model->y);
+  auto sim = with_time_keys(scene, [&] {
+    return std::make_unique<solver::fem::FemSimulation>(*model, disc.sources, disc.receivers,
+                                                        scene.time, sponge);
+  });
+  s.wall.emplace_back("set_up", seconds_since(t0));
+  s.n_points = model->n_nodes();
+  s.memory = static_cast<double>(model->memory_bytes() + sim->memory_bytes());
+
+  std::vector<std::size_t> per_material(scene.materials.size(), 0);
+  for (std::int32_t m : mesh.material) ++per_material[static_cast<std::size_t>(m)];
+  s.banner.push_back(
+      "  method       finite elements: bilinear Q4, 2 x 2 Gauss points, row-sum lumped mass, "
+      "explicit central differences (kick-drift-kick), 2D plane strain");
+  s.banner.push_back(strprintf(
+      "  mesh         %zu elements, %zu nodes, %s; element size %s m (edges %s..%s m, angles "
+      "%.1f..%.1f deg, max aspect %.2f); %zu distinct element matrices",
+      mesh.n_elements(), mesh.n_nodes(), mesh.description.c_str(), num(s.spacing).c_str(),
+      num(quality.min_edge).c_str(), num(quality.max_edge).c_str(), quality.min_angle,
+      quality.max_angle, quality.max_aspect, model->matrices.size() / 64));
+  if (std::fabs(quality.area - d.area()) > 1e-6 * d.area())
+    s.banner.push_back(strprintf("  note         the mesh covers %.8g m^2 of the domain's %.8g m^2 "
+                                 "(its edges are chords of the curved boundary)",
+                                 quality.area, d.area()));
+  for (std::size_t m = 0; m < scene.materials.size(); ++m) {
+    const auto& mt = scene.materials[m];
+    s.banner.push_back(strprintf(
+        "  material %zu   %s: vp %s m/s, vs %s m/s, rho %s kg/m^3 (Poisson %.3f), %zu elements",
+        m, mt.name.c_str(), num(mt.vp).c_str(), num(mt.vs).c_str(), num(mt.rho).c_str(),
+        mt.poisson(), per_material[m]));
+  }
+  for (std::size_t k = 0; k < scene.sources.size(); ++k) {
+    const auto& src = scene.sources[k];
+    s.banner.push_back(strprintf(
+        "  source %zu     %s [%s, %s] amplitude %s %s at (%s, %s) m; Ricker f0 %s Hz, t0 %s s; "
+        "on the 4 nodes of element %zu (shape functions)",
+        k, src.type == solver::SourceType::force ? "force" : "velocity injection",
+        num(src.direction.x).c_str(), num(src.direction.y).c_str(), num(src.amplitude).c_str(),
+        src.type == solver::SourceType::force ? "N/m" : "m/s",
+        num(disc.sources[k].position.x).c_str(), num(disc.sources[k].position.y).c_str(),
+        num(src.wavelet.f0).c_str(), num(src.wavelet.t0).c_str(),
+        sim->source_couplings()[k].element));
+  }
+  describe_sponge(sim->sponge(), model->n_nodes(), "mesh nodes", s);
+  s.summary["n_mesh_nodes"] = model->n_nodes();
+  s.summary["n_elements"] = model->n_elements();
+  s.summary["fem"] = postproc::Json::object();
+  s.summary["fem"]["element_size"] = s.spacing;
+  s.summary["fem"]["mesh"] = mesh.description;
+  s.summary["fem"]["min_edge"] = quality.min_edge;
+  s.summary["fem"]["max_edge"] = quality.max_edge;
+  s.summary["fem"]["min_angle_deg"] = quality.min_angle;
+  s.summary["fem"]["distinct_element_matrices"] = model->matrices.size() / 64;
+  for (std::size_t r = 0; r < scene.receivers.size(); ++r) {
+    const auto& c = sim->receiver_couplings()[r];
+    s.receiver_notes.push_back(strprintf(
+        "interpolation: Q4 shape functions of element %zu%s", c.element,
+        c.distance > 0 ? strprintf(" (receiver %s m outside the mesh, projected onto its edge)",
+                                   num(c.distance).c_str()).c_str()
+                       : ""));
+    postproc::Json rj = postproc::Json::object();
+    rj["element"] = c.element;
+    s.receiver_fields.push_back(rj);
+  }
+  for (std::size_t k = 0; k < scene.sources.size(); ++k) {
+    postproc::Json sj = postproc::Json::object();
+    sj["element"] = sim->source_couplings()[k].element;
+    s.source_fields.push_back(sj);
+  }
+  s.sim = std::move(sim);
+  return s;
+}
+
+}  // namespace hpmseis::app

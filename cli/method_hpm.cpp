@@ -1,0 +1,155 @@
+// `hpmseis run --method hpm`: particles, the HPM model and its stepper.
+#include <cmath>
+#include <memory>
+
+#include "cli/method_setup.hpp"
+#include "core/format.hpp"
+#include "solver/hpm/hpm_model.hpp"
+#include "solver/hpm/hpm_simulation.hpp"
+
+namespace hpmseis::app {
+namespace {
+
+postproc::Json vec_json(double x, double y) {
+  postproc::Json a = postproc::Json::array();
+  a.push_back(x);
+  a.push_back(y);
+  return a;
+}
+
+}  // namespace
+
+void describe_sponge(const solver::Sponge& sp, std::size_t n_total, const std::string& points,
+                     MethodSetup& setup) {
+  if (sp.node.empty()) return;
+  const double share = static_cast<double>(sp.node.size()) / static_cast<double>(n_total);
+  setup.banner.push_back(strprintf(
+      "  sponge       %s m wide along the absorbing boundaries, gamma_max %.4g 1/s (quadratic "
+      "ramp, v <- v exp(-gamma dt)); %zu %s (%.1f %%)",
+      num(sp.width).c_str(), sp.gamma_max, sp.node.size(), points.c_str(), 100.0 * share));
+  if (share > 0.5)
+    setup.warnings.push_back(strprintf(
+        "the sponge covers %.0f %% of the %s; the model is small for a %s m sponge (narrow "
+        "boundary.width or enlarge the model)",
+        100.0 * share, points.c_str(), num(sp.width).c_str()));
+  setup.summary["sponge"] = postproc::Json::object();
+  setup.summary["sponge"]["width"] = sp.width;
+  setup.summary["sponge"]["gamma_max"] = sp.gamma_max;
+  setup.summary["sponge"]["n_points"] = sp.node.size();
+}
+
+MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
+  MethodSetup s;
+  s.name = "hpm";
+  s.title = "HPM";
+  s.points = "particles";
+  s.spacing = scene.spacing;
+  s.spacing_key = "particles.spacing";
+  s.series = "particles";
+  check_source_resolution(scene, scene.spacing, s.spacing_key, "particles");
+  fill_particles(scene, disc);
+  s.wall.emplace_back("particles", disc.seconds_particles);
+
+  auto t0 = clock_type::now();
+  auto model = std::make_shared<const solver::HpmModel>(disc.particles, scene.materials, scene.hpm);
+  s.model = model;
+  s.wall.emplace_back("neighbours_and_model", seconds_since(t0));
+  t0 = clock_type::now();
+  const solver::Sponge sponge = make_sponge(scene, disc);
+  auto sim = with_time_keys(scene, [&] {
+    return std::make_unique<solver::HpmSimulation>(*model, disc.sources, disc.receivers,
+                                                   scene.time, sponge);
+  });
+  s.wall.emplace_back("stability_estimate", seconds_since(t0));
+  const auto& p = disc.particles;
+  s.n_points = p.size();
+  s.memory = static_cast<double>(model->memory_bytes() + sim->memory_bytes()) +
+             static_cast<double>(p.size()) * (3 * sizeof(double) + 5);
+
+  s.banner.push_back(
+      "  method       Hamiltonian particle method (Takekawa et al. 2011), 2D plane strain, " +
+      std::string(scene.hpm.nonlinear ? "finite strain (Green-Lagrange, St Venant-Kirchhoff)"
+                                      : "small strain (linear elastic)"));
+  s.banner.push_back(strprintf(
+      "  particles    %zu, h = %s m, %s surface%s; influence radius %s h; weight %s", p.size(),
+      num(scene.spacing).c_str(),
+      scene.surface == particles::SurfaceMode::conforming ? "conforming" : "staircase",
+      scene.surface == particles::SurfaceMode::conforming
+          ? strprintf(" (%zu on the surface)", disc.fill.n_surface_particles).c_str()
+          : "",
+      num(scene.hpm.influence_radius).c_str(), solver::weight_name(scene.hpm.weight)));
+  s.banner.push_back(strprintf(
+      "  neighbours   min %zu / mean %.2f / max %zu per particle; %zu interior (stencil) + %zu "
+      "surface/irregular; max cond(A_i) %.3g",
+      model->min_neighbours, model->mean_neighbours, model->max_neighbours, model->n_regular(),
+      model->irregular.size(), model->max_condition_number));
+  for (std::size_t m = 0; m < scene.materials.size(); ++m) {
+    const auto& mt = scene.materials[m];
+    s.banner.push_back(strprintf(
+        "  material %zu   %s: vp %s m/s, vs %s m/s, rho %s kg/m^3 (Poisson %.3f, E %.4g Pa), %zu "
+        "particles",
+        m, mt.name.c_str(), num(mt.vp).c_str(), num(mt.vs).c_str(), num(mt.rho).c_str(),
+        mt.poisson(), mt.young(),
+        m < disc.fill.per_material.size() ? disc.fill.per_material[m] : std::size_t{0}));
+  }
+  s.banner.push_back(
+      scene.hpm.artificial_force_ratio > 0
+          ? strprintf("  artificial   E_hat = %s E (Kondo et al. 2010; C_i = %s V_i E_hat / tr A_i)",
+                      num(scene.hpm.artificial_force_ratio).c_str(),
+                      num(scene.hpm.artificial_force_factor).c_str())
+          : std::string("  artificial   off (E_hat = 0): expect zero-energy particle oscillations"));
+  for (std::size_t k = 0; k < scene.sources.size(); ++k) {
+    const auto& src = scene.sources[k];
+    s.banner.push_back(strprintf(
+        "  source %zu     %s [%s, %s] amplitude %s %s at (%s, %s) m; Ricker f0 %s Hz, t0 %s s; "
+        "spread over %zu particles",
+        k, src.type == solver::SourceType::force ? "force" : "velocity injection",
+        num(src.direction.x).c_str(), num(src.direction.y).c_str(), num(src.amplitude).c_str(),
+        src.type == solver::SourceType::force ? "N/m" : "m/s", num(src.position.x).c_str(),
+        num(src.position.y).c_str(), num(src.wavelet.f0).c_str(), num(src.wavelet.t0).c_str(),
+        sim->source_couplings()[k].particles.size()));
+  }
+  describe_sponge(sim->sponge(), p.size(), "particles", s);
+  if (!sim->sponge().node.empty()) {
+    // The sponge damps whatever it covers: say so when that is a source or a receiver.
+    std::vector<char> in(p.size(), 0);
+    for (std::int32_t i : sim->sponge().node) in[static_cast<std::size_t>(i)] = 1;
+    for (std::size_t k = 0; k < sim->source_couplings().size(); ++k)
+      if (in[sim->source_couplings()[k].nearest])
+        s.warnings.push_back(strprintf("source %zu lies inside the sponge: its waves are damped "
+                                       "at birth; narrow boundary.width or move the source", k));
+    for (std::size_t r = 0; r < sim->receiver_couplings().size(); ++r)
+      if (in[sim->receiver_couplings()[r].nearest])
+        s.warnings.push_back(strprintf("receiver '%s' lies inside the sponge: its seismogram is "
+                                       "damped", disc.receivers[r].name.c_str()));
+  }
+  if (scene.materials[0].vs == 0.0)
+    s.warnings.push_back("vs = 0 (a fluid): E = 0, so the artificial force (a ratio of E) is zero "
+                         "and nothing suppresses particle oscillations");
+
+  s.summary["n_particles"] = p.size();
+  s.summary["hpm"] = postproc::Json::object();
+  s.summary["hpm"]["influence_radius"] = scene.hpm.influence_radius;
+  s.summary["hpm"]["weight"] = solver::weight_name(scene.hpm.weight);
+  s.summary["hpm"]["artificial_force"] = scene.hpm.artificial_force_ratio;
+  s.summary["hpm"]["nonlinear"] = scene.hpm.nonlinear;
+  for (std::size_t r = 0; r < scene.receivers.size(); ++r) {
+    const auto& c = sim->receiver_couplings()[r];
+    s.receiver_notes.push_back(strprintf(
+        "interpolation: MLS about particle %zu at %s m from the receiver, %zu particles",
+        c.nearest, num(c.distance).c_str(), c.particles.size()));
+    postproc::Json rj = postproc::Json::object();
+    rj["nearest_particle"] = c.nearest;
+    rj["nearest_particle_position"] = vec_json(model->ref_x[c.nearest], model->ref_y[c.nearest]);
+    s.receiver_fields.push_back(rj);
+  }
+  for (std::size_t k = 0; k < scene.sources.size(); ++k) {
+    postproc::Json sj = postproc::Json::object();
+    sj["n_particles"] = sim->source_couplings()[k].particles.size();
+    s.source_fields.push_back(sj);
+  }
+  s.sim = std::move(sim);
+  return s;
+}
+
+}  // namespace hpmseis::app

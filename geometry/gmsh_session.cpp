@@ -1,0 +1,56 @@
+#include "geometry/gmsh_session.hpp"
+
+#include <gmsh.h>
+
+#include <fstream>
+#include <iterator>
+#include <regex>
+
+#include "core/error.hpp"
+
+namespace hpmseis::geometry {
+namespace {
+std::mutex gmsh_mutex;
+}  // namespace
+
+GmshSession::GmshSession() : lock_(gmsh_mutex) {
+  gmsh::initialize(0, nullptr, false);
+  gmsh::option::setNumber("General.Terminal", 0);     // silent (pitfall: it prints by default)
+  gmsh::option::setNumber("General.Verbosity", 1);    // errors only, into the logger
+  gmsh::option::setNumber("General.NumThreads", 1);   // deterministic meshes
+  gmsh::option::setNumber("Mesh.MaxNumThreads2D", 1);
+}
+
+GmshSession::~GmshSession() { gmsh::finalize(); }
+
+/// A .geo file is a gmsh script: refuse the commands that end the program or run others.
+void check_geo_script(const std::string& file) {
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Drop comments and strings before looking for the command words.
+  std::string code;
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    if (text.compare(k, 2, "//") == 0) {
+      while (k < text.size() && text[k] != '\n') ++k;
+    } else if (text.compare(k, 2, "/*") == 0) {
+      const std::size_t e = text.find("*/", k + 2);
+      k = e == std::string::npos ? text.size() : e + 1;
+    } else if (text[k] == '"') {
+      const std::size_t e = text.find('"', k + 1);
+      k = e == std::string::npos ? text.size() : e;
+      code += ' ';
+    } else {
+      code += text[k];
+    }
+  }
+  for (const char* word : {"SystemCall", "NonBlockingSystemCall", "Exit", "Abort", "OnelabRun",
+                           "Include", "Merge", "Shell"}) {
+    const std::regex re(std::string("\\b") + word + "\\b");
+    if (std::regex_search(code, re))
+      throw InputError(file + ": the .geo script uses '" + word +
+                       "'; hpmseis reads self-contained models and does not run commands that "
+                       "exit, include other files or start programs; remove it");
+  }
+}
+
+}  // namespace hpmseis::geometry

@@ -1,0 +1,26 @@
+#pragma once
+// gmsh keeps global state (one model at a time), so every use of the gmsh API in hpmseis (the
+// domain reader and the mesher) goes through one GmshSession: it holds a process-wide lock,
+// initialises gmsh silent and single-threaded (deterministic meshes) and finalises it on
+// destruction, also when the work in between throws.
+#include <mutex>
+#include <string>
+
+namespace hpmseis::geometry {
+
+class GmshSession {
+ public:
+  GmshSession();
+  ~GmshSession();
+  GmshSession(const GmshSession&) = delete;
+  GmshSession& operator=(const GmshSession&) = delete;
+
+ private:
+  std::unique_lock<std::mutex> lock_;
+};
+
+/// Throws InputError unless the .geo script at `file` is self-contained and harmless: no
+/// SystemCall, Exit, Include, Merge, OnelabRun, ... (comments and strings are ignored).
+void check_geo_script(const std::string& file);
+
+}  // namespace hpmseis::geometry
