@@ -1,5 +1,5 @@
 # Verification against exact solutions at production resolution (minutes, run alone).
-add_executable(test_verification test_fullspace.cpp test_sponge.cpp test_lamb.cpp)
+add_executable(test_verification test_fullspace.cpp test_sponge.cpp test_lamb.cpp test_hill.cpp)
 target_link_libraries(test_verification PRIVATE hpmseis_app GTest::gtest_main hpmseis_warnings)
 target_include_directories(test_verification PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_verification PRIVATE HPMSEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -15,6 +15,11 @@ add_test(NAME verification.lamb_staircase_conforming COMMAND test_verification
          --gtest_filter=LambVerification.*)
 set_tests_properties(verification.lamb_staircase_conforming PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 900)
+add_test(NAME verification.hill_hpm_vs_fem COMMAND test_verification
+         --gtest_filter=HillVerification.*)
+set_tests_properties(verification.hill_hpm_vs_fem PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
+                     RUN_SERIAL TRUE TIMEOUT 900)
+
 # The reference solvers against the exact solutions (full space: orders of convergence; Lamb).
 function(hpmseis_reference_verification name source)
   add_executable(${name} ${source})
