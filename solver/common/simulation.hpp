@@ -155,6 +155,8 @@ struct RunResult {
 class Simulation {
  public:
   virtual ~Simulation() = default;
+  Simulation(const Simulation&) = delete;  // solvers hold views into their own arrays
+  Simulation& operator=(const Simulation&) = delete;
 
   const TimeStepInfo& time_step() const { return info_; }
   /// Output cadence in steps (the time step is not affected): receivers every sample_every

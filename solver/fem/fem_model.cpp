@@ -1,8 +1,9 @@
-// GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's AVX-512 reductions
-// (avx512fintrin.h, _mm512_extractf64x4_pd); the pragma must precede every include that may
-// pull in the intrinsics headers.
+// GCC 12 reports a false -Wmaybe-uninitialized / -Wuninitialized inside Eigen's AVX-512
+// reductions (avx512fintrin.h, _mm512_extractf64x4_pd, _mm512_max_pd); the pragma must precede
+// every include that may pull in the intrinsics headers.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #include <Eigen/Dense>
 #pragma GCC diagnostic pop
 
@@ -13,6 +14,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 #include <unordered_map>
 
 #include "core/error.hpp"
@@ -128,7 +130,8 @@ void shape_functions(double xi, double eta, double n[4]) {
   for (int a = 0; a < 4; ++a) n[a] = 0.25 * (1.0 + kXi[a] * xi) * (1.0 + kEta[a] * eta);
 }
 
-FemModel::FemModel(const mesher::QuadMesh& mesh, const std::vector<Material>& materials)
+FemModel::FemModel(const mesher::QuadMesh& mesh, const std::vector<Material>& materials,
+                   ForceStorage storage)
     : x(mesh.x), y(mesh.y), quads(mesh.quads), material(mesh.material) {
   const std::size_t nn = x.size(), ne = material.size();
   if (y.size() != nn || quads.size() != 4 * ne)
@@ -217,13 +220,91 @@ FemModel::FemModel(const mesher::QuadMesh& mesh, const std::vector<Material>& ma
   for (std::size_t s = 0; s < quads.size(); ++s)
     node_slot[static_cast<std::size_t>(fill[static_cast<std::size_t>(quads[s])]++)] =
         static_cast<std::int32_t>(s);
+
+  const bool assemble =
+      storage == ForceStorage::assembled ||
+      (storage == ForceStorage::automatic && 4 * n_matrices() > ne);
+  if (assemble) assemble_stiffness();
+}
+
+void FemModel::assemble_stiffness() {
+  // Row i: the distinct nodes of the elements incident to i, ascending; each block summed over
+  // those elements in element (CSR slot) order. K_ji is summed over the same elements in the
+  // same order as K_ij and K_e is symmetric to the last bit, so K_ji = K_ij^T exactly: only the
+  // blocks with j >= i are stored, and a block j < i refers to block (j, i) of row j. Serial
+  // and deterministic.
+  const std::size_t nn = n_nodes();
+  k_begin.assign(nn + 1, 0);
+  k_lower_begin.assign(nn + 1, 0);
+  k_col.clear();
+  k_block.clear();
+  k_lower_col.clear();
+  k_lower_ref.clear();
+  k_col.reserve(5 * nn + 16);  // a structured interior row: 5 stored, 4 referenced blocks
+  k_block.reserve(4 * (5 * nn + 16));
+  k_lower_col.reserve(4 * nn + 16);
+  k_lower_ref.reserve(4 * nn + 16);
+  std::vector<std::int32_t> cols;
+  std::vector<double> blocks;
+  for (std::size_t i = 0; i < nn; ++i) {
+    cols.clear();
+    for (std::int64_t k = node_begin[i]; k < node_begin[i + 1]; ++k) {
+      const auto e = static_cast<std::size_t>(node_slot[static_cast<std::size_t>(k)]) / 4;
+      for (std::size_t b = 0; b < 4; ++b) cols.push_back(quads[4 * e + b]);
+    }
+    std::sort(cols.begin(), cols.end());
+    cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
+    blocks.assign(4 * cols.size(), 0.0);
+    for (std::int64_t k = node_begin[i]; k < node_begin[i + 1]; ++k) {
+      const auto s = static_cast<std::size_t>(node_slot[static_cast<std::size_t>(k)]);
+      const std::size_t e = s / 4, a = s % 4;
+      const double* ke = matrices.data() + 64 * static_cast<std::size_t>(element_matrix[e]);
+      for (std::size_t b = 0; b < 4; ++b) {
+        const auto j = std::lower_bound(cols.begin(), cols.end(), quads[4 * e + b]) - cols.begin();
+        double* blk = blocks.data() + 4 * static_cast<std::size_t>(j);
+        const double* r0 = ke + 8 * (2 * a) + 2 * b;
+        const double* r1 = ke + 8 * (2 * a + 1) + 2 * b;
+        blk[0] += r0[0];
+        blk[1] += r0[1];
+        blk[2] += r1[0];
+        blk[3] += r1[1];
+      }
+    }
+    const auto me = static_cast<std::int32_t>(i);
+    for (std::size_t c = 0; c < cols.size(); ++c) {
+      if (cols[c] < me) {
+        const auto j = static_cast<std::size_t>(cols[c]);
+        const auto first = k_col.begin() + k_begin[j], last = k_col.begin() + k_begin[j + 1];
+        const auto at = std::lower_bound(first, last, me);
+        if (at == last || *at != me)
+          throw std::logic_error("fem: assembled stiffness pattern is not symmetric");
+        const auto ref = at - k_col.begin();
+        if (ref > std::numeric_limits<std::int32_t>::max())
+          throw InputError("mesh: too many nodes for the assembled stiffness (2^31 blocks)");
+        k_lower_col.push_back(cols[c]);
+        k_lower_ref.push_back(static_cast<std::int32_t>(ref));
+      } else {
+        k_col.push_back(cols[c]);
+        k_block.insert(k_block.end(), blocks.begin() + static_cast<std::ptrdiff_t>(4 * c),
+                       blocks.begin() + static_cast<std::ptrdiff_t>(4 * c + 4));
+      }
+    }
+    k_begin[i + 1] = static_cast<std::int64_t>(k_col.size());
+    k_lower_begin[i + 1] = static_cast<std::int64_t>(k_lower_col.size());
+  }
+  k_col.shrink_to_fit();
+  k_block.shrink_to_fit();
+  k_lower_col.shrink_to_fit();
+  k_lower_ref.shrink_to_fit();
 }
 
 std::size_t FemModel::memory_bytes() const {
-  return sizeof(double) * (x.size() + y.size() + inv_mass.size() + matrices.size()) +
+  return sizeof(double) * (x.size() + y.size() + inv_mass.size() + matrices.size() +
+                           k_block.size()) +
          sizeof(std::int32_t) * (quads.size() + material.size() + element_matrix.size() +
-                                 node_slot.size()) +
-         sizeof(std::int64_t) * node_begin.size();
+                                 node_slot.size() + k_col.size() + k_lower_col.size() +
+                                 k_lower_ref.size()) +
+         sizeof(std::int64_t) * (node_begin.size() + k_begin.size() + k_lower_begin.size());
 }
 
 namespace {

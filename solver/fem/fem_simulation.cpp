@@ -34,6 +34,7 @@ FemSimulation::FemSimulation(const FemModel& model, std::vector<PointSource> sou
   for (std::size_t s = 0; s < sources_.size(); ++s)
     source_coupling_.push_back(couple(sources_[s].position.x, sources_[s].position.y,
                                       strprintf("[[source]] %zu", s)));
+  for (const NodeCoupling& c : source_coupling_) source_weights_.push_back({c.nodes, c.weights, 4});
   for (const Receiver& r : receivers_)
     receiver_coupling_.push_back(couple(r.position.x, r.position.y, "receiver '" + r.name + "'"));
 
@@ -55,7 +56,7 @@ FemSimulation::FemSimulation(const FemModel& model, std::vector<PointSource> sou
   vy_.assign(n, 0.0);
   ax_.assign(n, 0.0);
   ay_.assign(n, 0.0);
-  fe_.assign(8 * model_.n_elements(), 0.0);
+  if (!model_.assembled()) fe_.assign(8 * model_.n_elements(), 0.0);
   // At rest and unstrained: a^0 holds f^ext(0) / m.
   element_forces();
   gather_acceleration();
@@ -140,9 +141,45 @@ inline void node_acceleration(std::ptrdiff_t i, const std::int64_t* begin,
   a_y = -fy * im[i];
 }
 
+/// Pointers to the model's assembled K (symmetric block storage, see FemModel).
+struct AssembledK {
+  const std::int64_t* begin;
+  const std::int32_t* col;
+  const double* blk;
+  const std::int64_t* lo_begin;
+  const std::int32_t* lo_col;
+  const std::int32_t* lo_ref;
+  explicit AssembledK(const FemModel& m)
+      : begin(m.k_begin.data()), col(m.k_col.data()), blk(m.k_block.data()),
+        lo_begin(m.k_lower_begin.data()), lo_col(m.k_lower_col.data()),
+        lo_ref(m.k_lower_ref.data()) {}
+};
+
+/// (K u)_i from the assembled row i, summed over j ascending: the blocks j < i as the
+/// transposes of K_ji, then the stored blocks j >= i.
+inline void node_force_assembled(std::ptrdiff_t i, const AssembledK& k, const double* ux,
+                                 const double* uy, double& fx, double& fy) {
+  double sx = 0.0, sy = 0.0;
+  for (std::int64_t p = k.lo_begin[i]; p < k.lo_begin[i + 1]; ++p) {
+    const double* b = k.blk + 4 * static_cast<std::int64_t>(k.lo_ref[p]);
+    const double u = ux[k.lo_col[p]], v = uy[k.lo_col[p]];
+    sx += b[0] * u + b[2] * v;
+    sy += b[1] * u + b[3] * v;
+  }
+  for (std::int64_t p = k.begin[i]; p < k.begin[i + 1]; ++p) {
+    const double* b = k.blk + 4 * p;
+    const double u = ux[k.col[p]], v = uy[k.col[p]];
+    sx += b[0] * u + b[1] * v;
+    sy += b[2] * u + b[3] * v;
+  }
+  fx = sx;
+  fy = sy;
+}
+
 }  // namespace
 
 void FemSimulation::element_forces() {
+  if (model_.assembled()) return;  // no element force buffer
   const auto ne = static_cast<std::ptrdiff_t>(model_.n_elements());
 #pragma omp parallel
   {
@@ -156,6 +193,22 @@ void FemSimulation::element_forces() {
 
 void FemSimulation::gather_acceleration() {
   const auto n = static_cast<std::ptrdiff_t>(model_.n_nodes());
+  if (model_.assembled()) {
+    const AssembledK kk(model_);
+    const double* im = model_.inv_mass.data();
+#pragma omp parallel
+    {
+      flush_subnormals_to_zero();
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t i = 0; i < n; ++i) {
+        double fx, fy;
+        node_force_assembled(i, kk, ux_.data(), uy_.data(), fx, fy);
+        ax_[static_cast<std::size_t>(i)] = -fx * im[i];
+        ay_[static_cast<std::size_t>(i)] = -fy * im[i];
+      }
+    }
+    return;
+  }
 #pragma omp parallel
   {
     flush_subnormals_to_zero();
@@ -184,6 +237,33 @@ void FemSimulation::internal_step(double dt) {
   double* ay = ay_.data();
   const auto n = static_cast<std::ptrdiff_t>(model_.n_nodes());
   const auto ne = static_cast<std::ptrdiff_t>(model_.n_elements());
+  if (model_.assembled()) {
+    // Two static loops: kick and drift, then a^{n+1} = -(K u)_i / m_i row by row and the
+    // closing half kick (no element force buffer).
+    const AssembledK kk(model_);
+#pragma omp parallel
+    {
+      flush_subnormals_to_zero();
+#pragma omp for simd schedule(static)
+      for (std::ptrdiff_t i = 0; i < n; ++i) {
+        vx[i] += half_dt * ax[i];
+        vy[i] += half_dt * ay[i];
+        ux[i] += dt * vx[i];
+        uy[i] += dt * vy[i];
+      }
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t i = 0; i < n; ++i) {
+        double fx, fy;
+        node_force_assembled(i, kk, ux, uy, fx, fy);
+        const double a_x = -fx * im[i], a_y = -fy * im[i];
+        ax[i] = a_x;
+        ay[i] = a_y;
+        vx[i] += half_dt * a_x;
+        vy[i] += half_dt * a_y;
+      }
+    }
+    return;
+  }
   // One parallel region, three static loops (the implicit barriers order them). Chunking the
   // passes so that element forces are gathered while still in cache was tried and was slower
   // on 2 cores (barrier cost): at 1e6 elements 5.4e7 element-steps/s with 16384-element chunks,
@@ -215,48 +295,13 @@ void FemSimulation::internal_step(double dt) {
 }
 
 void FemSimulation::apply_sources(double t, bool kick) {
-  const double half_dt = 0.5 * info_.dt;
-  for (std::size_t s = 0; s < sources_.size(); ++s) {
-    const PointSource& src = sources_[s];
-    const NodeCoupling& c = source_coupling_[s];
-    const double amp = src.amplitude * src.wavelet.value(t);
-    for (std::size_t q = 0; q < 4; ++q) {
-      if (c.weights[q] == 0.0) continue;
-      const std::size_t k = c.nodes[q];
-      if (src.type == SourceType::force) {
-        // f_k = N_k F(t): acceleration N_k F / m_k, and its share of the closing half kick.
-        const double dax = c.weights[q] * amp * src.direction.x * model_.inv_mass[k];
-        const double day = c.weights[q] * amp * src.direction.y * model_.inv_mass[k];
-        ax_[k] += dax;
-        ay_[k] += day;
-        if (kick) {
-          vx_[k] += half_dt * dax;
-          vy_[k] += half_dt * day;
-        }
-      } else if (kick) {
-        // Injected velocity; its kinetic energy counts as source work.
-        const double dvx = c.weights[q] * amp * src.direction.x;
-        const double dvy = c.weights[q] * amp * src.direction.y;
-        const double m = 1.0 / model_.inv_mass[k];
-        source_work_ += m * (vx_[k] * dvx + vy_[k] * dvy + 0.5 * (dvx * dvx + dvy * dvy));
-        vx_[k] += dvx;
-        vy_[k] += dvy;
-      }
-    }
-  }
+  apply_point_sources(sources_, source_weights_, t, 0.5 * info_.dt, kick,
+                      {vx_.data(), vy_.data(), ax_.data(), ay_.data(), model_.inv_mass.data()},
+                      source_work_);
 }
 
 double FemSimulation::source_power(double t) const {
-  double p = 0.0;
-  for (std::size_t s = 0; s < sources_.size(); ++s) {
-    const PointSource& src = sources_[s];
-    if (src.type != SourceType::force) continue;
-    const NodeCoupling& c = source_coupling_[s];
-    const double amp = src.amplitude * src.wavelet.value(t);
-    p += amp * (src.direction.x * c.interpolate(vx_.data()) +
-                src.direction.y * c.interpolate(vy_.data()));
-  }
-  return p;
+  return point_source_power(sources_, source_weights_, t, vx_.data(), vy_.data());
 }
 
 double FemSimulation::source_power_half(double t, double half_dt) const {
@@ -321,9 +366,21 @@ EnergyRecord FemSimulation::energy() {
   e.kinetic = deterministic_sum(ux_.size(), [&](std::size_t i) {
     return 0.5 * (vx[i] * vx[i] + vy[i] * vy[i]) / im[i];
   });
-  // 1/2 u^T K u = 1/2 sum_e u_e . f_e with the element forces of the current u.
   const double* ux = ux_.data();
   const double* uy = uy_.data();
+  if (model_.assembled()) {
+    // 1/2 u^T K u = 1/2 sum_i u_i . (K u)_i with the assembled rows.
+    const AssembledK kk(model_);
+    e.elastic = 0.5 * deterministic_sum(ux_.size(), [&](std::size_t i) {
+      double fx, fy;
+      node_force_assembled(static_cast<std::ptrdiff_t>(i), kk, ux, uy, fx, fy);
+      return ux[i] * fx + uy[i] * fy;
+    });
+    e.source_work = source_work_;
+    e.sponge_loss = sponge_loss_;
+    return e;
+  }
+  // 1/2 u^T K u = 1/2 sum_e u_e . f_e with the element forces of the current u.
   const double* fe = fe_.data();
   const std::int32_t* quads = model_.quads.data();
   e.elastic = 0.5 * deterministic_sum(model_.n_elements(), [&](std::size_t el) {

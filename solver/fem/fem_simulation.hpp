@@ -2,14 +2,18 @@
 // Explicit central differences for M a = f_ext - K u with lumped M, written as kick-drift-kick
 // (the same Stormer-Verlet as HPM, so velocities are synchronised with displacements at t^n):
 //   v^{n+1/2} = v^n + (dt/2) a^n,  u^{n+1} = u^n + dt v^{n+1/2},  v^{n+1} = v^{n+1/2} + (dt/2) a^{n+1}.
-// The internal force is computed element by element (f_e = K_e u_e) and gathered per node in a
-// fixed order, so results are bitwise identical for any thread count. Point forces and
+// The internal force is computed element by element (f_e = K_e u_e, shared matrices) and gathered
+// per node in a fixed order, or, when most element matrices are distinct, row by row from the
+// assembled symmetric block K (FemModel::assembled(), see fem_model.hpp: no element force
+// buffer, about half the memory traffic). Either way each node's force is summed in a fixed
+// order, so results are bitwise identical for any thread count. Point forces and
 // receivers use the shape functions of the element that contains the point (the adjoint pair).
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "solver/common/point_sources.hpp"
 #include "solver/common/simulation.hpp"
 #include "solver/fem/fem_model.hpp"
 
@@ -54,10 +58,12 @@ class FemSimulation final : public Simulation {
   std::vector<PointSource> sources_;
   Sponge sponge_;
   std::vector<NodeCoupling> source_coupling_, receiver_coupling_;
+  std::vector<NodalWeights> source_weights_;  ///< views of source_coupling_
 
   NodeCoupling couple(double px, double py, const std::string& what) const;
-  void element_forces();  ///< fe_ = K_e u_e for every element (set-up)
-  /// a = -f / m from the element forces (per-node gather in CSR order; set-up).
+  void element_forces();  ///< fe_ = K_e u_e for every element (set-up; no-op when assembled)
+  /// a = -f / m from the element forces (per-node gather in CSR order) or the assembled K
+  /// (set-up).
   void gather_acceleration();
   /// One step's opening half kick and drift, element forces, and the gather with the closing
   /// half kick of the internal force, in one parallel region.
@@ -71,7 +77,8 @@ class FemSimulation final : public Simulation {
 
   std::vector<double> sponge_factor_;             ///< exp(-gamma dt)
   std::vector<double> ux_, uy_, vx_, vy_, ax_, ay_;  ///< per node
-  std::vector<double> fe_;  ///< per element: K_e u_e (8 values, dofs ux0 uy0 ux1 uy1 ...)
+  /// Per element: K_e u_e (8 values, dofs ux0 uy0 ux1 uy1 ...); empty with the assembled K.
+  std::vector<double> fe_;
   double source_work_ = 0.0, sponge_loss_ = 0.0;
 };
 

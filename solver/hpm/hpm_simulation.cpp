@@ -27,6 +27,8 @@ HpmSimulation::HpmSimulation(const HpmModel& model, std::vector<PointSource> sou
   for (std::size_t s = 0; s < sources_.size(); ++s)
     source_coupling_.push_back(
         couple_point(model_, sources_[s].position, strprintf("[[source]] %zu", s)));
+  for (const PointCoupling& c : source_coupling_)
+    source_weights_.push_back({c.particles.data(), c.weights.data(), c.particles.size()});
   for (const Receiver& r : receivers_)
     receiver_coupling_.push_back(couple_point(model_, r.position, "receiver '" + r.name + "'"));
 
@@ -73,47 +75,13 @@ void HpmSimulation::compute_acceleration(double t) {
 }
 
 void HpmSimulation::apply_sources(double t, bool kick) {
-  const double half_dt = 0.5 * info_.dt;
-  for (std::size_t s = 0; s < sources_.size(); ++s) {
-    const PointSource& src = sources_[s];
-    const PointCoupling& c = source_coupling_[s];
-    const double amp = src.amplitude * src.wavelet.value(t);
-    for (std::size_t q = 0; q < c.particles.size(); ++q) {
-      const std::size_t k = c.particles[q];
-      if (src.type == SourceType::force) {
-        // f_k = N_k F(t): acceleration N_k F / m_k, and its share of the closing half kick.
-        const double dax = c.weights[q] * amp * src.direction.x * model_.inv_mass[k];
-        const double day = c.weights[q] * amp * src.direction.y * model_.inv_mass[k];
-        ax_[k] += dax;
-        ay_[k] += day;
-        if (kick) {
-          vx_[k] += half_dt * dax;
-          vy_[k] += half_dt * day;
-        }
-      } else if (kick) {
-        // Injected velocity; its kinetic energy counts as source work.
-        const double dvx = c.weights[q] * amp * src.direction.x;
-        const double dvy = c.weights[q] * amp * src.direction.y;
-        const double m = 1.0 / model_.inv_mass[k];
-        source_work_ += m * (vx_[k] * dvx + vy_[k] * dvy + 0.5 * (dvx * dvx + dvy * dvy));
-        vx_[k] += dvx;
-        vy_[k] += dvy;
-      }
-    }
-  }
+  apply_point_sources(sources_, source_weights_, t, 0.5 * info_.dt, kick,
+                      {vx_.data(), vy_.data(), ax_.data(), ay_.data(), model_.inv_mass.data()},
+                      source_work_);
 }
 
 double HpmSimulation::source_power(double t) const {
-  double p = 0.0;
-  for (std::size_t s = 0; s < sources_.size(); ++s) {
-    const PointSource& src = sources_[s];
-    if (src.type != SourceType::force) continue;
-    const PointCoupling& c = source_coupling_[s];
-    const double amp = src.amplitude * src.wavelet.value(t);
-    p += amp * (src.direction.x * c.interpolate(vx_.data()) +
-                src.direction.y * c.interpolate(vy_.data()));
-  }
-  return p;
+  return point_source_power(sources_, source_weights_, t, vx_.data(), vy_.data());
 }
 
 void HpmSimulation::step() {

@@ -14,6 +14,7 @@
 #include "solver/hpm/hpm_model.hpp"
 #include "solver/hpm/point_coupling.hpp"
 #include "solver/hpm/stability.hpp"
+#include "solver/common/point_sources.hpp"
 #include "solver/common/simulation.hpp"
 
 namespace hpmseis::solver {
@@ -50,6 +51,7 @@ class HpmSimulation final : public Simulation {
   Sponge sponge_;
   std::vector<double> sponge_factor_;  ///< exp(-gamma dt)
   std::vector<PointCoupling> source_coupling_, receiver_coupling_;
+  std::vector<NodalWeights> source_weights_;  ///< views of source_coupling_
 
   std::vector<double> ux_, uy_, vx_, vy_, ax_, ay_;
   HpmScratch scratch_;

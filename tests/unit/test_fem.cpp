@@ -461,9 +461,13 @@ TEST(FemSimulation, ReciprocityOfTheDiscreteGreensFunction) {
   EXPECT_LT(diff / peak, 1e-9);
 }
 
-TEST(FemSimulation, OneAndTwoThreadsGiveBitwiseIdenticalResults) {
-  // 18700 elements: two chunks of the fused step.
-  const FemModel m(quad_grid(170, 110, 1.0, 0.0, -60.0, distorted(1.0, 170.0, 110.0)), {kRock});
+class FemThreads : public ::testing::TestWithParam<ForceStorage> {};
+
+TEST_P(FemThreads, OneAndTwoThreadsGiveBitwiseIdenticalResults) {
+  // 18700 elements: two chunks of the fused step; both ways of applying K.
+  const FemModel m(quad_grid(170, 110, 1.0, 0.0, -60.0, distorted(1.0, 170.0, 110.0)), {kRock},
+                   GetParam());
+  EXPECT_EQ(m.assembled(), GetParam() == ForceStorage::assembled);
   auto run = [&](int threads, std::vector<double>& ux, std::vector<ReceiverSample>& s,
                  EnergyRecord& e) {
     omp_set_num_threads(threads);
@@ -504,6 +508,117 @@ TEST(FemSimulation, OneAndTwoThreadsGiveBitwiseIdenticalResults) {
   EXPECT_EQ(e1.sponge_loss, e2.sponge_loss);
   EXPECT_GT(e1.sponge_loss, 0.0);
   EXPECT_GT(std::fabs(s1.back().vx) + std::fabs(s1.back().vy), 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Fem, FemThreads,
+                         ::testing::Values(ForceStorage::element, ForceStorage::assembled));
+
+TEST(FemModel, AutomaticStorageAssemblesOnlyMostlyDistinctMeshes) {
+  QuadGridOptions o;
+  o.material = [](double x, double) { return x < 5.0 ? 0 : 1; };
+  EXPECT_FALSE(FemModel(quad_grid(10, 8, 1.0, 0.0, 0.0, o), {kRock, kSoft}).assembled());
+  const FemModel d(quad_grid(10, 8, 1.0, 0.0, 0.0, distorted(1.0, 10.0, 8.0)), {kRock});
+  EXPECT_TRUE(d.assembled());
+  EXPECT_GT(d.memory_bytes(),
+            FemModel(quad_grid(10, 8, 1.0, 0.0, 0.0, distorted(1.0, 10.0, 8.0)), {kRock},
+                     ForceStorage::element)
+                .memory_bytes());
+}
+
+TEST(FemModel, AssembledStiffnessIsTheSumOfTheElementMatrices) {
+  // Row i of the symmetric block storage (lower blocks as transposes of stored upper ones)
+  // against the element-by-element K u of the same model, on a distorted two-material mesh.
+  QuadGridOptions o = distorted(1.0, 9.0, 7.0);
+  o.material = [](double x, double) { return x < 4.0 ? 0 : 1; };
+  const FemModel m(quad_grid(9, 7, 1.0, 0.0, 0.0, o), {kRock, kSoft}, ForceStorage::assembled);
+  ASSERT_TRUE(m.assembled());
+  ASSERT_EQ(m.k_begin.size(), m.n_nodes() + 1);
+  ASSERT_EQ(m.k_lower_begin.size(), m.n_nodes() + 1);
+  // Interior nodes couple to 9 nodes: 5 stored (j >= i, the diagonal first), 4 referenced.
+  const std::size_t interior = hpmseis::testing::grid_node(9, 4, 3);
+  EXPECT_EQ(m.k_begin[interior + 1] - m.k_begin[interior], 5);
+  EXPECT_EQ(m.k_lower_begin[interior + 1] - m.k_lower_begin[interior], 4);
+  EXPECT_EQ(m.k_col[static_cast<std::size_t>(m.k_begin[interior])],
+            static_cast<std::int32_t>(interior));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> r(-1.0, 1.0);
+  std::vector<double> u(2 * m.n_nodes()), f;
+  for (double& v : u) v = r(rng);
+  assembled_force(m, u, f);
+  double worst = 0.0, fmax = 0.0;
+  for (std::size_t i = 0; i < m.n_nodes(); ++i) {
+    double fx = 0.0, fy = 0.0;
+    for (auto p = m.k_lower_begin[i]; p < m.k_lower_begin[i + 1]; ++p) {
+      const auto j = static_cast<std::size_t>(m.k_lower_col[static_cast<std::size_t>(p)]);
+      EXPECT_LT(j, i);
+      const auto ref = static_cast<std::size_t>(m.k_lower_ref[static_cast<std::size_t>(p)]);
+      EXPECT_EQ(static_cast<std::size_t>(m.k_col[ref]), i);  // block (j, i) of row j
+      const double* b = m.k_block.data() + 4 * ref;
+      fx += b[0] * u[2 * j] + b[2] * u[2 * j + 1];
+      fy += b[1] * u[2 * j] + b[3] * u[2 * j + 1];
+    }
+    for (auto p = m.k_begin[i]; p < m.k_begin[i + 1]; ++p) {
+      const auto j = static_cast<std::size_t>(m.k_col[static_cast<std::size_t>(p)]);
+      EXPECT_GE(j, i);
+      const double* b = m.k_block.data() + 4 * static_cast<std::size_t>(p);
+      fx += b[0] * u[2 * j] + b[1] * u[2 * j + 1];
+      fy += b[2] * u[2 * j] + b[3] * u[2 * j + 1];
+    }
+    worst = std::max({worst, std::fabs(fx - f[2 * i]), std::fabs(fy - f[2 * i + 1])});
+    fmax = std::max({fmax, std::fabs(f[2 * i]), std::fabs(f[2 * i + 1])});
+  }
+  EXPECT_GT(fmax, 0.0);
+  EXPECT_LT(worst, 1e-13 * fmax);
+}
+
+TEST(FemSimulation, AssembledAndElementStorageAgreeToRoundOff) {
+  QuadGridOptions o = distorted(1.0, 40.0, 30.0);
+  o.material = [](double x, double) { return x < 20.0 ? 0 : 1; };
+  const auto mesh = quad_grid(40, 30, 1.0, 0.0, -30.0, o);
+  const FemModel me(mesh, {kRock, kSoft}, ForceStorage::element);
+  const FemModel ma(mesh, {kRock, kSoft}, ForceStorage::assembled);
+  auto run = [](const FemModel& m, std::vector<double>& ux, std::vector<ReceiverSample>& s,
+                EnergyRecord& e) {
+    PointSource src;
+    src.position = {12.3, -14.2};
+    src.amplitude = 1e6;
+    src.wavelet = {WaveletType::ricker, 300.0, 0.005};
+    TimeSettings ts;
+    ts.duration = 0.012;
+    FemSimulation sim(m, {src}, {{"R", {30.0, -10.0}}}, ts);
+    for (std::size_t k = 0; k < sim.time_step().n_steps; ++k) {
+      sim.step();
+      s.push_back(sim.sample_receivers()[0]);
+    }
+    e = sim.energy();
+    const FieldView f = sim.fields();
+    ux.assign(f.ux, f.ux + f.n);
+  };
+  std::vector<double> ue, ua;
+  std::vector<ReceiverSample> se, sa;
+  EnergyRecord ee, ea;
+  run(me, ue, se, ee);
+  run(ma, ua, sa, ea);
+  ASSERT_EQ(ue.size(), ua.size());
+  double umax = 0.0, du = 0.0;
+  for (std::size_t i = 0; i < ue.size(); ++i) {
+    umax = std::max(umax, std::fabs(ue[i]));
+    du = std::max(du, std::fabs(ue[i] - ua[i]));
+  }
+  double vmax = 0.0, dv = 0.0;
+  ASSERT_EQ(se.size(), sa.size());
+  for (std::size_t k = 0; k < se.size(); ++k) {
+    vmax = std::max({vmax, std::fabs(se[k].vx), std::fabs(se[k].vy)});
+    dv = std::max({dv, std::fabs(se[k].vx - sa[k].vx), std::fabs(se[k].vy - sa[k].vy)});
+  }
+  std::printf("element vs assembled K: max |du| / max |u| %.2e, receiver %.2e\n", du / umax,
+              dv / vmax);
+  EXPECT_GT(umax, 0.0);
+  EXPECT_GT(vmax, 0.0);
+  EXPECT_LT(du, 1e-10 * umax);
+  EXPECT_LT(dv, 1e-10 * vmax);
+  EXPECT_NEAR(ea.elastic, ee.elastic, 1e-10 * ee.total());
+  EXPECT_NEAR(ea.kinetic, ee.kinetic, 1e-10 * ee.total());
 }
 
 TEST(FemSimulation, FieldsAreTheMeshNodesAndQuads) {

@@ -1,0 +1,44 @@
+#pragma once
+// Point sources on nodal unknowns (particles of HPM, mesh nodes of FEM): a source couples to
+// nodes k with weights N_k (sum 1; the receivers' interpolation weights, so the pair is
+// adjoint). A force F(t) = amplitude s(t) direction adds the acceleration N_k F / m_k; a
+// velocity source (the paper's injection) adds N_k amplitude s(t) direction to v_k after the
+// closing half kick, and its kinetic energy counts as source work.
+#include <cstddef>
+#include <vector>
+
+#include "solver/common/simulation.hpp"
+
+namespace hpmseis::solver {
+
+/// A point's nodes and weights (views into the solver's own coupling).
+struct NodalWeights {
+  const std::size_t* nodes = nullptr;
+  const double* weights = nullptr;
+  std::size_t n = 0;
+  double interpolate(const double* f) const {
+    double s = 0.0;
+    for (std::size_t q = 0; q < n; ++q) s += weights[q] * f[nodes[q]];
+    return s;
+  }
+};
+
+/// The nodal fields a source acts on (m/s, m/s^2).
+struct NodalState {
+  double *vx, *vy, *ax, *ay;
+  const double* inv_mass;  ///< 1 / m_k
+};
+
+/// Adds the force sources' accelerations at time t to a, and with `kick` their share of the
+/// closing half kick (dt/2) to v; with `kick`, applies the velocity sources and adds their
+/// kinetic energy m (v . dv + |dv|^2 / 2) to `source_work`.
+void apply_point_sources(const std::vector<PointSource>& sources,
+                         const std::vector<NodalWeights>& coupling, double t, double half_dt,
+                         bool kick, NodalState state, double& source_work);
+
+/// sum over the force sources of F(t) . v(x_source): the power they deliver (W/m).
+double point_source_power(const std::vector<PointSource>& sources,
+                          const std::vector<NodalWeights>& coupling, double t, const double* vx,
+                          const double* vy);
+
+}  // namespace hpmseis::solver
