@@ -99,7 +99,7 @@ MethodSetup setup_fdm(const Scene& scene, Discretisation& disc) {
   });
   s.wall.emplace_back("set_up", seconds_since(t0));
   s.n_points = nxn * nyn;
-  s.memory = static_cast<double>(sim->memory_bytes() + model->material.size() * sizeof(std::int32_t));
+  s.model_memory = static_cast<double>(model->material.size() * sizeof(std::int32_t));
 
   const int order = scene.fdm_order;
   s.banner.push_back(strprintf(
@@ -129,16 +129,40 @@ MethodSetup setup_fdm(const Scene& scene, Discretisation& disc) {
         num(disc.sources[k].position.y).c_str(), num(src.wavelet.f0).c_str(),
         num(src.wavelet.t0).c_str()));
   }
-  if (sides.any())
+  if (sides.any()) {
+    const auto& g = model->grid;
+    const double n_velocity = static_cast<double>(g.nx) * (g.ny + 1.0) + (g.nx + 1.0) * g.ny;
+    const double share = static_cast<double>(sim->sponge_nodes()) / n_velocity;
     s.banner.push_back(strprintf(
         "  sponge       %s m wide along the absorbing sides, gamma_max %.4g 1/s (quadratic ramp, "
-        "v <- v exp(-gamma dt)); %zu velocity nodes",
-        num(profile.width).c_str(), profile.gamma_max, sim->sponge_nodes()));
-  if (sides.any()) {
+        "v <- v exp(-gamma dt)); %zu velocity nodes (%.1f %%)",
+        num(profile.width).c_str(), profile.gamma_max, sim->sponge_nodes(), 100.0 * share));
+    if (share > 0.5)
+      s.warnings.push_back(strprintf(
+          "the sponge covers %.0f %% of the velocity nodes; the model is small for a %s m "
+          "sponge (narrow boundary.width or enlarge the model)",
+          100.0 * share, num(profile.width).c_str()));
+    // Distance of a point to the nearest absorbing side: inside the width it is damped.
+    auto damped = [&](Vec2 p) {
+      double dist = INFINITY;
+      if (sides.left) dist = std::min(dist, p.x - g.x0);
+      if (sides.right) dist = std::min(dist, g.xmax() - p.x);
+      if (sides.bottom) dist = std::min(dist, p.y - g.y0);
+      if (sides.top) dist = std::min(dist, g.ymax() - p.y);
+      return profile.gamma(dist) > 0.0;
+    };
+    for (std::size_t k = 0; k < disc.sources.size(); ++k)
+      if (damped(disc.sources[k].position))
+        s.warnings.push_back(strprintf("source %zu lies inside the sponge: its waves are damped "
+                                       "at birth; narrow boundary.width or move the source", k));
+    for (const auto& r : disc.receivers)
+      if (damped(r.position))
+        s.warnings.push_back("receiver '" + r.name + "' lies inside the sponge: its seismogram "
+                             "is damped");
     s.summary["sponge"] = postproc::Json::object();
     s.summary["sponge"]["width"] = profile.width;
     s.summary["sponge"]["gamma_max"] = profile.gamma_max;
-    s.summary["sponge"]["n_points"] = sim->sponge_nodes();
+    s.summary["sponge"]["n_velocity_nodes"] = sim->sponge_nodes();
   }
   s.summary["n_grid_nodes"] = nxn * nyn;
   s.summary["fdm"] = postproc::Json::object();

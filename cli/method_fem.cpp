@@ -42,12 +42,42 @@ MethodSetup setup_fem(const Scene& scene, Discretisation& disc) {
   options.gmsh_file = scene.gmsh_file;
   const mesher::QuadMesh mesh = mesher::mesh_domain(d, options);
   const mesher::MeshQuality quality = mesher::mesh_quality(mesh);
+  // Points per wavelength from the longest edge (an unstructured mesh has edges up to ~1.7 h).
+  s.spacing = std::max(s.spacing, quality.max_edge);
   s.wall.emplace_back("meshing", seconds_since(t0));
 
   t0 = clock_type::now();
   auto model = std::make_shared<const solver::fem::FemModel>(mesh, scene.materials);
   s.model = model;
   s.wall.emplace_back("element_matrices", seconds_since(t0));
+
+  // Sources and receivers lie in the domain (place_points), but where the mesh edges are
+  // chords of a curved surface a point on the surface can lie above the mesh: record it on the
+  // nearest mesh edge, and say so when that is more than half an element away.
+  auto onto_mesh = [&](Vec2& p, const std::string& what) {
+    solver::fem::ElementPoint ep;
+    solver::fem::locate(*model, p.x, p.y, INFINITY, ep);
+    if (!(ep.distance > 0.0)) return;
+    double n[4];
+    solver::fem::shape_functions(ep.xi, ep.eta, n);
+    Vec2 q{0.0, 0.0};
+    for (int a = 0; a < 4; ++a) {
+      const auto node = static_cast<std::size_t>(model->quads[4 * ep.element + static_cast<std::size_t>(a)]);
+      q.x += n[a] * model->x[node];
+      q.y += n[a] * model->y[node];
+    }
+    if (ep.distance > 0.5 * model->min_edge)
+      s.warnings.push_back(strprintf(
+          "%s at (%s, %s) m lies %s m outside the mesh (its edges are chords of the curved "
+          "boundary); it is moved onto the mesh edge at (%s, %s) m. A smaller fem.element_size "
+          "follows the boundary more closely",
+          what.c_str(), num(p.x).c_str(), num(p.y).c_str(), num(ep.distance).c_str(),
+          num(q.x).c_str(), num(q.y).c_str()));
+    p = q;
+  };
+  for (std::size_t k = 0; k < disc.sources.size(); ++k)
+    onto_mesh(disc.sources[k].position, strprintf("source %zu", k));
+  for (auto& r : disc.receivers) onto_mesh(r.position, "receiver '" + r.name + "'");
 
   t0 = clock_type::now();
   const solver::SpongeProfile profile = sponge_profile(scene, d, s.spacing, s.spacing_key);
@@ -58,7 +88,7 @@ MethodSetup setup_fem(const Scene& scene, Discretisation& disc) {
   });
   s.wall.emplace_back("set_up", seconds_since(t0));
   s.n_points = model->n_nodes();
-  s.memory = static_cast<double>(model->memory_bytes() + sim->memory_bytes());
+  s.model_memory = static_cast<double>(model->memory_bytes());
 
   std::vector<std::size_t> per_material(scene.materials.size(), 0);
   for (std::int32_t m : mesh.material) ++per_material[static_cast<std::size_t>(m)];
@@ -95,6 +125,24 @@ MethodSetup setup_fem(const Scene& scene, Discretisation& disc) {
         sim->source_couplings()[k].element));
   }
   describe_sponge(sim->sponge(), model->n_nodes(), "mesh nodes", s);
+  if (!sim->sponge().node.empty()) {
+    // The sponge damps whatever it covers: say so when that is a source or a receiver.
+    std::vector<char> in(model->n_nodes(), 0);
+    for (std::int32_t i : sim->sponge().node) in[static_cast<std::size_t>(i)] = 1;
+    auto covered = [&](const solver::fem::NodeCoupling& c) {
+      for (int a = 0; a < 4; ++a)
+        if (c.weights[a] != 0.0 && in[c.nodes[a]]) return true;
+      return false;
+    };
+    for (std::size_t k = 0; k < sim->source_couplings().size(); ++k)
+      if (covered(sim->source_couplings()[k]))
+        s.warnings.push_back(strprintf("source %zu lies inside the sponge: its waves are damped "
+                                       "at birth; narrow boundary.width or move the source", k));
+    for (std::size_t r = 0; r < sim->receiver_couplings().size(); ++r)
+      if (covered(sim->receiver_couplings()[r]))
+        s.warnings.push_back(strprintf("receiver '%s' lies inside the sponge: its seismogram is "
+                                       "damped", disc.receivers[r].name.c_str()));
+  }
   s.summary["n_mesh_nodes"] = model->n_nodes();
   s.summary["n_elements"] = model->n_elements();
   s.summary["fem"] = postproc::Json::object();

@@ -63,8 +63,8 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   s.wall.emplace_back("stability_estimate", seconds_since(t0));
   const auto& p = disc.particles;
   s.n_points = p.size();
-  s.memory = static_cast<double>(model->memory_bytes() + sim->memory_bytes()) +
-             static_cast<double>(p.size()) * (3 * sizeof(double) + 5);
+  s.model_memory = static_cast<double>(model->memory_bytes()) +
+                   static_cast<double>(p.size()) * (3 * sizeof(double) + 5);
 
   s.banner.push_back(
       "  method       Hamiltonian particle method (Takekawa et al. 2011), 2D plane strain, " +
@@ -105,8 +105,9 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
         "spread over %zu particles",
         k, src.type == solver::SourceType::force ? "force" : "velocity injection",
         num(src.direction.x).c_str(), num(src.direction.y).c_str(), num(src.amplitude).c_str(),
-        src.type == solver::SourceType::force ? "N/m" : "m/s", num(src.position.x).c_str(),
-        num(src.position.y).c_str(), num(src.wavelet.f0).c_str(), num(src.wavelet.t0).c_str(),
+        src.type == solver::SourceType::force ? "N/m" : "m/s",
+        num(disc.sources[k].position.x).c_str(), num(disc.sources[k].position.y).c_str(),
+        num(src.wavelet.f0).c_str(), num(src.wavelet.t0).c_str(),
         sim->source_couplings()[k].particles.size()));
   }
   describe_sponge(sim->sponge(), p.size(), "particles", s);

@@ -38,7 +38,7 @@ struct MethodSetup {
   postproc::Json summary = postproc::Json::object();  ///< merged into summary.json
   std::vector<postproc::Json> receiver_fields, source_fields;  ///< per receiver / source
   std::vector<std::pair<std::string, double>> wall;  ///< set-up phases (s), in order
-  double memory = 0.0;             ///< bytes of model + simulation
+  double model_memory = 0.0;       ///< bytes held outside the simulation (model, particles)
 };
 
 /// Builds the method's discretisation and simulation for the placed sources and receivers.

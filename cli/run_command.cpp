@@ -267,7 +267,8 @@ int run_command(const RunOptions& options) {
   }
   const double h = method.spacing;
   const double ppw_s = vs_min / f_max / h, ppw_p = vp_min / f_max / h;
-  const double memory = method.memory;
+  // After set_output_intervals: snapshot-only arrays count.
+  const double memory = method.model_memory + static_cast<double>(sim.memory_bytes());
   const double n_points = static_cast<double>(method.n_points);
   log.line("hpmseis " HPMSEIS_VERSION ": " + method.title + " run of \"" + scene.title + "\" (" +
            scene.path + ")");

@@ -163,3 +163,9 @@ foreach(case "fdm;paper_fig2;samples/paper_fig2.toml;1" "fdm;fullspace_small;sam
                    --set fem.element_size=${size})
   set_tests_properties(sample.${method}.${stem} PROPERTIES LABELS sample ENVIRONMENT OMP_WAIT_POLICY=passive)
 endforeach()
+# Every method says when the sponge covers a source or a receiver.
+foreach(method hpm fdm fem)
+  add_test(NAME cli.${method}_warns_source_in_sponge
+           COMMAND sh -c "${HPMSEIS} run ${SCENES}/small.toml --method ${method} --out ${WORK}/sponge_warn_${method} --set 'boundary.absorbing=[\"left\"]' --set boundary.width=30 --set 'source.0.position=[5.0, -100.0]' --set 'receiver.0.position=[10.0, -70.0]' -q && grep -q \"source 0 lies inside the sponge\" ${WORK}/sponge_warn_${method}/run.log && grep -q \"receiver 'A' lies inside the sponge\" ${WORK}/sponge_warn_${method}/run.log")
+  set_tests_properties(cli.${method}_warns_source_in_sponge PROPERTIES LABELS cli ENVIRONMENT OMP_WAIT_POLICY=passive)
+endforeach()
