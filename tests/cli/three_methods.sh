@@ -59,7 +59,10 @@ assert abs(v).max() > 0  # the last FEM snapshot holds the wave
 s = json.load(open(f"{w}/fdm/summary.json"))
 head, _ = xml_header(f"{w}/fdm/snapshots/grid_000002.vti")
 ext = [int(x) for x in re.search(r'WholeExtent="([^"]+)"', head).group(1).split()]
-assert ext[1] == s["fdm"]["nx"] and ext[3] == s["fdm"]["ny"], ext
+assert ext == [0, s["fdm"]["nx"], 0, s["fdm"]["ny"], 0, 0], ext
+origin = [float(x) for x in re.search(r'Origin="([^"]+)"', head).group(1).split()]
+spacing = [float(x) for x in re.search(r'Spacing="([^"]+)"', head).group(1).split()]
+assert origin[:2] == [0.0, -200.0] and spacing[:2] == [s["fdm"]["spacing"]] * 2, (origin, spacing)
 PY
 # Any pair compares (body waves at receiver A, before any edge reflection).
 for pair in "hpm fdm" "fem fdm" "hpm fem"; do
