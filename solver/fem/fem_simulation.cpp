@@ -237,20 +237,26 @@ void FemSimulation::internal_step(double dt) {
   double* ay = ay_.data();
   const auto n = static_cast<std::ptrdiff_t>(model_.n_nodes());
   const auto ne = static_cast<std::ptrdiff_t>(model_.n_elements());
-  if (model_.assembled()) {
-    // Two static loops: kick and drift, then a^{n+1} = -(K u)_i / m_i row by row and the
-    // closing half kick (no element force buffer).
-    const AssembledK kk(model_);
+  const bool assembled = model_.assembled();
+  // One parallel region of static loops (the implicit barriers order them): the opening half
+  // kick and drift, then a^{n+1} = -(K u) / m with the closing half kick, either row by row from
+  // the assembled K (meshes of distinct elements; no element force buffer) or element by
+  // element into fe and gathered per node. Chunking the element passes so that forces are
+  // gathered while still in cache was tried and was slower on 2 cores (barrier cost): at 1e6
+  // elements 5.4e7 element-steps/s with 16384-element chunks, 1.1e8 with 131072, 1.3e8
+  // unchunked (OMP_WAIT_POLICY=passive).
+  const AssembledK kk(model_);
 #pragma omp parallel
-    {
-      flush_subnormals_to_zero();
+  {
+    flush_subnormals_to_zero();
 #pragma omp for simd schedule(static)
-      for (std::ptrdiff_t i = 0; i < n; ++i) {
-        vx[i] += half_dt * ax[i];
-        vy[i] += half_dt * ay[i];
-        ux[i] += dt * vx[i];
-        uy[i] += dt * vy[i];
-      }
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      vx[i] += half_dt * ax[i];
+      vy[i] += half_dt * ay[i];
+      ux[i] += dt * vx[i];
+      uy[i] += dt * vy[i];
+    }
+    if (assembled) {
 #pragma omp for schedule(static)
       for (std::ptrdiff_t i = 0; i < n; ++i) {
         double fx, fy;
@@ -261,35 +267,18 @@ void FemSimulation::internal_step(double dt) {
         vx[i] += half_dt * a_x;
         vy[i] += half_dt * a_y;
       }
-    }
-    return;
-  }
-  // One parallel region, three static loops (the implicit barriers order them). Chunking the
-  // passes so that element forces are gathered while still in cache was tried and was slower
-  // on 2 cores (barrier cost): at 1e6 elements 5.4e7 element-steps/s with 16384-element chunks,
-  // 1.1e8 with 131072, 1.3e8 unchunked (OMP_WAIT_POLICY=passive).
-#pragma omp parallel
-  {
-    flush_subnormals_to_zero();
-    // Opening half kick and drift.
-#pragma omp for simd schedule(static)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      vx[i] += half_dt * ax[i];
-      vy[i] += half_dt * ay[i];
-      ux[i] += dt * vx[i];
-      uy[i] += dt * vy[i];
-    }
+    } else {
 #pragma omp for schedule(static)
-    for (std::ptrdiff_t e = 0; e < ne; ++e) element_force(e, quads, which, mats, ux, uy, fe);
-    // a^{n+1} = -f / m gathered per node, and the closing half kick.
+      for (std::ptrdiff_t e = 0; e < ne; ++e) element_force(e, quads, which, mats, ux, uy, fe);
 #pragma omp for schedule(static)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      double a_x, a_y;
-      node_acceleration(i, begin, slot, fe, im, a_x, a_y);
-      ax[i] = a_x;
-      ay[i] = a_y;
-      vx[i] += half_dt * a_x;
-      vy[i] += half_dt * a_y;
+      for (std::ptrdiff_t i = 0; i < n; ++i) {
+        double a_x, a_y;
+        node_acceleration(i, begin, slot, fe, im, a_x, a_y);
+        ax[i] = a_x;
+        ay[i] = a_y;
+        vx[i] += half_dt * a_x;
+        vy[i] += half_dt * a_y;
+      }
     }
   }
 }
