@@ -72,7 +72,7 @@ class RunOutput : public solver::Observer {
  public:
   RunOutput(const fs::path& dir, const Scene& scene, const Discretisation& disc,
             const MethodSetup& method, double sample_interval, RunLog& log)
-      : log_(log), start_(clock_type::now()), last_print_(start_) {
+      : log_(log), fields_(scene.snapshot_fields), start_(clock_type::now()), last_print_(start_) {
     for (std::size_t r = 0; r < scene.receivers.size(); ++r) {
       postproc::SeismogramInfo info;
       info.receiver = scene.receivers[r].name;
@@ -106,8 +106,12 @@ class RunOutput : public solver::Observer {
   void snapshot(std::size_t index, const solver::FieldView& f) override {
 #ifdef HPMSEIS_WITH_VTK
     if (!series_) return;
-    const std::vector<postproc::PointArray> arrays{{"displacement_m", 2, f.ux, f.uy},
-                                                   {"velocity_m_per_s", 2, f.vx, f.vy}};
+    // Only the fields the scene asked for (output.snapshot_fields); units in the names.
+    std::vector<postproc::PointArray> arrays;
+    if (fields_.velocity) arrays.push_back({"velocity_m_per_s", 2, f.vx, f.vy});
+    if (fields_.displacement) arrays.push_back({"displacement_m", 2, f.ux, f.uy});
+    if (fields_.divergence) arrays.push_back({"divergence_velocity_1_per_s", 1, f.div, nullptr});
+    if (fields_.curl) arrays.push_back({"curl_velocity_1_per_s", 1, f.curl, nullptr});
     switch (f.layout) {
       case solver::FieldView::Layout::points:
         series_->write(index, f.time, f.n, f.ref_x, f.ref_y, arrays);
@@ -156,6 +160,7 @@ class RunOutput : public solver::Observer {
 
  private:
   RunLog& log_;
+  Scene::SnapshotFields fields_;
   std::vector<postproc::SeismogramCsvWriter> csv_;
   std::unique_ptr<LineFile> energy_;
 #ifdef HPMSEIS_WITH_VTK
@@ -163,6 +168,14 @@ class RunOutput : public solver::Observer {
 #endif
   clock_type::time_point start_, last_print_;
 };
+
+std::string snapshot_field_list(const Scene::SnapshotFields& f) {
+  std::string out;
+  for (const auto& [on, name] : {std::pair{f.velocity, "velocity"}, {f.displacement, "displacement"},
+                                 {f.divergence, "divergence"}, {f.curl, "curl"}})
+    if (on) out += (out.empty() ? "" : ", ") + std::string(name);
+  return out;
+}
 
 postproc::Json vec_json(Vec2 v) {
   postproc::Json a = postproc::Json::array();
@@ -228,7 +241,8 @@ int run_command(const RunOptions& options) {
       scene.snapshot_interval > 0
           ? steps_for(scene.snapshot_interval, ts.dt, ts.n_steps)
           : 0;
-  sim.set_output_intervals(sample_every, snapshot_every);
+  sim.set_output_intervals(sample_every, snapshot_every, scene.snapshot_fields.displacement,
+                           scene.snapshot_fields.divergence || scene.snapshot_fields.curl);
 
   // Output size: CSV rows of ~80 bytes, snapshots of at most ~80 bytes per point.
   const fs::path dir = output_directory(options, scene.output_directory);
@@ -311,7 +325,10 @@ int run_command(const RunOptions& options) {
   log.line(strprintf("  threads      %d (OpenMP; results are identical for any count)", threads));
   log.line(strprintf("  output       %s: seismograms every %d step(s) = %s s%s", dir.string().c_str(),
                      sample_every, num(sample_every * ts.dt).c_str(),
-                     snapshot_every ? strprintf(", snapshots every %s s", num(snapshot_every * ts.dt).c_str()).c_str() : ""));
+                     snapshot_every ? strprintf(", snapshots every %s s (%s)",
+                                                num(snapshot_every * ts.dt).c_str(),
+                                                snapshot_field_list(scene.snapshot_fields).c_str()).c_str()
+                                    : ""));
 
   // Summary: written now as "running", rewritten atomically at the end.
   postproc::Json summary = postproc::Json::object();

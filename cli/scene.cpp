@@ -652,6 +652,34 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     scene.sample_interval = r.number("sample_interval");
     if (scene.sample_interval && !(*scene.sample_interval > 0.0))
       r.fail("sample_interval", "must be > 0 s");
+    if (const auto fields = r.strings("snapshot_fields")) {
+      Scene::SnapshotFields f{false, false, false, false};
+      for (const std::string& name : *fields) {
+        bool* flag = name == "velocity"       ? &f.velocity
+                     : name == "displacement" ? &f.displacement
+                     : name == "divergence"   ? &f.divergence
+                     : name == "curl"         ? &f.curl
+                                              : nullptr;
+        if (!flag)
+          r.fail("snapshot_fields", "'" + name + "' is not a snapshot field; use any of "
+                                    "\"velocity\", \"displacement\", \"divergence\", \"curl\"");
+        if (*flag) r.fail("snapshot_fields", "'" + name + "' is listed twice");
+        *flag = true;
+      }
+      if (fields->empty())
+        r.fail("snapshot_fields", "is empty; list at least one field, or set "
+                                  "output.snapshot_interval = 0 for no snapshots");
+      scene.snapshot_fields = f;
+    }
+    if (const auto formats = r.strings("seismogram_formats")) {
+      for (const std::string& name : *formats) {
+        if (name == "su") scene.write_su = true;
+        else if (name == "sac") scene.write_sac = true;
+        else if (name != "csv")
+          r.fail("seismogram_formats", "'" + name + "' is not a seismogram format; use any of "
+                                       "\"csv\" (always written), \"su\", \"sac\"");
+      }
+    }
     r.finish();
   }
   top.finish();

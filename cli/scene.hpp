@@ -50,6 +50,12 @@ struct Scene {
 
   std::string output_directory;   ///< output.directory, or out/<scene stem>
   double snapshot_interval = 0.0; ///< s; 0 = none
+  /// output.snapshot_fields: what each snapshot carries.
+  struct SnapshotFields {
+    bool velocity = true, displacement = true, divergence = false, curl = false;
+  } snapshot_fields;
+  /// output.seismogram_formats besides the contract's CSV: Seismic Unix and SAC binary.
+  bool write_su = false, write_sac = false;
   std::optional<double> sample_interval;  ///< s; default every time step
 
   /// Origin of each dotted key ("source.0.f0"), for later error messages.

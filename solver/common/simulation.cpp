@@ -74,11 +74,15 @@ Simulation::Simulation(const TimeSettings& settings, std::vector<Receiver> recei
   if (settings.sample_every < 1) throw InputError("receiver sample interval must be >= 1 step");
 }
 
-void Simulation::set_output_intervals(int sample_every, int snapshot_every) {
+void Simulation::set_output_intervals(int sample_every, int snapshot_every,
+                                      bool snapshot_displacement, bool snapshot_div_curl) {
   if (sample_every < 1) throw InputError("receiver sample interval must be >= 1 step");
   if (snapshot_every < 0) throw InputError("snapshot interval must be >= 0 steps");
   settings_.sample_every = sample_every;
   settings_.snapshot_every = snapshot_every;
+  settings_.snapshot_displacement = snapshot_displacement;
+  settings_.snapshot_div_curl = snapshot_div_curl;
+  output_settings_changed();
 }
 
 RunResult Simulation::run(Observer& observer) {

@@ -39,6 +39,8 @@ struct TimeSettings {
   double safety = 0.8;            ///< default dt = safety * limit
   int sample_every = 1;           ///< receiver samples every this many steps
   int snapshot_every = 0;         ///< 0 = no snapshots
+  bool snapshot_displacement = true;  ///< snapshots carry u (FDM tracks u on the grid only then)
+  bool snapshot_div_curl = false;     ///< snapshots carry div v and curl v (the P/S split)
   int energy_every = 10;          ///< energy balance / blow-up check interval (steps)
   bool allow_unstable = false;    ///< stability studies: accept dt above the estimated limit
 };
@@ -119,6 +121,10 @@ struct FieldView {
   double time = 0.0;
   const double *ref_x = nullptr, *ref_y = nullptr;  ///< points and quads: positions (m)
   const double *ux = nullptr, *uy = nullptr, *vx = nullptr, *vy = nullptr;
+  /// div v = dvx/dx + dvy/dy and curl v = dvy/dx - dvx/dy (1/s) from the method's own spatial
+  /// derivative; only when snapshot_div_curl is set (nullptr otherwise). P waves carry the
+  /// divergence, S waves the curl.
+  const double *div = nullptr, *curl = nullptr;
   // grid: nx x ny nodes at (x0 + i h, y0 + j h), index i + nx j
   int nx = 0, ny = 0;
   double x0 = 0.0, y0 = 0.0, h = 0.0;
@@ -160,9 +166,10 @@ class Simulation {
 
   const TimeStepInfo& time_step() const { return info_; }
   /// Output cadence in steps (the time step is not affected): receivers every sample_every
-  /// steps (>= 1), snapshots every snapshot_every steps (0 = none).
-  /// A solver that keeps snapshot-only fields overrides this to allocate them (calling the base).
-  virtual void set_output_intervals(int sample_every, int snapshot_every);
+  /// steps (>= 1), snapshots every snapshot_every steps (0 = none), and what snapshots carry.
+  /// Call it before the run; snapshot-only arrays are allocated (or freed) here.
+  void set_output_intervals(int sample_every, int snapshot_every, bool snapshot_displacement = true,
+                            bool snapshot_div_curl = false);
 
   /// Runs all steps. Throws RuntimeFailure on blow-up (a non-finite sample, or energy that the
   /// sources cannot explain) after the observer has seen every completed sample.
@@ -185,6 +192,8 @@ class Simulation {
  protected:
   /// `what` names the discretisation in messages ("particle set", "grid", "mesh").
   Simulation(const TimeSettings& settings, std::vector<Receiver> receivers, std::string what);
+  /// Called by set_output_intervals: a solver with snapshot-only arrays sizes them here.
+  virtual void output_settings_changed() {}
 
   TimeSettings settings_;
   TimeStepInfo info_;

@@ -184,8 +184,7 @@ FdmSimulation::FdmSimulation(const FdmModel& model, std::vector<PointSource> sou
   rows_c_.assign(static_cast<std::size_t>(ny_ + 1), 0.0);
   rows_d_.assign(static_cast<std::size_t>(ny_ + 1), 0.0);
   ensure_thread_buffers();
-  if (settings_.snapshot_every > 0) set_output_intervals(settings_.sample_every,
-                                                         settings_.snapshot_every);
+  if (settings_.snapshot_every > 0) output_settings_changed();
   set_initial_velocity([](Vec2) { return Vec2{0.0, 0.0}; });
 }
 
@@ -249,9 +248,14 @@ void FdmSimulation::ensure_thread_buffers() {
   }
 }
 
-void FdmSimulation::set_output_intervals(int sample_every, int snapshot_every) {
-  Simulation::set_output_intervals(sample_every, snapshot_every);
-  track_u_ = snapshot_every > 0;
+void FdmSimulation::output_settings_changed() {
+  track_u_ = settings_.snapshot_every > 0 && settings_.snapshot_displacement;
+  if (settings_.snapshot_every == 0) {
+    view_vx_ = {};
+    view_vy_ = {};
+    view_div_ = {};
+    view_curl_ = {};
+  }
   if (track_u_) {
     if (ux_.data.empty()) {
       ux_.resize(nx_, ny_ + 1);
@@ -260,8 +264,6 @@ void FdmSimulation::set_output_intervals(int sample_every, int snapshot_every) {
   } else {
     ux_ = Array2{};
     uy_ = Array2{};
-    view_vx_ = {};
-    view_vy_ = {};
     view_ux_ = {};
     view_uy_ = {};
   }
@@ -818,30 +820,57 @@ std::vector<ReceiverSample> FdmSimulation::sample_receivers() const {
 FieldView FdmSimulation::fields() const {
   const int nx = nx_, ny = ny_;
   const std::size_t n = static_cast<std::size_t>(nx + 1) * static_cast<std::size_t>(ny + 1);
-  for (auto* b : {&view_vx_, &view_vy_, &view_ux_, &view_uy_})
-    if (b->size() != n) b->assign(n, 0.0);
+  auto node = [nx](int i, int j) {
+    return static_cast<std::size_t>(i) + static_cast<std::size_t>(nx + 1) * static_cast<std::size_t>(j);
+  };
   // Averages of the neighbouring velocity nodes (the nearest one on a boundary line).
   auto onto_normal = [&](const Array2& ax, const Array2& ay, std::vector<double>& ox,
                          std::vector<double>& oy) {
+    ox.resize(n);
+    oy.resize(n);
     for (int j = 0; j <= ny; ++j)
       for (int i = 0; i <= nx; ++i) {
-        const std::size_t k = static_cast<std::size_t>(i) +
-                              static_cast<std::size_t>(nx + 1) * static_cast<std::size_t>(j);
-        ox[k] = i == 0 ? ax(0, j) : i == nx ? ax(nx - 1, j) : 0.5 * (ax(i - 1, j) + ax(i, j));
-        oy[k] = j == 0 ? ay(i, 0) : j == ny ? ay(i, ny - 1) : 0.5 * (ay(i, j - 1) + ay(i, j));
+        ox[node(i, j)] = i == 0 ? ax(0, j) : i == nx ? ax(nx - 1, j) : 0.5 * (ax(i - 1, j) + ax(i, j));
+        oy[node(i, j)] = j == 0 ? ay(i, 0) : j == ny ? ay(i, ny - 1) : 0.5 * (ay(i, j - 1) + ay(i, j));
       }
   };
   update_synchronised();
   onto_normal(vsx_, vsy_, view_vx_, view_vy_);
-  if (track_u_) onto_normal(ux_, uy_, view_ux_, view_uy_);
   FieldView f;
   f.layout = FieldView::Layout::grid;
   f.n = n;
   f.time = time();
   f.vx = view_vx_.data();
   f.vy = view_vy_.data();
-  f.ux = view_ux_.data();
-  f.uy = view_uy_.data();
+  if (track_u_) {
+    onto_normal(ux_, uy_, view_ux_, view_uy_);
+    f.ux = view_ux_.data();
+    f.uy = view_uy_.data();
+  }
+  if (settings_.snapshot_div_curl) {
+    // Differences on the node grid: dvx/dx and dvy/dy from the staggered nodes on either side
+    // of the node (compact, second order; the nearest pair on the box sides, first order),
+    // dvy/dx and dvx/dy central from the averaged node values (one-sided on the box sides).
+    view_div_.resize(n);
+    view_curl_.resize(n);
+    const double inv_h = 1.0 / h_;
+    auto diff = [&](const std::vector<double>& a, int i, int j, bool along_x) {
+      const int k = along_x ? i : j;
+      const int lo = std::max(0, k - 1), hi = std::min(along_x ? nx : ny, k + 1);
+      const double d = along_x ? a[node(hi, j)] - a[node(lo, j)] : a[node(i, hi)] - a[node(i, lo)];
+      return d * inv_h / (hi - lo);
+    };
+    for (int j = 0; j <= ny; ++j)
+      for (int i = 0; i <= nx; ++i) {
+        const int ic = std::clamp(i, 1, nx - 1), jc = std::clamp(j, 1, ny - 1);
+        const double dvx_dx = (vsx_(ic, j) - vsx_(ic - 1, j)) * inv_h;
+        const double dvy_dy = (vsy_(i, jc) - vsy_(i, jc - 1)) * inv_h;
+        view_div_[node(i, j)] = dvx_dx + dvy_dy;
+        view_curl_[node(i, j)] = diff(view_vy_, i, j, true) - diff(view_vx_, i, j, false);
+      }
+    f.div = view_div_.data();
+    f.curl = view_curl_.data();
+  }
   f.nx = nx + 1;
   f.ny = ny + 1;
   f.x0 = model_.grid.x0;
@@ -855,7 +884,7 @@ std::size_t FdmSimulation::memory_bytes() const {
   for (const Array2* a : std::initializer_list<const Array2*>{&sxx_, &syy_, &sxy_, &vx_, &vy_, &vsx_, &vsy_, &lam_, &l2m_, &mu_xy_,
                           &bx_, &by_, &mvx_, &mvy_, &ux_, &uy_})
     b += a->data.capacity() * sizeof(double);
-  for (const auto* v : {&view_vx_, &view_vy_, &view_ux_, &view_uy_})
+  for (const auto* v : {&view_vx_, &view_vy_, &view_ux_, &view_uy_, &view_div_, &view_curl_})
     b += v->capacity() * sizeof(double);
   return b;
 }

@@ -100,13 +100,10 @@ class FdmSimulation final : public Simulation {
   std::vector<ReceiverSample> sample_receivers() const override;
   /// Velocities (and displacements) averaged onto the normal nodes: a grid layout of
   /// (nx + 1) x (ny + 1) nodes. Displacements are tracked on the whole grid only while
-  /// snapshots are asked (snapshot_every > 0 at construction or by set_output_intervals before
-  /// the run); otherwise they are reported as zero.
+  /// snapshots with displacement are asked (at construction or by set_output_intervals before
+  /// the run); otherwise fields().ux is null.
   FieldView fields() const override;
   std::size_t memory_bytes() const override;
-  /// Allocates the displacement and snapshot arrays when snapshots are asked (frees them when
-  /// not); call it before the run.
-  void set_output_intervals(int sample_every, int snapshot_every) override;
 
   const Grid& grid() const { return model_.grid; }
   /// Number of velocity nodes damped by the sponge.
@@ -120,6 +117,8 @@ class FdmSimulation final : public Simulation {
   const std::vector<PointGridCoupling>& receiver_couplings() const { return receiver_coupling_; }
 
  private:
+  /// Allocates the grid displacement when snapshots carry it (frees it when not).
+  void output_settings_changed() override;
   /// A 2D array with two ghost layers on every side; (i, j) for i in [-2, n + 2).
   struct Array2 {
     int nx = 0, ny = 0;  ///< interior sizes
@@ -203,7 +202,7 @@ class FdmSimulation final : public Simulation {
   std::vector<std::vector<double>> rec_ux_, rec_uy_;
   Array2 ux_, uy_;
   bool track_u_ = false;
-  mutable std::vector<double> view_vx_, view_vy_, view_ux_, view_uy_;
+  mutable std::vector<double> view_vx_, view_vy_, view_ux_, view_uy_, view_div_, view_curl_;
   // Per-row partial sums (deterministic reductions) and per-thread row buffers.
   std::vector<double> rows_a_, rows_b_, rows_c_, rows_d_;
   std::vector<std::vector<double>> thread_acc_, thread_inject_;

@@ -407,7 +407,53 @@ FieldView FemSimulation::fields() const {
   f.vy = vy_.data();
   f.cells = model_.quads.data();
   f.n_cells = model_.n_elements();
+  if (settings_.snapshot_div_curl) {
+    velocity_div_curl();
+    f.div = div_.data();
+    f.curl = curl_.data();
+  }
   return f;
+}
+
+void FemSimulation::velocity_div_curl() const {
+  // Velocity gradient of each Q4 at its centre (xi = eta = 0, where dN_a/dxi = xi_a / 4 and
+  // dN_a/deta = eta_a / 4), averaged at the nodes with the element areas as weights. Serial:
+  // the same sums in the same order for any thread count.
+  static constexpr double xi[4] = {-1, 1, 1, -1}, eta[4] = {-1, -1, 1, 1};
+  const std::size_t n = vx_.size();
+  div_.assign(n, 0.0);
+  curl_.assign(n, 0.0);
+  node_area_.assign(n, 0.0);
+  for (std::size_t e = 0; e < model_.n_elements(); ++e) {
+    const std::int32_t* nodes = &model_.quads[4 * e];
+    double j11 = 0, j12 = 0, j21 = 0, j22 = 0, vx_xi = 0, vx_eta = 0, vy_xi = 0, vy_eta = 0;
+    for (int a = 0; a < 4; ++a) {
+      const auto k = static_cast<std::size_t>(nodes[a]);
+      j11 += 0.25 * xi[a] * model_.x[k];
+      j12 += 0.25 * xi[a] * model_.y[k];
+      j21 += 0.25 * eta[a] * model_.x[k];
+      j22 += 0.25 * eta[a] * model_.y[k];
+      vx_xi += 0.25 * xi[a] * vx_[k];
+      vx_eta += 0.25 * eta[a] * vx_[k];
+      vy_xi += 0.25 * xi[a] * vy_[k];
+      vy_eta += 0.25 * eta[a] * vy_[k];
+    }
+    // [d/dxi; d/deta] = J [d/dx; d/dy] with J = [j11 j12; j21 j22].
+    const double det = j11 * j22 - j12 * j21, area = 4.0 * det;
+    const double vx_x = (j22 * vx_xi - j12 * vx_eta) / det, vx_y = (j11 * vx_eta - j21 * vx_xi) / det;
+    const double vy_x = (j22 * vy_xi - j12 * vy_eta) / det, vy_y = (j11 * vy_eta - j21 * vy_xi) / det;
+    for (int a = 0; a < 4; ++a) {
+      const auto k = static_cast<std::size_t>(nodes[a]);
+      div_[k] += area * (vx_x + vy_y);
+      curl_[k] += area * (vy_x - vx_y);
+      node_area_[k] += area;
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k)
+    if (node_area_[k] > 0) {
+      div_[k] /= node_area_[k];
+      curl_[k] /= node_area_[k];
+    }
 }
 
 }  // namespace hpmseis::solver::fem

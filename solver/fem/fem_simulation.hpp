@@ -74,11 +74,14 @@ class FemSimulation final : public Simulation {
   void apply_sources(double t, bool kick);
   double source_power(double t) const;  ///< sum over force sources of F(t) . v(x_src)
   void apply_sponge();
+  /// div v and curl v at the nodes (1/s) into div_, curl_.
+  void velocity_div_curl() const;
 
   std::vector<double> sponge_factor_;             ///< exp(-gamma dt)
   std::vector<double> ux_, uy_, vx_, vy_, ax_, ay_;  ///< per node
   /// Per element: K_e u_e (8 values, dofs ux0 uy0 ux1 uy1 ...); empty with the assembled K.
   std::vector<double> fe_;
+  mutable std::vector<double> div_, curl_, node_area_;  ///< snapshots with the P/S split
   double source_work_ = 0.0, sponge_loss_ = 0.0;
 };
 

@@ -435,13 +435,11 @@ void displacement_gradient(const HpmModel& m, const std::vector<double>& ux,
   hyx.assign(n, 0.0);
   hyy.assign(n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
-    m.for_each_neighbour(i, [&](std::size_t j, double wax, double way, double, double, double) {
-      const double dux = ux[j] - ux[i], duy = uy[j] - uy[i];
-      hxx[i] += dux * wax;
-      hxy[i] += dux * way;
-      hyx[i] += duy * wax;
-      hyy[i] += duy * way;
-    });
+    const Gradient2 g = mls_gradient(m, ux.data(), uy.data(), i);
+    hxx[i] = g.xx;
+    hxy[i] = g.xy;
+    hyx[i] = g.yx;
+    hyy[i] = g.yy;
   }
 }
 

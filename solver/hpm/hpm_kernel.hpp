@@ -37,6 +37,26 @@ void internal_forces(const HpmModel& model, const std::vector<double>& ux,
                      const std::vector<double>& uy, std::vector<double>& fx,
                      std::vector<double>& fy, Strain strain = Strain::model);
 
+/// d fx/dx, d fx/dy, d fy/dx, d fy/dy of a vector field at one particle.
+struct Gradient2 {
+  double xx = 0, xy = 0, yx = 0, yy = 0;
+};
+
+/// The MLS gradient (hpm.md 2) of the field (fx, fy) at particle i:
+/// sum_j w_ij (f_j - f_i) (A_i^-1 r0_ij)^T.
+inline Gradient2 mls_gradient(const HpmModel& m, const double* fx, const double* fy,
+                              std::size_t i) {
+  Gradient2 g;
+  m.for_each_neighbour(i, [&](std::size_t j, double wax, double way, double, double, double) {
+    const double dx = fx[j] - fx[i], dy = fy[j] - fy[i];
+    g.xx += dx * wax;
+    g.xy += dx * way;
+    g.yx += dy * wax;
+    g.yy += dy * way;
+  });
+  return g;
+}
+
 /// Displacement gradient H_i = F_i - I of every particle.
 void displacement_gradient(const HpmModel& model, const std::vector<double>& ux,
                            const std::vector<double>& uy, std::vector<double>& hxx,

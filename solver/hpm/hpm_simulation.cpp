@@ -168,7 +168,26 @@ FieldView HpmSimulation::fields() const {
   f.uy = uy_.data();
   f.vx = vx_.data();
   f.vy = vy_.data();
+  if (settings_.snapshot_div_curl) {
+    velocity_div_curl();
+    f.div = div_.data();
+    f.curl = curl_.data();
+  }
   return f;
+}
+
+void HpmSimulation::velocity_div_curl() const {
+  // The MLS gradient that gives HPM its deformation gradient (hpm.md 2), of the velocity.
+  const auto n = static_cast<std::ptrdiff_t>(vx_.size());
+  div_.resize(vx_.size());
+  curl_.resize(vx_.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    const Gradient2 g = mls_gradient(model_, vx_.data(), vy_.data(), i);
+    div_[i] = g.xx + g.yy;
+    curl_[i] = g.yx - g.xy;
+  }
 }
 
 }  // namespace hpmseis::solver

@@ -45,6 +45,8 @@ class HpmSimulation final : public Simulation {
   void apply_sources(double t, bool kick);
   double source_power(double t) const;  ///< sum over force sources of F(t) . v(x_src)
   void apply_sponge();
+  /// div v and curl v (1/s) of every particle into div_, curl_, from the MLS gradient.
+  void velocity_div_curl() const;
 
   const HpmModel& model_;
   std::vector<PointSource> sources_;
@@ -54,6 +56,7 @@ class HpmSimulation final : public Simulation {
   std::vector<NodalWeights> source_weights_;  ///< views of source_coupling_
 
   std::vector<double> ux_, uy_, vx_, vy_, ax_, ay_;
+  mutable std::vector<double> div_, curl_;  ///< snapshots with the P/S split
   HpmScratch scratch_;
   double source_work_ = 0.0, sponge_loss_ = 0.0;
 };

@@ -471,9 +471,28 @@ TEST(FdmFields, GridLayoutOnTheNormalNodes) {
     EXPECT_NEAR(f.ux[k], 0.25 * f.time, 1e-14);
     EXPECT_NEAR(f.uy[k], -0.5 * f.time, 1e-14);
   }
-  const FieldView g = plain.fields();  // no displacement tracking: zero
-  EXPECT_EQ(g.ux[10], 0.0);
+  const FieldView g = plain.fields();  // no snapshots asked: no displacement, no div/curl
+  EXPECT_EQ(g.ux, nullptr);
+  EXPECT_EQ(g.div, nullptr);
   EXPECT_NEAR(g.vx[10], 0.25, 1e-14);
+}
+
+// The P/S split of snapshots: for v = (a x + b y, c x + d y) the grid differences are exact,
+// div v = a + d and curl v = c - b, on the box sides too.
+TEST(FdmFields, DivergenceAndCurlAreExactForALinearVelocity) {
+  const FdmModel m = box_model(8, 6, 2.0, Order::fourth, 10.0, -12.0);
+  FdmSimulation sim(m, {}, {}, time_settings(0.01));
+  sim.set_output_intervals(1, 5, /*snapshot_displacement=*/false, /*snapshot_div_curl=*/true);
+  const double a = 0.3, b = -0.7, c = 1.1, d = 0.4;
+  sim.set_initial_velocity([&](Vec2 p) { return Vec2{a * p.x + b * p.y, c * p.x + d * p.y}; });
+  const FieldView f = sim.fields();
+  ASSERT_NE(f.div, nullptr);
+  ASSERT_NE(f.curl, nullptr);
+  EXPECT_EQ(f.ux, nullptr);
+  for (std::size_t k = 0; k < f.n; ++k) {
+    EXPECT_NEAR(f.div[k], a + d, 1e-12) << k;
+    EXPECT_NEAR(f.curl[k], c - b, 1e-12) << k;
+  }
 }
 
 // Heterogeneous medium (two layers, a soft one on top; harmonic-mean mu, averaged densities),

@@ -633,6 +633,32 @@ TEST(FemSimulation, FieldsAreTheMeshNodesAndQuads) {
   EXPECT_EQ(f.cells, m.quads.data());
   EXPECT_EQ(f.ref_x, m.x.data());
   EXPECT_GT(sim.memory_bytes(), 6 * m.n_nodes() * sizeof(double));
+  EXPECT_EQ(f.div, nullptr);  // not asked
+}
+
+// Element gradients reproduce a linear velocity exactly (isoparametric Q4, distorted mesh),
+// so the node averages give div v = a + d and curl v = c - b everywhere.
+TEST(FemSimulation, DivergenceAndCurlAreExactForALinearVelocity) {
+  QuadGridOptions distort;
+  distort.shift_y = [](double x, double y) { return 0.3 * std::sin(0.9 * x) * std::sin(0.6 * y); };
+  const FemModel m(quad_grid(6, 5, 2.0, 0.0, 0.0, distort), {kRock});
+  TimeSettings ts;
+  ts.duration = 0.001;
+  FemSimulation sim(m, {}, {}, ts);
+  sim.set_output_intervals(1, 1, true, true);
+  const double a = 0.3, b = -0.7, c = 1.1, d = 0.4;
+  std::vector<double> vx(m.n_nodes()), vy(m.n_nodes());
+  for (std::size_t k = 0; k < m.n_nodes(); ++k) {
+    vx[k] = a * m.x[k] + b * m.y[k];
+    vy[k] = c * m.x[k] + d * m.y[k];
+  }
+  sim.set_initial_velocity(vx, vy);
+  const FieldView f = sim.fields();
+  ASSERT_NE(f.div, nullptr);
+  for (std::size_t k = 0; k < f.n; ++k) {
+    EXPECT_NEAR(f.div[k], a + d, 1e-12) << k;
+    EXPECT_NEAR(f.curl[k], c - b, 1e-12) << k;
+  }
 }
 
 TEST(FemLocate, InsideOnTheBoundarySlightlyOutsideAndFarOutside) {

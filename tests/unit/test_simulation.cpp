@@ -355,3 +355,32 @@ TEST(Simulation, VelocityInjectionAddsTheWaveletToTheSourceVelocityEachStep) {
   // Balance to the O(dt^2) level of Stormer-Verlet at the default Courant number.
   EXPECT_NEAR(e.total(), e.source_work, 0.005 * e.source_work);
 }
+
+// The MLS gradient is exact for linear fields on any particle set (A_i^-1 consistency), so the
+// snapshot P/S split gives div v = a + d and curl v = c - b at every particle, at the free
+// surfaces and on a jittered set too; without the request the snapshot carries neither.
+TEST(Simulation, SnapshotDivergenceAndCurlAreExactForALinearVelocity) {
+  for (const double jitter : {0.0, 0.3}) {
+    const auto ps = hpmseis::testing::irregular_block(20, 16, 1.0, jitter);
+    const solver::HpmModel m(ps, {rock()}, params(0.5));
+    solver::TimeSettings ts;
+    ts.duration = 1e-3;
+    solver::HpmSimulation sim(m, {}, {}, ts);
+    EXPECT_EQ(sim.fields().div, nullptr);
+    sim.set_output_intervals(1, 1, true, true);
+    const double a = 0.3, b = -0.7, c = 1.1, d = 0.4;
+    std::vector<double> vx(m.size()), vy(m.size());
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      vx[i] = a * m.ref_x[i] + b * m.ref_y[i];
+      vy[i] = c * m.ref_x[i] + d * m.ref_y[i];
+    }
+    sim.set_initial_velocity(vx, vy);
+    const solver::FieldView f = sim.fields();
+    ASSERT_NE(f.div, nullptr);
+    ASSERT_NE(f.curl, nullptr);
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      EXPECT_NEAR(f.div[i], a + d, 1e-11) << "jitter " << jitter << ", particle " << i;
+      EXPECT_NEAR(f.curl[i], c - b, 1e-11) << "jitter " << jitter << ", particle " << i;
+    }
+  }
+}
