@@ -11,6 +11,12 @@ add_library(hpmseis_app
   exact_command.cpp
   compare_command.cpp
   profile_command.cpp)
+# Plots render through VTK; without it `hpmseis plot` says so (plot_unavailable.cpp).
+if(HPMSEIS_WITH_VTK)
+  target_sources(hpmseis_app PRIVATE plot_command.cpp)
+else()
+  target_sources(hpmseis_app PRIVATE plot_unavailable.cpp)
+endif()
 target_link_libraries(hpmseis_app
   PUBLIC hpmseis_hpm hpmseis_fdm hpmseis_fem hpmseis_mesher hpmseis_postproc hpmseis_particlizer hpmseis_geometry hpmseis_core
          tomlplusplus::tomlplusplus

@@ -41,6 +41,29 @@ struct CompareOptions {
 /// hpmseis compare: misfit of a seismogram against a reference.
 int compare_command(const CompareOptions& options);
 
+struct PlotOptions {
+  std::string kind;                  ///< hodogram, overlay, section, snapshot
+  std::vector<std::string> inputs;   ///< run directories, seismogram CSVs or a snapshot file
+  std::string output;                ///< --output FILE.png
+  std::string title;
+  std::string size;                  ///< WIDTHxHEIGHT pixels; empty = the plot's default
+  std::optional<std::string> window; ///< "t1,t2" (s)
+  std::vector<std::string> receivers, labels;
+  std::string quantity = "displacement";  ///< hodogram: displacement or velocity
+  std::string component = "vy";           ///< overlay, section: vx, vy, ux, uy
+  std::string along = "x";                ///< section: offset axis
+  double overlap = 0.8;                   ///< section: largest peak in offset steps
+  std::string speeds;                     ///< section: arrival lines (m/s), comma-separated
+  double t0 = 0.0;                        ///< section: time shift of the arrival lines (s)
+  std::string field = "velocity_m_per_s"; ///< snapshot: point array
+  std::string field_component = "y";      ///< snapshot: x, y, magnitude or "" (scalar)
+  std::optional<double> range;            ///< snapshot: colour scale +-range
+  std::optional<double> time;             ///< snapshot of a .pvd: nearest this time (s)
+  double spacing = 0.0;                   ///< snapshot: pixel size (m); 0 = the run's spacing
+};
+/// hpmseis plot: PNG figures (headless: a private Xvfb when there is no display).
+int plot_command(const PlotOptions& options);
+
 /// Output directory of a scene: --out, else output.directory, else out/<scene stem>.
 std::string output_directory(const CommonOptions& options, const std::string& scene_default);
 

@@ -77,6 +77,7 @@ int exact_command(const ExactOptions& options) {
     info.receiver = rec.name;
     info.requested = rec.position;
     info.used = rec.position;
+    if (!scene.sources.empty()) info.source = scene.sources.front().position;
     info.method = "exact 2D full-space line force (Hankel-function Green's tensor)";
     info.scene = scene.path;
     info.sample_interval = dt;

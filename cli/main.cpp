@@ -70,6 +70,48 @@ int main(int argc, char** argv) {
   prof_cmd->add_option("--out", profile.out, "output CSV file")->required();
   prof_cmd->add_flag("--quiet,-q", profile.quiet, "print nothing on stdout");
 
+  hpmseis::app::PlotOptions plot;
+  CLI::App* plot_cmd = app.add_subcommand(
+      "plot", "PNG figures: particle-motion hodograms, waveform overlays, record sections, "
+              "snapshot images (renders headless through a private Xvfb when there is no display)");
+  plot_cmd->require_subcommand(1);
+  auto plot_kind = [&](const char* kind, const char* help, const char* inputs) {
+    CLI::App* c = plot_cmd->add_subcommand(kind, help);
+    c->add_option("inputs", plot.inputs, inputs)->required();
+    c->add_option("--output,-o", plot.output, "PNG file to write")->required();
+    c->add_option("--title", plot.title, "figure title");
+    c->add_option("--size", plot.size, "WIDTHxHEIGHT in pixels (default: 1200x800 for overlays, by panel count or domain shape otherwise)");
+    c->callback([&plot, kind] { plot.kind = kind; });
+    return c;
+  };
+  CLI::App* hodo = plot_kind("hodogram", "particle motion at receivers, coloured by time, with the sense of rotation",
+                             "run directories or seismogram CSV files");
+  hodo->add_option("--receivers", plot.receivers, "receiver names (default: all)")->delimiter(',');
+  hodo->add_option("--quantity", plot.quantity, "displacement (default) or velocity");
+  hodo->add_option("--window", plot.window, "time window t1,t2 in s (default: the whole trace)");
+  CLI::App* over = plot_kind("overlay", "two or more seismograms on one axis (the first is the "
+                                        "reference, dotted) with misfits and differences",
+                             "seismogram CSV files, the reference first");
+  over->add_option("--labels", plot.labels, "legend labels, in input order")->delimiter(',');
+  over->add_option("--component", plot.component, "vx, vy (default), ux or uy");
+  over->add_option("--window", plot.window, "time window t1,t2 in s (default: common span)");
+  CLI::App* sect = plot_kind("section", "traces along a receiver line at their offsets",
+                             "run directories or seismogram CSV files");
+  sect->add_option("--receivers", plot.receivers, "receiver names (default: all)")->delimiter(',');
+  sect->add_option("--component", plot.component, "vx, vy (default), ux or uy");
+  sect->add_option("--window", plot.window, "time window t1,t2 in s");
+  sect->add_option("--along", plot.along, "offset axis: x (default) or y");
+  sect->add_option("--overlap", plot.overlap, "largest peak in receiver spacings (default 0.8)");
+  sect->add_option("--speeds", plot.speeds, "arrival lines |offset - source| / v + t0, e.g. 4000,2310,2124");
+  sect->add_option("--t0", plot.t0, "time shift of the arrival lines (s), e.g. the wavelet peak");
+  CLI::App* snap = plot_kind("snapshot", "image of a snapshot field with a symmetric colour scale and the domain outline",
+                             "a .vtp, .vti or .vtu snapshot, or a .pvd series with --time");
+  snap->add_option("--field", plot.field, "point array (default velocity_m_per_s)");
+  snap->add_option("--component", plot.field_component, "x, y (default), magnitude; '' for a scalar array");
+  snap->add_option("--range", plot.range, "colour scale +-RANGE (default: 99.5th percentile of |value|)");
+  snap->add_option("--time", plot.time, "for a .pvd: the snapshot nearest this time (s)");
+  snap->add_option("--spacing", plot.spacing, "pixel size in m (default: the run's spacing)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -82,6 +124,7 @@ int main(int argc, char** argv) {
     if (*exact_cmd) return hpmseis::app::exact_command(exact);
     if (*cmp_cmd) return hpmseis::app::compare_command(compare);
     if (*prof_cmd) return hpmseis::app::profile_command(profile);
+    if (*plot_cmd) return hpmseis::app::plot_command(plot);
   } catch (const hpmseis::InputError& e) {
     std::fprintf(stderr, "hpmseis: error: %s\n", e.what());
     return 2;

@@ -78,6 +78,7 @@ class RunOutput : public solver::Observer {
       info.receiver = scene.receivers[r].name;
       info.requested = scene.receivers[r].position;
       info.used = disc.receivers[r].position;  // interpolated, not snapped (on_surface: moved)
+      if (!disc.sources.empty()) info.source = disc.sources.front().position;
       info.method = method.name;
       info.scene = scene.path;
       info.sample_interval = sample_interval;

@@ -19,7 +19,10 @@ target_link_libraries(hpmseis_gmsh INTERFACE ${GMSH_LIBRARY})
 if(HPMSEIS_WITH_VTK)
   # VTK 9.1 (Debian 12): its VTK::mpi link interface names MPI::MPI_C, so MPI (C) must be found first.
   find_package(MPI COMPONENTS C)
-  find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+  find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonColor IOXML IOImage
+               ChartsCore ViewsContext2D RenderingCore RenderingContextOpenGL2 RenderingOpenGL2
+               RenderingFreeType InteractionStyle)
+  find_package(X11 REQUIRED)  # the plots check that a display opens before VTK renders
 endif()
 
 if(HPMSEIS_BUILD_TESTS)

@@ -17,6 +17,8 @@ SeismogramCsvWriter::SeismogramCsvWriter(const std::string& path, const Seismogr
   file_.line("# receiver: " + info.receiver);
   file_.line(strprintf("# requested_position_m: %.10g, %.10g", info.requested.x, info.requested.y));
   file_.line(strprintf("# used_position_m: %.10g, %.10g", info.used.x, info.used.y));
+  if (info.source)
+    file_.line(strprintf("# source_position_m: %.10g, %.10g", info.source->x, info.source->y));
   file_.line("# method: " + info.method);
   if (!info.scene.empty()) file_.line("# scene: " + info.scene);
   file_.line("# columns: t (s, exact sample time), vx vy (particle velocity, m/s), "
@@ -29,6 +31,30 @@ SeismogramCsvWriter::SeismogramCsvWriter(const std::string& path, const Seismogr
 
 void SeismogramCsvWriter::append(double t, double vx, double vy, double ux, double uy) {
   file_.line(strprintf("%.12g,%.9e,%.9e,%.9e,%.9e", t, vx, vy, ux, uy));
+}
+
+std::optional<std::string> Seismogram::comment(const std::string& key) const {
+  for (const std::string& c : comments) {
+    const std::size_t start = c.find_first_not_of(' ');
+    if (start == std::string::npos || c.compare(start, key.size(), key) != 0) continue;
+    const std::size_t colon = start + key.size();
+    if (colon >= c.size() || c[colon] != ':') continue;
+    const std::size_t b = c.find_first_not_of(' ', colon + 1), e = c.find_last_not_of(' ');
+    return b == std::string::npos ? std::string() : c.substr(b, e - b + 1);
+  }
+  return std::nullopt;
+}
+
+std::optional<Vec2> Seismogram::comment_position(const std::string& key) const {
+  const auto value = comment(key);
+  if (!value) return std::nullopt;
+  char* end = nullptr;
+  const double x = std::strtod(value->c_str(), &end);
+  if (end == value->c_str() || *end != ',') return std::nullopt;
+  const char* rest = end + 1;
+  const double y = std::strtod(rest, &end);
+  if (end == rest || !std::isfinite(x) || !std::isfinite(y)) return std::nullopt;
+  return Vec2{x, y};
 }
 
 const std::vector<double>& Seismogram::component(const std::string& name) const {

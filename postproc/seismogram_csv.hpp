@@ -2,6 +2,7 @@
 // Seismogram CSV files of the contract: '#' comment lines (receiver, requested position,
 // method, quantities and units), the header "t,vx,vy,ux,uy", then one row per sample.
 // t in s is the exact time of the sample; vx, vy in m/s; ux, uy in m.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@ struct SeismogramInfo {
   std::string receiver;        ///< receiver name
   Vec2 requested;              ///< requested position (m)
   Vec2 used;                   ///< position the values refer to (m)
+  std::optional<Vec2> source;  ///< position of the (first) source (m), for plots
   std::string method;          ///< "hpm", "exact", ...
   std::string scene;           ///< scene file the run came from
   double sample_interval = 0;  ///< s
@@ -39,6 +41,10 @@ struct Seismogram {
   std::vector<double> t, vx, vy, ux, uy;
   /// The named component: "vx", "vy", "ux" or "uy".
   const std::vector<double>& component(const std::string& name) const;
+  /// A comment "# key: value" (value without surrounding blanks), if present.
+  std::optional<std::string> comment(const std::string& key) const;
+  /// A comment "# key: x, y" as a position (m), if present and well formed.
+  std::optional<Vec2> comment_position(const std::string& key) const;
 };
 
 /// Reads a seismogram CSV; throws InputError naming the file and line on malformed content.
