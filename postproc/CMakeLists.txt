@@ -8,7 +8,13 @@ add_library(hpmseis_postproc
   lamb2d.cpp)
 target_link_libraries(hpmseis_postproc PUBLIC hpmseis_core PRIVATE hpmseis_warnings)
 if(HPMSEIS_WITH_VTK)
-  target_sources(hpmseis_postproc PRIVATE vtk_output.cpp)
-  target_link_libraries(hpmseis_postproc PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+  target_sources(hpmseis_postproc PRIVATE vtk_output.cpp plots.cpp)
+  # Plots: VTK's 2D charts rendered with OpenGL on an X display (a private Xvfb when headless).
+  set(HPMSEIS_VTK_PLOT_MODULES VTK::ChartsCore VTK::ViewsContext2D VTK::RenderingContextOpenGL2
+      VTK::RenderingOpenGL2 VTK::RenderingFreeType VTK::RenderingCore VTK::IOImage VTK::IOXML
+      VTK::CommonColor VTK::CommonDataModel VTK::CommonCore VTK::InteractionStyle)
+  target_link_libraries(hpmseis_postproc PRIVATE ${HPMSEIS_VTK_PLOT_MODULES} X11::X11)
+  # Registers the OpenGL implementations of the rendering classes (object factories).
+  vtk_module_autoinit(TARGETS hpmseis_postproc MODULES ${HPMSEIS_VTK_PLOT_MODULES})
   target_compile_definitions(hpmseis_postproc PUBLIC HPMSEIS_WITH_VTK=1)
 endif()
