@@ -15,6 +15,8 @@
 #include "core/format.hpp"
 #include "postproc/json.hpp"
 #include "postproc/seismogram_csv.hpp"
+#include "postproc/seismogram_sac.hpp"
+#include "postproc/seismogram_su.hpp"
 #ifdef HPMSEIS_WITH_VTK
 #include "postproc/vtk_output.hpp"
 #endif
@@ -34,7 +36,7 @@ void clear_previous_outputs(const fs::path& dir) {
     for (const auto& e : fs::directory_iterator(d)) {
       const std::string name = e.path().filename().string();
       const std::string ext = e.path().extension().string();
-      if ((std::string(sub) == "seismograms" && ext == ".csv") ||
+      if ((std::string(sub) == "seismograms" && (ext == ".csv" || ext == ".su" || ext == ".sac")) ||
           (std::string(sub) == "snapshots" &&
            (name.rfind("particles", 0) == 0 || name.rfind("grid", 0) == 0 ||
             name.rfind("mesh", 0) == 0) &&
@@ -85,6 +87,19 @@ class RunOutput : public solver::Observer {
       info.notes.push_back(method.receiver_notes[r]);
       csv_.emplace_back((dir / "seismograms" / (info.receiver + ".csv")).string(), info);
     }
+    if (scene.write_su || scene.write_sac) {
+      traces_.method = method.name;
+      traces_.source = disc.sources.empty() ? Vec2{0.0, 0.0} : disc.sources.front().position;
+      traces_.dt = sample_interval;
+      for (std::size_t r = 0; r < scene.receivers.size(); ++r) {
+        traces_.names.push_back(scene.receivers[r].name);
+        traces_.positions.push_back(disc.receivers[r].position);
+      }
+      buffered_.assign(4, std::vector<std::vector<double>>(scene.receivers.size()));
+    }
+    write_su_ = scene.write_su;
+    write_sac_ = scene.write_sac;
+    dir_ = dir;
     energy_ = std::make_unique<LineFile>((dir / "energy.csv").string());
     energy_->line("# energies in J per metre of thickness; balance = total - source_work + "
                   "sponge_loss (constant up to the O(dt^2) error of the integrator)");
@@ -98,6 +113,13 @@ class RunOutput : public solver::Observer {
 
   void samples(double t, const std::vector<solver::ReceiverSample>& v) override {
     for (std::size_t r = 0; r < v.size(); ++r) csv_[r].append(t, v[r].vx, v[r].vy, v[r].ux, v[r].uy);
+    if (buffered_.empty()) return;
+    for (std::size_t r = 0; r < v.size(); ++r) {
+      buffered_[0][r].push_back(v[r].vx);
+      buffered_[1][r].push_back(v[r].vy);
+      buffered_[2][r].push_back(v[r].ux);
+      buffered_[3][r].push_back(v[r].uy);
+    }
   }
   void energy(const solver::EnergyRecord& e) override {
     energy_->line(strprintf("%.12g,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e", e.time, e.kinetic,
@@ -147,9 +169,21 @@ class RunOutput : public solver::Observer {
     for (auto& c : csv_) c.flush();
     energy_->flush();
   }
+  /// Closes the CSVs and writes the SU and SAC files of the samples so far (whole files
+  /// written atomically, also after a failure).
   void close() {
     for (auto& c : csv_) c.close();
     energy_->close();
+    if (buffered_.empty() || buffered_[0].empty() || buffered_[0][0].empty()) return;
+    static const char* names[4] = {"vx", "vy", "ux", "uy"};
+    for (int c = 0; c < 4; ++c) {
+      const std::string comp = names[c];
+      if (write_su_) postproc::write_su((dir_ / "seismograms" / (comp + ".su")).string(), traces_, buffered_[c]);
+      if (write_sac_)
+        for (std::size_t r = 0; r < traces_.names.size(); ++r)
+          postproc::write_sac((dir_ / "seismograms" / (traces_.names[r] + "." + comp + ".sac")).string(),
+                              traces_, r, comp, buffered_[c][r]);
+    }
   }
   std::size_t snapshot_count() const {
 #ifdef HPMSEIS_WITH_VTK
@@ -163,6 +197,11 @@ class RunOutput : public solver::Observer {
   RunLog& log_;
   Scene::SnapshotFields fields_;
   std::vector<postproc::SeismogramCsvWriter> csv_;
+  // SU / SAC: every sample kept until close(), per component (vx, vy, ux, uy) and receiver.
+  bool write_su_ = false, write_sac_ = false;
+  fs::path dir_;
+  postproc::TraceSet traces_;
+  std::vector<std::vector<std::vector<double>>> buffered_;
   std::unique_ptr<LineFile> energy_;
 #ifdef HPMSEIS_WITH_VTK
   std::unique_ptr<postproc::SnapshotSeries> series_;
@@ -237,6 +276,13 @@ int run_command(const RunOptions& options) {
           scene.where("output.sample_interval").c_str(), num(*scene.sample_interval).c_str(),
           sample_every, num(ts.dt).c_str(), num(5 * f0_max).c_str(),
           num(1.0 / (10.0 * f0_max)).c_str()));
+  }
+  if (scene.write_su && !scene.receivers.empty()) {
+    try {  // SU's whole-microsecond interval and 65535-sample limit, checked before the run
+      (void)postproc::su_sampling(sample_every * ts.dt, ts.n_steps / static_cast<std::size_t>(sample_every) + 1);
+    } catch (const InputError& e) {
+      throw InputError(scene.where("output.seismogram_formats") + ": output.seismogram_formats: " + e.what());
+    }
   }
   const int snapshot_every =
       scene.snapshot_interval > 0
@@ -387,7 +433,11 @@ int run_command(const RunOptions& options) {
     failure = e.what();
   }
   const double seconds_loop = seconds_since(t_loop);
-  output.close();
+  try {
+    output.close();
+  } catch (const std::runtime_error& e) {  // SU/SAC cannot be written: the run still reports
+    if (failure.empty()) failure = e.what();
+  }
 
   const double total = seconds_since(t_total);
   const double steps = static_cast<double>(sim.steps_done());

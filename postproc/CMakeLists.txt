@@ -18,3 +18,5 @@ if(HPMSEIS_WITH_VTK)
   vtk_module_autoinit(TARGETS hpmseis_postproc MODULES ${HPMSEIS_VTK_PLOT_MODULES})
   target_compile_definitions(hpmseis_postproc PUBLIC HPMSEIS_WITH_VTK=1)
 endif()
+# Seismic Unix (.su) and SAC binary seismograms (docs/formats.md).
+target_sources(hpmseis_postproc PRIVATE seismogram_su.cpp seismogram_sac.cpp)

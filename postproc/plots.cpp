@@ -220,6 +220,10 @@ RotationSense rotation_sense(const Hodogram& h) {
   const double mean = 0.5 * (sxx + syy), dev = std::sqrt(0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy);
   r.ellipticity = mean + dev > 0 ? std::sqrt(std::max(0.0, mean - dev) / (mean + dev)) : 0.0;
   r.signed_area = area;
+  if (r.ellipticity < 0.05) {  // a line (a body wave): no sense of rotation to speak of
+    r.sense = "linear";
+    return r;
+  }
   r.sense = area > 0 ? "counter-clockwise" : "clockwise";
   // A wave travelling in +x is retrograde when the path turns counter-clockwise (moving back,
   // towards -x, at its top); in -x when it turns clockwise.
@@ -234,7 +238,7 @@ void plot_hodograms(const Figure& figure, const std::vector<Hodogram>& panels) {
   const int n = static_cast<int>(panels.size());
   const int cols = std::min(n, 4), rows = (n + cols - 1) / cols;
   const float key_h = 26.0f;  // the colour key line at the bottom
-  const Figure fig = sized(figure, 420 * cols, 430 * rows + (figure.title.empty() ? 0 : 36) + 26);
+  const Figure fig = sized(figure, std::max(420 * cols, 900), 430 * rows + (figure.title.empty() ? 0 : 36) + 26);
   auto view = new_view(fig);
   const float title_h = fig.title.empty() ? 0.0f : 36.0f;
   const float cell_w = static_cast<float>(fig.width) / static_cast<float>(cols);
@@ -258,8 +262,8 @@ void plot_hodograms(const Figure& figure, const std::vector<Hodogram>& panels) {
                             key_h + static_cast<float>(rows - 1 - r) * cell_h + 0.5f * (cell_h - side),
                             side, side));
     const RotationSense s = rotation_sense(h);
-    style_chart(chart, h.name + ": " + s.sense + (s.mode.empty() ? "" : " (" + s.mode + ")") +
-                           strprintf(", H/V axes %.2f", s.ellipticity));
+    style_chart(chart, h.name + ": " + s.sense + (s.mode.empty() ? "" : ", " + s.mode) +
+                           strprintf(", axes %.2f", s.ellipticity));
     std::vector<double> x(h.t.size()), y(h.t.size());
     for (std::size_t k = 0; k < h.t.size(); ++k) {
       x[k] = h.horizontal[k] * scale;
@@ -312,10 +316,10 @@ void plot_hodograms(const Figure& figure, const std::vector<Hodogram>& panels) {
   }
   add_figure_title(view, fig);
   add_text(view,
-           strprintf("colour: time from blue (%.4g s) to red (%.4g s); square: start; arrow: sense of "
-                     "motion at the largest amplitude; x right, y up",
+           strprintf("colour: time from blue (%.4g s) to red (%.4g s); square: start; arrow: motion at "
+                     "the largest amplitude; axes: minor/major; x right, y up",
                      panels.front().t.front(), panels.front().t.back()),
-           10, 6, 14, false, false);
+           10, 6, 13, false, false);
   save_png(view, fig.path);
 }
 
@@ -437,7 +441,7 @@ void plot_record_section(const Figure& figure, const std::vector<SectionTrace>& 
         lx.push_back(x);
       }
     }
-    if (lt.size() > 1) add_line(chart, lt, lx, palette(a), 1.5f, al.label, true);
+    if (lt.size() > 1) add_line(chart, lt, lx, palette(a), 2.5f, al.label, true);
   }
   chart->SetShowLegend(!arrivals.empty());
   if (!arrivals.empty()) {

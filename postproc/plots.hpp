@@ -28,7 +28,7 @@ struct Hodogram {
 struct RotationSense {
   double signed_area = 0.0;  ///< (1/2) sum (h dv - v dh) (unit^2); > 0 counter-clockwise
   double ellipticity = 0.0;  ///< minor / major axis of the best-fit ellipse (0 linear, 1 circle)
-  std::string sense;         ///< "counter-clockwise" or "clockwise" (x right, y up)
+  std::string sense;         ///< "counter-clockwise", "clockwise" (x right, y up) or "linear"
   /// "retrograde" or "prograde" relative to the propagation direction (empty when unknown).
   std::string mode;
 };
