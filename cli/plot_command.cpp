@@ -132,8 +132,11 @@ int plot_hodogram(const PlotOptions& o) {
   postproc::plot_hodograms(figure(o), panels);
   for (const auto& h : panels) {
     const postproc::RotationSense r = postproc::rotation_sense(h);
+    const std::string mode = !r.mode.empty()        ? ", " + r.mode
+                             : r.sense == "linear" ? std::string()
+                                                   : " (source position unknown)";
     std::printf("%s: %s%s, minor/major axis %.3f, %zu samples in [%.6g, %.6g] s\n", h.name.c_str(),
-                r.sense.c_str(), r.mode.empty() ? " (source position unknown)" : (", " + r.mode).c_str(),
+                r.sense.c_str(), mode.c_str(),
                 r.ellipticity, h.t.size(), h.t.front(), h.t.back());
   }
   std::printf("wrote %s\n", o.output.c_str());

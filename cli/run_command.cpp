@@ -272,10 +272,10 @@ int run_command(const RunOptions& options) {
     if (1.0 / (2.0 * sample_every * ts.dt) < 5.0 * f0_max)
       throw InputError(strprintf(
           "%s: output.sample_interval: %s s (%d steps of %s s) puts the Nyquist frequency "
-          "below 5 f0 = %s Hz; use at most %s s",
+          "below 5 f0 = %s Hz; use at most %s s (a whole number of steps)",
           scene.where("output.sample_interval").c_str(), num(*scene.sample_interval).c_str(),
           sample_every, num(ts.dt).c_str(), num(5 * f0_max).c_str(),
-          num(1.0 / (10.0 * f0_max)).c_str()));
+          num(std::max(1.0, std::floor(1.0 / (10.0 * f0_max * ts.dt))) * ts.dt).c_str()));
   }
   if (scene.write_su && !scene.receivers.empty()) {
     try {  // SU's whole-microsecond interval and 65535-sample limit, checked before the run

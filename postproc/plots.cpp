@@ -672,8 +672,10 @@ VirtualDisplay::VirtualDisplay() {
     }
     const std::string fd = std::to_string(fds[1]);
     // -displayfd: Xvfb picks a free display number and writes it to the pipe when ready.
+    // -noreset: VTK connects more than once; a server that resets when its last client
+    // leaves can drop the next connection (seen with pvbatch under load).
     ::execl(xvfb.c_str(), "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "1920x1200x24",
-            "-nolisten", "tcp", static_cast<char*>(nullptr));
+            "-nolisten", "tcp", "-noreset", static_cast<char*>(nullptr));
     ::_exit(127);
   }
   ::close(fds[1]);

@@ -169,3 +169,24 @@ foreach(method hpm fdm fem)
            COMMAND sh -c "${HPMSEIS} run ${SCENES}/small.toml --method ${method} --out ${WORK}/sponge_warn_${method} --set 'boundary.absorbing=[\"left\"]' --set boundary.width=30 --set 'source.0.position=[5.0, -100.0]' --set 'receiver.0.position=[10.0, -70.0]' -q && grep -q \"source 0 lies inside the sponge\" ${WORK}/sponge_warn_${method}/run.log && grep -q \"receiver 'A' lies inside the sponge\" ${WORK}/sponge_warn_${method}/run.log")
   set_tests_properties(cli.${method}_warns_source_in_sponge PROPERTIES LABELS cli ENVIRONMENT OMP_WAIT_POLICY=passive)
 endforeach()
+# A run killed with SIGKILL (inside a snapshot write) leaves a loadable series, seismograms and
+# summary.json; each method, as they share the series writer. ~6 s each.
+foreach(method hpm fdm fem)
+  add_test(NAME cli.kill_${method}_leaves_valid_series
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_series_valid.sh ${HPMSEIS} ${SCENES}/small.toml
+                   ${WORK}/kill_${method} ${method} ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(cli.kill_${method}_leaves_valid_series PROPERTIES LABELS cli
+                       ENVIRONMENT OMP_WAIT_POLICY=passive TIMEOUT 60)
+endforeach()
+# hpmseis plot without a display (its own Xvfb): every kind of figure, checked by an independent
+# PNG reader, and its input errors; the hodogram analysis on a real Rayleigh wave.
+cli_test(plots_headless ${CMAKE_CURRENT_SOURCE_DIR}/plots_headless.sh ${HPMSEIS} ${Python3_EXECUTABLE}
+         ${PROJECT_SOURCE_DIR} ${WORK}/plots)
+cli_test(rayleigh_hodogram_is_retrograde ${CMAKE_CURRENT_SOURCE_DIR}/rayleigh_hodogram.sh ${HPMSEIS}
+         ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR} ${WORK}/rayleigh_hodogram)
+cli_test(unknown_snapshot_field ${EXPECT} 2 "output.snapshot_fields: 'strain' is not a snapshot field"
+         -- ${HPMSEIS} run ${SCENES}/small.toml "--set=output.snapshot_fields=[\"strain\"]")
+cli_test(unknown_seismogram_format ${EXPECT} 2 "output.seismogram_formats: 'segy' is not a seismogram format"
+         -- ${HPMSEIS} run ${SCENES}/small.toml "--set=output.seismogram_formats=[\"segy\"]")
+cli_test(su_too_many_samples ${EXPECT} 2 "output.seismogram_formats: SU seismograms: .* exceed the 65535 samples"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set time.duration=20 "--set=output.seismogram_formats=[\"su\"]")

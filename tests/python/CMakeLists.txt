@@ -12,3 +12,50 @@ add_test(NAME python.mesh_to_geo_roundtrip
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mesh_roundtrip.sh ${Python3_EXECUTABLE} $<TARGET_FILE:hpmseis>
                  ${PROJECT_SOURCE_DIR} ${WORK}/roundtrip)
 set_tests_properties(python.mesh_to_geo_roundtrip PROPERTIES LABELS python)
+# SU and SAC seismograms read by an independent numpy/struct reader (docs/formats.md).
+add_executable(su_sac_fixture su_sac_fixture.cpp)
+target_link_libraries(su_sac_fixture PRIVATE hpmseis_postproc hpmseis_warnings)
+add_test(NAME python.su_sac_fixture COMMAND su_sac_fixture ${WORK}/su_sac)
+set_tests_properties(python.su_sac_fixture PROPERTIES FIXTURES_SETUP su_sac LABELS python)
+add_test(NAME python.read_su_sac
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/read_su_sac.py ${WORK}/su_sac)
+set_tests_properties(python.read_su_sac PROPERTIES FIXTURES_REQUIRED su_sac LABELS python)
+
+# ParaView series of each method (4 snapshots of the cli scene at h = 2 m, ~0.3 s per run), read
+# by meshio / VTK's Python readers, and loaded in ParaView with pvbatch: steps, times, points,
+# a finite vy with a peak near the measured 1.2-1.3e-3 m/s, and a screenshot of vy in ${WORK}.
+# The pvbatch tests exit 77 (skipped) when ParaView is not installed (scripts/install-deps.sh).
+set(SERIES_SCENE ${PROJECT_SOURCE_DIR}/tests/cli/scenes/small.toml)
+foreach(case "hpm;particles;10000" "fdm;grid;10201" "fem;mesh;10201")
+  list(GET case 0 method)
+  list(GET case 1 name)
+  list(GET case 2 points)
+  set(dir ${WORK}/series_${method})
+  add_test(NAME python.series_${method}_fixture
+           COMMAND sh -c "rm -rf ${dir} && $<TARGET_FILE:hpmseis> run ${SERIES_SCENE} --method ${method} --out ${dir} -q --set output.snapshot_interval=0.01 --set particles.spacing=2 --set fdm.spacing=2 --set fem.element_size=2")
+  set_tests_properties(python.series_${method}_fixture PROPERTIES FIXTURES_SETUP series_${method}
+                       LABELS python ENVIRONMENT OMP_WAIT_POLICY=passive)
+  add_test(NAME python.meshio_reads_series_${method}
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_series_meshio.py ${dir})
+  set_tests_properties(python.meshio_reads_series_${method} PROPERTIES FIXTURES_REQUIRED series_${method}
+                       LABELS python)
+  add_test(NAME python.pvbatch_series_${method}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_pvbatch.sh ${CMAKE_CURRENT_SOURCE_DIR}/pvbatch_series.py
+                   ${dir}/snapshots/${name}.pvd --steps 4 --times 0,0.01,0.02,0.03 --time-tol 5e-4
+                   --points ${points} --array velocity_m_per_s --component Y --nonzero --peak 5e-4,3e-3
+                   --screenshot ${WORK}/series_${method}_vy.png --size 640x480)
+  set_tests_properties(python.pvbatch_series_${method} PROPERTIES FIXTURES_REQUIRED series_${method}
+                       LABELS "python;paraview" SKIP_RETURN_CODE 77)
+endforeach()
+
+# The P/S split of snapshots: div v in the P ring, curl v in the S ring of a full-space run,
+# for each method's own derivative (900 m box at h = 2 m, one snapshot at 0.1 s).
+foreach(method hpm fdm fem)
+  add_test(NAME python.ps_split_${method}
+           COMMAND sh -c "rm -rf ${WORK}/ps_${method} && $<TARGET_FILE:hpmseis> run ${PROJECT_SOURCE_DIR}/tests/cli/scenes/ps_split.toml --method ${method} --out ${WORK}/ps_${method} -q && ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_ps_split.py ${WORK}/ps_${method} 450 -450")
+  set_tests_properties(python.ps_split_${method} PROPERTIES LABELS python ENVIRONMENT OMP_WAIT_POLICY=passive)
+endforeach()
+# A run's SU and SAC files hold its CSV seismograms (independent reader layouts).
+add_test(NAME python.run_writes_su_sac
+         COMMAND sh -c "rm -rf ${WORK}/run_su_sac && $<TARGET_FILE:hpmseis> run ${PROJECT_SOURCE_DIR}/tests/cli/scenes/small.toml --out ${WORK}/run_su_sac -q --set 'output.seismogram_formats=[\"csv\",\"su\",\"sac\"]' && ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_run_su_sac.py ${WORK}/run_su_sac")
+set_tests_properties(python.run_writes_su_sac PROPERTIES LABELS python ENVIRONMENT OMP_WAIT_POLICY=passive)
