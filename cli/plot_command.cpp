@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "postproc/plots.hpp"
+#include "postproc/virtual_display.hpp"
 #include "postproc/seismogram_csv.hpp"
 
 namespace fs = std::filesystem;

@@ -8,7 +8,7 @@ add_library(hpmseis_postproc
   lamb2d.cpp)
 target_link_libraries(hpmseis_postproc PUBLIC hpmseis_core PRIVATE hpmseis_warnings)
 if(HPMSEIS_WITH_VTK)
-  target_sources(hpmseis_postproc PRIVATE vtk_output.cpp plots.cpp)
+  target_sources(hpmseis_postproc PRIVATE vtk_output.cpp plots.cpp virtual_display.cpp)
   # Plots: VTK's 2D charts rendered with OpenGL on an X display (a private Xvfb when headless).
   set(HPMSEIS_VTK_PLOT_MODULES VTK::ChartsCore VTK::ViewsContext2D VTK::RenderingContextOpenGL2
       VTK::RenderingOpenGL2 VTK::RenderingFreeType VTK::RenderingCore VTK::IOImage VTK::IOXML

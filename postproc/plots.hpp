@@ -1,7 +1,7 @@
 #pragma once
 // PNG figures through VTK's 2D charts: particle-motion hodograms, waveform overlays with misfits,
-// record sections and snapshot images. Rendering needs an X display; VirtualDisplay (below)
-// provides one on a headless machine, so no caller crashes there.
+// record sections and snapshot images. Rendering needs an X display: create a VirtualDisplay
+// (postproc/virtual_display.hpp) first, so no caller crashes on a headless machine.
 #include <string>
 #include <vector>
 
@@ -87,20 +87,5 @@ Raster raster_snapshot(const std::string& path, const std::string& array,
 
 /// Names of the point arrays of a snapshot file (for error messages).
 std::vector<std::string> snapshot_arrays(const std::string& path);
-
-/// An X display for VTK's renderer for the lifetime of the object: the current $DISPLAY if
-/// it opens, else a private Xvfb server (-displayfd) that is stopped in the destructor.
-/// Throws InputError with what to install when neither is possible.
-class VirtualDisplay {
- public:
-  VirtualDisplay();
-  ~VirtualDisplay();
-  VirtualDisplay(const VirtualDisplay&) = delete;
-  VirtualDisplay& operator=(const VirtualDisplay&) = delete;
-  bool started_xvfb() const { return pid_ > 0; }
-
- private:
-  int pid_ = -1;
-};
 
 }  // namespace hpmseis::postproc
