@@ -7,6 +7,7 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <tuple>
 
 #include "cli/commands.hpp"
 #include "core/error.hpp"
@@ -58,8 +59,25 @@ postproc::Figure figure(const PlotOptions& o) {
   return fig;
 }
 
+/// The seismogram files of a run in the scene's receiver order, from its summary.json
+/// ("file": "seismograms/NAME.csv" entries); empty when there is none.
+std::vector<std::string> scene_order_seismograms(const std::string& run) {
+  std::ifstream in(fs::path(run) / "summary.json");
+  if (!in) return {};
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string s = text.str();
+  std::vector<std::string> files;
+  const std::regex entry("\"file\": *\"(seismograms/[^\"]+\\.csv)\"");
+  for (auto it = std::sregex_iterator(s.begin(), s.end(), entry); it != std::sregex_iterator(); ++it) {
+    const fs::path f = fs::path(run) / (*it)[1].str();
+    if (fs::is_regular_file(f)) files.push_back(f.string());
+  }
+  return files;
+}
+
 /// The seismograms named by the inputs: CSV files, or run directories (their seismograms/
-/// *.csv, in name order), filtered by --receivers (in that order).
+/// *.csv, in the scene's receiver order), filtered by --receivers (in that order).
 std::vector<postproc::Seismogram> load_seismograms(const PlotOptions& o) {
   std::vector<std::string> files;
   for (const std::string& in : o.inputs) {
@@ -67,10 +85,12 @@ std::vector<postproc::Seismogram> load_seismograms(const PlotOptions& o) {
       const fs::path dir = fs::path(in) / "seismograms";
       if (!fs::is_directory(dir))
         throw InputError(in + ": a run directory has a seismograms/ folder; this one has none");
-      std::vector<std::string> found;
-      for (const auto& e : fs::directory_iterator(dir))
-        if (e.path().extension() == ".csv") found.push_back(e.path().string());
-      std::sort(found.begin(), found.end());
+      std::vector<std::string> found = scene_order_seismograms(in);
+      if (found.empty()) {  // no summary.json (e.g. `hpmseis exact` output): name order
+        for (const auto& e : fs::directory_iterator(dir))
+          if (e.path().extension() == ".csv") found.push_back(e.path().string());
+        std::sort(found.begin(), found.end());
+      }
       if (found.empty()) throw InputError(dir.string() + ": no seismogram (.csv) files");
       files.insert(files.end(), found.begin(), found.end());
     } else if (fs::is_regular_file(in)) {
@@ -209,24 +229,25 @@ int plot_section(const PlotOptions& o) {
   return 0;
 }
 
-/// The file of a .pvd series closest to time t (s).
-std::string series_file(const std::string& pvd, double t) {
+/// The file of a .pvd series closest to time t (s), and its time.
+std::pair<std::string, double> series_file(const std::string& pvd, double t) {
   std::ifstream in(pvd);
   if (!in) throw InputError(pvd + ": cannot open");
   const std::regex entry("timestep=\"([^\"]+)\"[^>]*file=\"([^\"]+)\"");
   std::string line, best;
-  double best_dt = INFINITY;
+  double best_dt = INFINITY, best_t = 0.0;
   while (std::getline(in, line)) {
     std::smatch m;
     if (!std::regex_search(line, m, entry)) continue;
-    const double dt = std::fabs(std::stod(m[1]) - t);
-    if (dt < best_dt) {
-      best_dt = dt;
+    const double ti = std::stod(m[1]);
+    if (std::fabs(ti - t) < best_dt) {
+      best_dt = std::fabs(ti - t);
+      best_t = ti;
       best = (fs::path(pvd).parent_path() / m[2].str()).string();
     }
   }
   if (best.empty()) throw InputError(pvd + ": lists no snapshot");
-  return best;
+  return {best, best_t};
 }
 
 /// Particle spacing of the run a snapshot belongs to (DIR/snapshots/X -> DIR/summary.json).
@@ -245,9 +266,10 @@ double run_spacing(const std::string& snapshot) {
 int plot_snapshot(const PlotOptions& o) {
   if (o.inputs.size() != 1) throw InputError("plot snapshot takes one file (.vtp, .vti, .vtu or a .pvd with --time)");
   std::string file = o.inputs.front();
+  std::optional<double> time;
   if (fs::path(file).extension() == ".pvd") {
     if (!o.time) throw InputError(file + ": a series; give --time T (s) to pick the snapshot nearest T");
-    file = series_file(file, *o.time);
+    std::tie(file, time) = series_file(file, *o.time);
   } else if (o.time) {
     throw InputError("--time applies to a .pvd series, not to " + file);
   }
@@ -270,8 +292,8 @@ int plot_snapshot(const PlotOptions& o) {
   std::string label = o.field + (component.empty() ? "" : " (" + component + ")");
   postproc::Figure fig = figure(o);
   if (fig.title.empty()) {
-    const std::string name = fs::path(file).filename().string();
-    fig.title = label + ", " + name + strprintf(", colour scale +-%.3g", range);
+    const std::string when = time ? strprintf("t = %.4g s", *time) : fs::path(file).filename().string();
+    fig.title = label + " at " + when + strprintf(", colour scale +-%.3g", range);
   }
   postproc::plot_snapshot(fig, r, label, range);
   std::printf("wrote %s from %s (%d x %d pixels of %.3g m, scale +-%.4g)\n", o.output.c_str(),

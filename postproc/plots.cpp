@@ -229,7 +229,7 @@ void plot_hodograms(const Figure& figure, const std::vector<Hodogram>& panels) {
   const int n = static_cast<int>(panels.size());
   const int cols = std::min(n, 4), rows = (n + cols - 1) / cols;
   const float key_h = 26.0f;  // the colour key line at the bottom
-  const Figure fig = sized(figure, std::max(420 * cols, 900), 430 * rows + (figure.title.empty() ? 0 : 36) + 26);
+  const Figure fig = sized(figure, std::max(480 * cols, 900), 450 * rows + (figure.title.empty() ? 0 : 36) + 26);
   auto view = new_view(fig);
   const float title_h = fig.title.empty() ? 0.0f : 36.0f;
   const float cell_w = static_cast<float>(fig.width) / static_cast<float>(cols);
@@ -420,7 +420,7 @@ void plot_record_section(const Figure& figure, const std::vector<SectionTrace>& 
     for (double& v : wv) v = traces[k].offset + gain * v;
     add_line(chart, wt, wv, {0, 0, 0}, 1.5f, "");
   }
-  const double lo = offsets.front() - 1.5 * overlap * step, hi = offsets.back() + 1.5 * overlap * step;
+  const double lo = offsets.front() - 1.2 * overlap * step, hi = offsets.back() + 1.2 * overlap * step;
   for (std::size_t a = 0; a < arrivals.size(); ++a) {
     const ArrivalLine& al = arrivals[a];
     std::vector<double> lt, lx;
@@ -432,7 +432,9 @@ void plot_record_section(const Figure& figure, const std::vector<SectionTrace>& 
         lx.push_back(x);
       }
     }
-    if (lt.size() > 1) add_line(chart, lt, lx, palette(a), 2.5f, al.label, true);
+    // Orange, pink, blue, yellow: apart from each other and from the black traces.
+    static constexpr std::size_t order[] = {1, 3, 0, 4, 2, 5};
+    if (lt.size() > 1) add_line(chart, lt, lx, palette(order[a % 6]), 2.5f, al.label, true);
   }
   chart->SetShowLegend(!arrivals.empty());
   if (!arrivals.empty()) {

@@ -21,7 +21,9 @@ PointCoupling couple_point(const HpmModel& m, Vec2 x, const std::string& what) {
     }
   }
   c.distance = std::sqrt(best);
-  if (!(c.distance <= m.spacing()))
+  // A point on a staircase surface can lie up to about 1.12 h from the nearest cell centre (a
+  // narrow crest); 1.5 h accepts those and still refuses points well outside the solid.
+  if (!(c.distance <= 1.5 * m.spacing()))
     throw InputError(strprintf(
         "%s at (%s, %s) m is %s m from the nearest particle (spacing %s m): it lies outside the "
         "solid; move it inside the domain",

@@ -190,3 +190,9 @@ cli_test(unknown_seismogram_format ${EXPECT} 2 "output.seismogram_formats: 'segy
          -- ${HPMSEIS} run ${SCENES}/small.toml "--set=output.seismogram_formats=[\"segy\"]")
 cli_test(su_too_many_samples ${EXPECT} 2 "output.seismogram_formats: SU seismograms: .* exceed the 65535 samples"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set time.duration=20 "--set=output.seismogram_formats=[\"su\"]")
+# The paper's experiments (samples/paper): run_all.sh --quick end to end, then every figure,
+# misfit and the report checked (~1 min; 2 when the cores are busy).
+add_test(NAME sample.paper_pipeline
+         COMMAND sh ${PROJECT_SOURCE_DIR}/samples/paper/smoke_test.sh ${HPMSEIS} ${WORK}/paper_pipeline)
+set_tests_properties(sample.paper_pipeline PROPERTIES LABELS sample TIMEOUT 600
+                     ENVIRONMENT "OMP_WAIT_POLICY=passive;PYTHON=${Python3_EXECUTABLE}")
