@@ -503,7 +503,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     scene.hpm.artificial_force_factor = r.number("artificial_force_factor").value_or(2.0);
     if (!(scene.hpm.artificial_force_factor > 0.0 && scene.hpm.artificial_force_factor <= 10.0))
       r.fail("artificial_force_factor", "must lie in (0, 10] (default 2, the spatial dimension d)");
-    scene.hpm.nonlinear = r.boolean("nonlinear").value_or(true);
+    scene.hpm.nonlinear = r.boolean("nonlinear").value_or(false);  // linear elastic media
     scene.hpm.weight = parse_weight(r);
     r.finish();
   }

@@ -29,7 +29,7 @@ struct HpmParameters {
   WeightFunction weight = WeightFunction::mps;
   double artificial_force_ratio = 0.5;    ///< E_hat / E (0 switches the artificial force off)
   double artificial_force_factor = 2.0;   ///< the d in C_i = d V_i E_hat / tr(A_i)
-  bool nonlinear = true;                  ///< Green-Lagrange + St Venant-Kirchhoff; false: small strain
+  bool nonlinear = false;                 ///< true: Green-Lagrange + St Venant-Kirchhoff; false: small strain
   double max_condition_number = 1.0e3;    ///< reject particles with cond(A_i) above this
 };
 
