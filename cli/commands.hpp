@@ -27,8 +27,10 @@ int particlize_command(const CommonOptions& options);
 
 struct ExactOptions : CommonOptions {
   std::optional<double> sample_interval;  ///< s
+  bool half_space = false;  ///< Lamb's problem: the box's top is the free surface
 };
-/// hpmseis exact: exact full-space seismograms for the scene's receivers.
+/// hpmseis exact: exact full-space (or, with half_space, Lamb's problem) seismograms for the
+/// scene's receivers.
 int exact_command(const ExactOptions& options);
 
 struct CompareOptions {

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -8,22 +9,55 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "postproc/green2d.hpp"
+#include "postproc/lamb2d.hpp"
 #include "postproc/seismogram_csv.hpp"
 
 namespace fs = std::filesystem;
 
 namespace hpmseis::app {
 
+namespace {
+
+/// Refuses a scene that is not Lamb's problem: a box whose top is the surface, receivers on it,
+/// sources at or below it. Returns the surface's y.
+double check_half_space(const Scene& scene, const Discretisation& disc) {
+  const auto& b = disc.domain;
+  if (b.type != "box")
+    throw InputError(scene.where("domain.type") + ": --half-space needs a \"box\" domain (its "
+                     "top is the free surface of the half-space), not \"" + b.type + "\"");
+  const double tol = 1e-9 * std::max(1.0, b.xmax - b.xmin);
+  for (std::size_t r = 0; r < disc.receivers.size(); ++r)
+    if (std::fabs(disc.receivers[r].position.y - b.ymax) > tol)
+      throw InputError(strprintf("%s: receiver '%s' at y = %s m is not on the surface y = %s m; "
+                                 "the exact half-space solution is for surface receivers "
+                                 "(set on_surface = true)",
+                                 scene.where(strprintf("receiver.%zu.position", r)).c_str(),
+                                 disc.receivers[r].name.c_str(),
+                                 num(disc.receivers[r].position.y).c_str(), num(b.ymax).c_str()));
+  for (std::size_t k = 0; k < disc.sources.size(); ++k)
+    if (disc.sources[k].position.y > b.ymax + tol)
+      throw InputError(strprintf("%s: the source lies above the surface y = %s m",
+                                 scene.where(strprintf("source.%zu.position", k)).c_str(),
+                                 num(b.ymax).c_str()));
+  return b.ymax;
+}
+
+}  // namespace
+
 int exact_command(const ExactOptions& options) {
   RunLog log(options.quiet);
   const Scene scene = load_scene(options.scene, options.sets);
-  const Discretisation disc = discretise(scene);
+  const Discretisation disc = place_points(scene);  // used positions; no particles needed
   if (scene.receivers.empty()) throw InputError(scene.path + ": the scene has no [[receiver]]");
   for (std::size_t k = 0; k < scene.sources.size(); ++k)
     if (scene.sources[k].type != solver::SourceType::force)
       throw InputError(strprintf("%s: source.%zu.type: the exact solution exists for \"force\" "
                                  "sources only",
                                  scene.where(strprintf("source.%zu.type", k)).c_str(), k));
+  if (scene.materials.size() != 1)
+    throw InputError(scene.path + ": the exact solution is for one homogeneous [[material]]; the "
+                     "scene has " + std::to_string(scene.materials.size()));
+  const double surface_y = options.half_space ? check_half_space(scene, disc) : 0.0;
   const solver::Material& m = scene.materials[0];
   double f0_max = 0.0;
   for (const auto& s : scene.sources) f0_max = std::max(f0_max, s.wavelet.f0);
@@ -41,11 +75,15 @@ int exact_command(const ExactOptions& options) {
 
   const fs::path dir = fs::path(output_directory(options, scene.output_directory)) / "exact";
   create_output_directory(dir.string());
-  log.line("hpmseis " HPMSEIS_VERSION ": exact 2D full-space seismograms for \"" + scene.title + "\"");
-  log.line(strprintf("  medium       vp %s m/s, vs %s m/s, rho %s kg/m^3 (homogeneous, unbounded)",
-                     num(m.vp).c_str(), num(m.vs).c_str(), num(m.rho).c_str()));
-  for (std::size_t r = 0; r < scene.receivers.size(); ++r) {
-    const solver::Receiver& rec = scene.receivers[r];
+  const char* what = options.half_space ? "half-space (Lamb's problem)" : "full-space";
+  log.line("hpmseis " HPMSEIS_VERSION ": exact 2D " + std::string(what) + " seismograms for \"" +
+           scene.title + "\"");
+  log.line(strprintf("  medium       vp %s m/s, vs %s m/s, rho %s kg/m^3 (homogeneous, %s)",
+                     num(m.vp).c_str(), num(m.vs).c_str(), num(m.rho).c_str(),
+                     options.half_space
+                         ? ("free surface y = " + num(surface_y) + " m, unbounded below").c_str()
+                         : "unbounded"));
+  for (const solver::Receiver& rec : disc.receivers) {
     postproc::ExactSeismogram total;
     total.t = times;
     total.ux.assign(n, 0.0);
@@ -53,32 +91,42 @@ int exact_command(const ExactOptions& options) {
     total.vx.assign(n, 0.0);
     total.vy.assign(n, 0.0);
     double first_reflection = INFINITY;
-    for (const auto& s : scene.sources) {
-      const postproc::ExactSeismogram e = postproc::full_space_line_force(
-          {m.vp, m.vs, m.rho},
-          {s.position, s.direction, s.amplitude, s.wavelet.f0, s.wavelet.t0}, rec.position, times);
+    for (const auto& s : disc.sources) {
+      const postproc::ExactSeismogram e =
+          options.half_space
+              ? postproc::lamb_line_force({m.vp, m.vs, m.rho, surface_y},
+                                          {s.position.x, surface_y - s.position.y, s.direction,
+                                           s.amplitude, s.wavelet.f0, s.wavelet.t0},
+                                          rec.position.x, times)
+              : postproc::full_space_line_force(
+                    {m.vp, m.vs, m.rho},
+                    {s.position, s.direction, s.amplitude, s.wavelet.f0, s.wavelet.t0},
+                    rec.position, times);
       for (std::size_t k = 0; k < n; ++k) {
         total.ux[k] += e.ux[k];
         total.uy[k] += e.uy[k];
         total.vx[k] += e.vx[k];
         total.vy[k] += e.vy[k];
       }
-      // Earliest P reflection from the box sides (image sources), minus the wavelet's lead.
+      // Earliest P reflection from the box sides that the exact medium does not have (image
+      // sources; the top is the surface itself in the half-space), minus the wavelet's lead.
       const auto& b = disc.domain;
       const Vec2 images[4] = {{2 * b.xmin - s.position.x, s.position.y},
                               {2 * b.xmax - s.position.x, s.position.y},
                               {s.position.x, 2 * b.ymin - s.position.y},
                               {s.position.x, 2 * b.ymax - s.position.y}};
-      for (const Vec2& img : images)
-        first_reflection = std::min(first_reflection, norm(img - rec.position) / m.vp +
+      for (int side = 0; side < (options.half_space ? 3 : 4); ++side)
+        first_reflection = std::min(first_reflection, norm(images[side] - rec.position) / m.vp +
                                                           s.wavelet.t0 - 1.0 / s.wavelet.f0);
     }
     postproc::SeismogramInfo info;
     info.receiver = rec.name;
     info.requested = rec.position;
     info.used = rec.position;
-    if (!scene.sources.empty()) info.source = scene.sources.front().position;
-    info.method = "exact 2D full-space line force (Hankel-function Green's tensor)";
+    if (!disc.sources.empty()) info.source = disc.sources.front().position;
+    info.method = options.half_space
+                      ? "exact 2D half-space line force (Lamb's problem, wavenumber integration)"
+                      : "exact 2D full-space line force (Hankel-function Green's tensor)";
     info.scene = scene.path;
     info.sample_interval = dt;
     info.notes.push_back(strprintf("box reflections (absent here) would reach this receiver from "

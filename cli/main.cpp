@@ -42,10 +42,14 @@ int main(int argc, char** argv) {
 
   hpmseis::app::ExactOptions exact;
   CLI::App* exact_cmd = app.add_subcommand(
-      "exact", "exact full-space seismograms at the scene's receivers (homogeneous media)");
+      "exact", "exact full-space or half-space (Lamb) seismograms at the scene's receivers "
+               "(homogeneous media)");
   add_common(exact_cmd, exact);
   exact_cmd->add_option("--sample-interval", exact.sample_interval,
                         "sample interval in s (default 1/(100 f0))");
+  exact_cmd->add_flag("--half-space", exact.half_space,
+                      "Lamb's problem: the box's top (y = ymax) is a free surface, the medium "
+                      "extends below it without bound; receivers must lie on the surface");
 
   hpmseis::app::CompareOptions compare;
   CLI::App* cmp_cmd = app.add_subcommand(

@@ -290,6 +290,7 @@ int run_command(const RunOptions& options) {
           : 0;
   sim.set_output_intervals(sample_every, snapshot_every, scene.snapshot_fields.displacement,
                            scene.snapshot_fields.divergence || scene.snapshot_fields.curl);
+  if (scene.energy_interval) sim.set_energy_interval(steps_for(*scene.energy_interval, ts.dt, ts.n_steps));
 
   // Output size: CSV rows of ~80 bytes, snapshots of at most ~80 bytes per point.
   const fs::path dir = output_directory(options, scene.output_directory);
@@ -460,6 +461,11 @@ int run_command(const RunOptions& options) {
   summary["end_time"] = sim.time();
   summary["point_steps_per_second"] = rate;
   if (method.name == "hpm") summary["particle_steps_per_second"] = rate;
+  const std::optional<double> updated = sim.updated_fraction();
+  if (updated) {
+    summary["active_region"] = postproc::Json::object();
+    summary["active_region"]["updated_fraction"] = *updated;
+  }
   summary["energy_drift"] = result.energy_balance_error;
   summary["max_energy"] = result.max_energy;
   summary["snapshots"] = output.snapshot_count();
@@ -472,6 +478,11 @@ int run_command(const RunOptions& options) {
   log.line(strprintf("throughput     %.3g %s-steps/s (%zu steps x %zu %s)", rate,
                      method.points.substr(0, method.points.size() - 1).c_str(), sim.steps_done(),
                      method.n_points, method.points.c_str()));
+  if (updated)
+    log.line(strprintf("active region  %.1f %% of the %s-steps computed (%s still at rest were "
+                       "skipped; results are unchanged)",
+                       100.0 * *updated, method.points.substr(0, method.points.size() - 1).c_str(),
+                       method.points.c_str()));
   if (!failure.empty()) {
     log.line("FAILED         " + failure);
     log.line("outputs up to t = " + num(sim.time()) + " s are in " + dir.string());

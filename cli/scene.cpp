@@ -504,6 +504,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     if (!(scene.hpm.artificial_force_factor > 0.0 && scene.hpm.artificial_force_factor <= 10.0))
       r.fail("artificial_force_factor", "must lie in (0, 10] (default 2, the spatial dimension d)");
     scene.hpm.nonlinear = r.boolean("nonlinear").value_or(false);  // linear elastic media
+    // Bitwise identical either way; false is for comparisons and benchmarks.
+    scene.hpm.active_region = r.boolean("active_region").value_or(true);
     scene.hpm.weight = parse_weight(r);
     r.finish();
   }
@@ -652,6 +654,9 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     scene.sample_interval = r.number("sample_interval");
     if (scene.sample_interval && !(*scene.sample_interval > 0.0))
       r.fail("sample_interval", "must be > 0 s");
+    scene.energy_interval = r.number("energy_interval");
+    if (scene.energy_interval && !(*scene.energy_interval > 0.0))
+      r.fail("energy_interval", "must be > 0 s (the energy check is also the blow-up guard)");
     if (const auto fields = r.strings("snapshot_fields")) {
       Scene::SnapshotFields f{false, false, false, false};
       for (const std::string& name : *fields) {

@@ -57,6 +57,7 @@ struct Scene {
   /// output.seismogram_formats besides the contract's CSV: Seismic Unix and SAC binary.
   bool write_su = false, write_sac = false;
   std::optional<double> sample_interval;  ///< s; default every time step
+  std::optional<double> energy_interval;  ///< s; default every 10 time steps
 
   /// Origin of each dotted key ("source.0.f0"), for later error messages.
   std::map<std::string, KeyOrigin> origins;

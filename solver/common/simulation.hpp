@@ -170,6 +170,8 @@ class Simulation {
   /// Call it before the run; snapshot-only arrays are allocated (or freed) here.
   void set_output_intervals(int sample_every, int snapshot_every, bool snapshot_displacement = true,
                             bool snapshot_div_curl = false);
+  /// Energy balance and blow-up check every `every` steps (>= 1; default 10) and at the end.
+  void set_energy_interval(int every) { settings_.energy_every = every < 1 ? 1 : every; }
 
   /// Runs all steps. Throws RuntimeFailure on blow-up (a non-finite sample, or energy that the
   /// sources cannot explain) after the observer has seen every completed sample.
@@ -185,6 +187,9 @@ class Simulation {
   virtual FieldView fields() const = 0;
   /// Bytes held by the solver's arrays.
   virtual std::size_t memory_bytes() const = 0;
+  /// Share of the point-steps so far that the solver computed, when it skips points at rest
+  /// (HPM's active region); empty when it updates every point every step.
+  virtual std::optional<double> updated_fraction() const { return std::nullopt; }
 
   std::size_t steps_done() const { return step_; }
   double time() const { return static_cast<double>(step_) * info_.dt; }

@@ -201,8 +201,25 @@ HPM_INLINE void stencil_force_at(std::ptrdiff_t i, const RunOffsets& o, const Sy
   fy = gy;
 }
 
+/// The runs and irregular particles a pass visits: all of the model's, or an active region's.
+struct PassWork {
+  const RegularRun* runs;
+  std::ptrdiff_t n_runs;
+  const std::int32_t* irr_pos;  ///< positions into m.irregular; null: 0, 1, 2, ...
+  std::ptrdiff_t n_irr;
+  PassWork(const HpmModel& m, const ActiveWork* a)
+      : runs(a ? a->runs.data() : m.runs.data()),
+        n_runs(static_cast<std::ptrdiff_t>(a ? a->runs.size() : m.runs.size())),
+        irr_pos(a ? a->irregular.data() : nullptr),
+        n_irr(static_cast<std::ptrdiff_t>(a ? a->irregular.size() : m.irregular.size())) {}
+  std::size_t irregular(std::ptrdiff_t k) const {
+    return static_cast<std::size_t>(irr_pos ? irr_pos[k] : k);
+  }
+};
+
 template <bool Nonlinear, bool Artificial>
-void stress_pass(const HpmModel& m, const double* ux, const double* uy, HpmScratch& s) {
+void stress_pass(const HpmModel& m, const double* ux, const double* uy, HpmScratch& s,
+                 const PassWork& work) {
   const double* vlam = m.vol_lambda.data();
   const double* vmu = m.vol_mu.data();
   const double* c = m.art_coeff.data();
@@ -212,14 +229,13 @@ void stress_pass(const HpmModel& m, const double* ux, const double* uy, HpmScrat
   double* myy = s.myy.data();
   const LatticeStencil& st = m.stencil;
   const SymmetricStencil sym(st);
-  const auto n_runs = static_cast<std::ptrdiff_t>(m.runs.size());
-  const auto n_irr = static_cast<std::ptrdiff_t>(m.irregular.size());
+  const std::ptrdiff_t n_runs = work.n_runs, n_irr = work.n_irr;
 #pragma omp parallel
   {
     flush_subnormals_to_zero();
 #pragma omp for schedule(static) nowait
     for (std::ptrdiff_t r = 0; r < n_runs; ++r) {
-      const RegularRun run = m.runs[static_cast<std::size_t>(r)];
+      const RegularRun run = work.runs[r];
       const RunOffsets o(run);
       const double axx = st.ainv_xx, axy = st.ainv_xy, ayy = st.ainv_yy;
 #pragma omp simd
@@ -233,7 +249,7 @@ void stress_pass(const HpmModel& m, const double* ux, const double* uy, HpmScrat
     }
 #pragma omp for schedule(static)
     for (std::ptrdiff_t p = 0; p < n_irr; ++p) {
-      const auto pp = static_cast<std::size_t>(p);
+      const std::size_t pp = work.irregular(p);
       const std::ptrdiff_t i = m.irregular[pp];
       const PairNeighbours nb{m, m.pair_begin[pp], m.pair_begin[pp + 1]};
       const Grad g = gradient_at(i, nb, ux, uy);
@@ -246,7 +262,8 @@ void stress_pass(const HpmModel& m, const double* ux, const double* uy, HpmScrat
 
 template <bool Artificial>
 void force_pass(const HpmModel& m, const double* ux, const double* uy, const HpmScratch& s,
-                double* ax, double* ay, double* vx, double* vy, double half_dt) {
+                double* ax, double* ay, double* vx, double* vy, double half_dt,
+                const PassWork& work) {
   const double* c = m.art_coeff.data();
   const double* im = m.inv_mass.data();
   const double* mxx = s.mxx.data();
@@ -255,14 +272,13 @@ void force_pass(const HpmModel& m, const double* ux, const double* uy, const Hpm
   const double* myy = s.myy.data();
   const SymmetricStencil sym(m.stencil);
   const bool kick = half_dt != 0.0;
-  const auto n_runs = static_cast<std::ptrdiff_t>(m.runs.size());
-  const auto n_irr = static_cast<std::ptrdiff_t>(m.irregular.size());
+  const std::ptrdiff_t n_runs = work.n_runs, n_irr = work.n_irr;
 #pragma omp parallel
   {
     flush_subnormals_to_zero();
 #pragma omp for schedule(static) nowait
     for (std::ptrdiff_t r = 0; r < n_runs; ++r) {
-      const RegularRun run = m.runs[static_cast<std::size_t>(r)];
+      const RegularRun run = work.runs[r];
       const RunOffsets o(run);
       if (kick) {
 #pragma omp simd
@@ -286,7 +302,7 @@ void force_pass(const HpmModel& m, const double* ux, const double* uy, const Hpm
     }
 #pragma omp for schedule(static)
     for (std::ptrdiff_t p = 0; p < n_irr; ++p) {
-      const auto pp = static_cast<std::size_t>(p);
+      const std::size_t pp = work.irregular(p);
       const std::ptrdiff_t i = m.irregular[pp];
       const PairNeighbours nb{m, m.pair_begin[pp], m.pair_begin[pp + 1]};
       double fx, fy;
@@ -302,11 +318,12 @@ void force_pass(const HpmModel& m, const double* ux, const double* uy, const Hpm
 }
 
 template <bool Nonlinear>
-void stress_pass_dispatch(const HpmModel& m, const double* ux, const double* uy, HpmScratch& s) {
+void stress_pass_dispatch(const HpmModel& m, const double* ux, const double* uy, HpmScratch& s,
+                          const PassWork& work) {
   if (m.artificial_force_enabled())
-    stress_pass<Nonlinear, true>(m, ux, uy, s);
+    stress_pass<Nonlinear, true>(m, ux, uy, s, work);
   else
-    stress_pass<Nonlinear, false>(m, ux, uy, s);
+    stress_pass<Nonlinear, false>(m, ux, uy, s, work);
 }
 
 bool use_nonlinear(const HpmModel& m, Strain strain) {
@@ -398,16 +415,17 @@ void energy_pass(const HpmModel& m, const double* ux, const double* uy, double* 
 
 void internal_acceleration(const HpmModel& m, const double* ux, const double* uy, double* ax,
                            double* ay, double* vx, double* vy, double half_dt, HpmScratch& s,
-                           Strain strain) {
+                           Strain strain, const ActiveWork* active) {
   if (s.mxx.size() != m.size()) s.resize(m.size());
+  const PassWork work(m, active);
   if (use_nonlinear(m, strain))
-    stress_pass_dispatch<true>(m, ux, uy, s);
+    stress_pass_dispatch<true>(m, ux, uy, s, work);
   else
-    stress_pass_dispatch<false>(m, ux, uy, s);
+    stress_pass_dispatch<false>(m, ux, uy, s, work);
   if (m.artificial_force_enabled())
-    force_pass<true>(m, ux, uy, s, ax, ay, vx, vy, half_dt);
+    force_pass<true>(m, ux, uy, s, ax, ay, vx, vy, half_dt, work);
   else
-    force_pass<false>(m, ux, uy, s, ax, ay, vx, vy, half_dt);
+    force_pass<false>(m, ux, uy, s, ax, ay, vx, vy, half_dt, work);
 }
 
 void internal_forces(const HpmModel& m, const std::vector<double>& ux,

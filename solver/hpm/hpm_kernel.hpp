@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "solver/hpm/active_region.hpp"
 #include "solver/hpm/hpm_model.hpp"
 
 namespace hpmseis::solver {
@@ -28,9 +29,12 @@ enum class Strain {
 
 /// a_i = f_i(u) / m_i (internal forces only). When half_dt != 0 also kicks v += half_dt a.
 /// u, a, v are arrays of length model.size(); v may be null when half_dt == 0.
+/// `active` (optional) restricts both passes to its particles (solver/hpm/active_region.hpp);
+/// null updates every particle.
 void internal_acceleration(const HpmModel& model, const double* ux, const double* uy,
                            double* ax, double* ay, double* vx, double* vy, double half_dt,
-                           HpmScratch& scratch, Strain strain = Strain::model);
+                           HpmScratch& scratch, Strain strain = Strain::model,
+                           const ActiveWork* active = nullptr);
 
 /// Internal forces f_i (N per m thickness) = m_i a_i, for tests and diagnostics.
 void internal_forces(const HpmModel& model, const std::vector<double>& ux,

@@ -31,6 +31,9 @@ struct HpmParameters {
   double artificial_force_factor = 2.0;   ///< the d in C_i = d V_i E_hat / tr(A_i)
   bool nonlinear = false;                 ///< true: Green-Lagrange + St Venant-Kirchhoff; false: small strain
   double max_condition_number = 1.0e3;    ///< reject particles with cond(A_i) above this
+  /// Skip particles whose two neighbour rings are still exactly at rest (active_region.hpp);
+  /// bitwise identical results, so on by default. Used by the stepper, not by the model.
+  bool active_region = true;
 };
 
 /// Interior lattice stencil: neighbour k at offset (dx_k, dy_k) h, in increasing index order

@@ -49,6 +49,29 @@ HpmSimulation::HpmSimulation(const HpmModel& model, std::vector<PointSource> sou
   scratch_.resize(n);
   compute_acceleration(0.0);
   // At rest and unstrained the initial kick is empty; a^0 holds f^ext(0)/m.
+  reset_active_region();
+}
+
+void HpmSimulation::reset_active_region() {
+  active_.reset();
+  updated_particle_steps_ = 0.0;
+  all_active_from_.reset();
+  if (!model_.parameters().active_region) return;
+  std::vector<std::size_t> seeds;
+  for (const PointCoupling& c : source_coupling_)
+    seeds.insert(seeds.end(), c.particles.begin(), c.particles.end());
+  for (std::size_t i = 0; i < ux_.size(); ++i)
+    if (ux_[i] != 0.0 || uy_[i] != 0.0 || vx_[i] != 0.0 || vy_[i] != 0.0 || ax_[i] != 0.0 ||
+        ay_[i] != 0.0)
+      seeds.push_back(i);
+  active_.emplace(model_, seeds);
+  if (active_->everything()) all_active_from_ = time();
+}
+
+std::optional<double> HpmSimulation::updated_fraction() const {
+  if (!model_.parameters().active_region) return std::nullopt;
+  const double all = static_cast<double>(step_) * static_cast<double>(ux_.size());
+  return all > 0.0 ? updated_particle_steps_ / all : 1.0;
 }
 
 std::size_t HpmSimulation::memory_bytes() const {
@@ -66,9 +89,11 @@ void HpmSimulation::set_initial_velocity(const std::vector<double>& vx,
   source_work_ = 0.0;
   sponge_loss_ = 0.0;
   compute_acceleration(0.0);
+  reset_active_region();
 }
 
 void HpmSimulation::compute_acceleration(double t) {
+  // Every particle (set-up only): the active region starts from the result.
   internal_acceleration(model_, ux_.data(), uy_.data(), ax_.data(), ay_.data(), nullptr, nullptr,
                         0.0, scratch_);
   apply_sources(t, false);
@@ -97,16 +122,38 @@ void HpmSimulation::step() {
   // with the share (dt/2) f_ext / m, which adds (dt/2) F . (v_src,b + v_src,a) / 2.
   const double t_open = time();
   const double p_before = source_power(t_open);
+  // Only the active region while the wave has not yet set every particle moving.
+  const ActiveWork* active = active_ && !active_->everything() ? &active_->work() : nullptr;
   // Opening half kick and drift.
+  if (active) {
+    const std::int32_t* begin = active->range_begin.data();
+    const std::int32_t* end = active->range_end.data();
+    const auto n_ranges = static_cast<std::ptrdiff_t>(active->range_begin.size());
 #pragma omp parallel
-  {
-    flush_subnormals_to_zero();
+    {
+      flush_subnormals_to_zero();
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t r = 0; r < n_ranges; ++r) {
+#pragma omp simd
+        for (std::ptrdiff_t i = begin[r]; i < end[r]; ++i) {
+          vx[i] += half_dt * ax[i];
+          vy[i] += half_dt * ay[i];
+          ux[i] += dt * vx[i];
+          uy[i] += dt * vy[i];
+        }
+      }
+    }
+  } else {
+#pragma omp parallel
+    {
+      flush_subnormals_to_zero();
 #pragma omp for simd schedule(static)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      vx[i] += half_dt * ax[i];
-      vy[i] += half_dt * ay[i];
-      ux[i] += dt * vx[i];
-      uy[i] += dt * vy[i];
+      for (std::ptrdiff_t i = 0; i < n; ++i) {
+        vx[i] += half_dt * ax[i];
+        vy[i] += half_dt * ay[i];
+        ux[i] += dt * vx[i];
+        uy[i] += dt * vy[i];
+      }
     }
   }
   source_work_ += 0.5 * half_dt * (p_before + source_power(t_open));
@@ -114,10 +161,18 @@ void HpmSimulation::step() {
   const double t = time();
   const double p_half = source_power(t);
   // a^{n+1} and the closing half kick, fused into the force pass.
-  internal_acceleration(model_, ux, uy, ax_.data(), ay_.data(), vx, vy, half_dt, scratch_);
+  internal_acceleration(model_, ux, uy, ax_.data(), ay_.data(), vx, vy, half_dt, scratch_,
+                        Strain::model, active);
   apply_sources(t, true);
   source_work_ += 0.5 * half_dt * (p_half + source_power(t));
   if (!sponge_.node.empty()) apply_sponge();
+  if (active_) {
+    updated_particle_steps_ += static_cast<double>(active ? active_->active_particles() : ux_.size());
+    if (active) {
+      active_->update(ux, uy, vx, vy, ax, ay);
+      if (active_->everything()) all_active_from_ = t;
+    }
+  }
 }
 
 void HpmSimulation::apply_sponge() {

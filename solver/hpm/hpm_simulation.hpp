@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/vec2.hpp"
+#include "solver/hpm/active_region.hpp"
 #include "solver/hpm/hpm_kernel.hpp"
 #include "solver/hpm/hpm_model.hpp"
 #include "solver/hpm/point_coupling.hpp"
@@ -40,11 +41,18 @@ class HpmSimulation final : public Simulation {
   /// Sets u = 0 and v = given velocities (for free-vibration tests); t = 0.
   void set_initial_velocity(const std::vector<double>& vx, const std::vector<double>& vy);
 
+  /// Share of the particle-steps so far that were computed (1 without the active region).
+  std::optional<double> updated_fraction() const override;
+  /// Time (s) from which every particle is updated (the active region covers the model), if so.
+  std::optional<double> all_active_from() const { return all_active_from_; }
+
  private:
   void compute_acceleration(double t);  ///< a^{n}, and the closing half kick of v
   void apply_sources(double t, bool kick);
   double source_power(double t) const;  ///< sum over force sources of F(t) . v(x_src)
   void apply_sponge();
+  /// Starts the active region with the sources' particles and every particle not at rest.
+  void reset_active_region();
   /// div v and curl v (1/s) of every particle into div_, curl_, from the MLS gradient.
   void velocity_div_curl() const;
 
@@ -59,6 +67,9 @@ class HpmSimulation final : public Simulation {
   mutable std::vector<double> div_, curl_;  ///< snapshots with the P/S split
   HpmScratch scratch_;
   double source_work_ = 0.0, sponge_loss_ = 0.0;
+  std::optional<ActiveRegion> active_;     ///< null: update every particle every step
+  double updated_particle_steps_ = 0.0;
+  std::optional<double> all_active_from_;
 };
 
 }  // namespace hpmseis::solver

@@ -10,6 +10,10 @@ function(cli_test name)
   set_tests_properties(cli.${name} PROPERTIES LABELS cli ENVIRONMENT OMP_WAIT_POLICY=passive)
 endfunction()
 
+cli_test(exact_half_space_needs_box ${EXPECT} 2 "--half-space needs a .box. domain"
+         --absent ${WORK}/exact_half_space_needs_box -- ${HPMSEIS} exact ${SCENES}/profile.toml --half-space --out ${WORK}/exact_half_space_needs_box)
+cli_test(exact_half_space_receiver_not_on_surface ${EXPECT} 2 "receiver 'R1' at y = -300 m is not on the surface y = 0 m"
+         --absent ${WORK}/exact_half_space_off_surface -- ${HPMSEIS} exact ${PROJECT_SOURCE_DIR}/samples/paper/paper_homogeneous.toml --half-space --out ${WORK}/exact_half_space_off_surface)
 cli_test(version ${EXPECT} 0 EMPTY -- ${HPMSEIS} --version)
 cli_test(help ${EXPECT} 0 EMPTY -- ${HPMSEIS} run --help)
 cli_test(missing_scene_file ${EXPECT} 2 "does not exist" -- ${HPMSEIS} run ${SCENES}/nope.toml)
@@ -117,6 +121,20 @@ add_test(NAME cli.threads_bitwise_identical
 add_test(NAME cli.blowup_leaves_valid_outputs
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blowup_outputs_valid.sh ${HPMSEIS} ${SCENES}/unstable.toml ${WORK}/blowup)
 set_tests_properties(cli.threads_bitwise_identical cli.blowup_leaves_valid_outputs PROPERTIES LABELS cli)
+
+# The active region changes no bit: the hill of the paper's Fig. 7 (staircase and conforming
+# surfaces, sponge on three sides) at h = 4 m, and the cli scene with finite strain, E_hat = 0.
+cli_test(active_region_bitwise_hill ${CMAKE_CURRENT_SOURCE_DIR}/active_region_bitwise.sh ${HPMSEIS}
+         ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml ${WORK}/active_region_hill
+         --set particles.spacing=4 --set source.0.f0=20 --set time.duration=0.12
+         --set output.snapshot_interval=0.04 "--set=output.snapshot_fields=[\"velocity\",\"displacement\",\"divergence\",\"curl\"]")
+cli_test(active_region_bitwise_conforming ${CMAKE_CURRENT_SOURCE_DIR}/active_region_bitwise.sh ${HPMSEIS}
+         ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml ${WORK}/active_region_conforming
+         --set particles.spacing=4 --set particles.surface=conforming --set source.0.f0=20
+         --set time.duration=0.12 --set output.snapshot_interval=0.04)
+cli_test(active_region_bitwise_finite_strain ${CMAKE_CURRENT_SOURCE_DIR}/active_region_bitwise.sh ${HPMSEIS}
+         ${SCENES}/small.toml ${WORK}/active_region_small --set hpm.nonlinear=true
+         --set hpm.artificial_force=0 --set output.snapshot_interval=0.01)
 
 # Every sample runs (shortened) as a smoke test.
 file(GLOB_RECURSE SAMPLES ${PROJECT_SOURCE_DIR}/samples/*.toml)

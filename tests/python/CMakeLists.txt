@@ -59,3 +59,13 @@ endforeach()
 add_test(NAME python.run_writes_su_sac
          COMMAND sh -c "rm -rf ${WORK}/run_su_sac && $<TARGET_FILE:hpmseis> run ${PROJECT_SOURCE_DIR}/tests/cli/scenes/small.toml --out ${WORK}/run_su_sac -q --set 'output.seismogram_formats=[\"csv\",\"su\",\"sac\"]' && ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_run_su_sac.py ${WORK}/run_su_sac")
 set_tests_properties(python.run_writes_su_sac PROPERTIES LABELS python ENVIRONMENT OMP_WAIT_POLICY=passive)
+
+# `hpmseis exact --half-space`: Lamb's problem at a surface receiver (Rayleigh arrival and H/V).
+add_test(NAME python.exact_half_space_fixture
+         COMMAND $<TARGET_FILE:hpmseis> exact ${PROJECT_SOURCE_DIR}/tests/cli/scenes/lamb_rayleigh.toml
+                 --half-space --sample-interval 1e-4 --out ${WORK}/exact_half_space -q)
+set_tests_properties(python.exact_half_space_fixture PROPERTIES FIXTURES_SETUP exact_half_space LABELS python)
+add_test(NAME python.exact_half_space_is_lamb
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_exact_half_space.py
+                 ${WORK}/exact_half_space/exact/R250.csv)
+set_tests_properties(python.exact_half_space_is_lamb PROPERTIES FIXTURES_REQUIRED exact_half_space LABELS python)

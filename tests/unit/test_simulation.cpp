@@ -384,3 +384,112 @@ TEST(Simulation, SnapshotDivergenceAndCurlAreExactForALinearVelocity) {
     }
   }
 }
+
+namespace {
+
+/// Everything a run produces, step by step: receiver samples, energies at every 10th step,
+/// and the final fields (u, v, and the snapshot's div/curl).
+struct RunRecord {
+  std::vector<double> values;
+  double updated_mid = 1.0, updated_end = 1.0;
+};
+
+RunRecord record_run(const solver::HpmModel& m, const std::vector<solver::PointSource>& sources,
+                     const solver::Sponge& sponge, double duration, int threads,
+                     const std::vector<double>* initial_vx = nullptr,
+                     const std::vector<double>* initial_vy = nullptr) {
+  omp_set_num_threads(threads);
+  solver::TimeSettings ts;
+  ts.duration = duration;
+  ts.snapshot_div_curl = true;
+  solver::HpmSimulation sim(m, sources, {{"R1", {55.5, 44.4}}, {"R2", {12.25, 3.0}}}, ts, sponge);
+  sim.set_output_intervals(1, 1, true, true);
+  if (initial_vx) sim.set_initial_velocity(*initial_vx, *initial_vy);
+  RunRecord rec;
+  const std::size_t n = sim.time_step().n_steps;
+  for (std::size_t k = 0; k < n; ++k) {
+    sim.step();
+    for (const auto& r : sim.sample_receivers()) rec.values.insert(rec.values.end(), {r.vx, r.vy, r.ux, r.uy});
+    if (k % 10 == 0) {
+      const solver::EnergyRecord e = sim.energy();
+      rec.values.insert(rec.values.end(), {e.kinetic, e.elastic, e.artificial, e.source_work, e.sponge_loss});
+    }
+    if (k == n / 4) rec.updated_mid = sim.updated_fraction().value_or(1.0);
+  }
+  rec.updated_end = sim.updated_fraction().value_or(1.0);
+  const solver::FieldView f = sim.fields();
+  for (const double* a : {f.ux, f.uy, f.vx, f.vy, f.div, f.curl}) rec.values.insert(rec.values.end(), a, a + f.n);
+  return rec;
+}
+
+solver::HpmParameters with_active_region(solver::HpmParameters p, bool on) {
+  p.active_region = on;
+  return p;
+}
+
+}  // namespace
+
+TEST(ActiveRegion, SkippingParticlesAtRestIsBitwiseIdenticalToUpdatingEverything) {
+  // A lattice box (interior runs and surface particles with pair lists), a jittered block with
+  // a notch (every particle irregular), small and finite strain, with and without the
+  // artificial force, a sponge on one side, two sources (one starting late): the active
+  // region must give the same bits as updating every particle, for 1 and 2 threads.
+  struct Case {
+    const char* name;
+    particles::ParticleSet ps;
+    solver::HpmParameters p;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"lattice, small strain, 0.5 E", lattice_box(200, 120, 1.0), params(0.5, false)});
+  cases.push_back({"lattice, finite strain, E_hat 0", lattice_box(200, 120, 1.0), params(0.0, true)});
+  cases.push_back({"jittered notch, small strain, 0.5 E",
+                   hpmseis::testing::irregular_block(200, 120, 1.0, 0.25), params(0.5, false)});
+  const int saved = omp_get_max_threads();
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const solver::HpmModel on(c.ps, {rock()}, with_active_region(c.p, true));
+    const solver::HpmModel off(c.ps, {rock()}, with_active_region(c.p, false));
+    solver::PointSource s1, s2;
+    s1.position = {20.3, 30.6};
+    s1.amplitude = 1e6;
+    s1.wavelet = {solver::WaveletType::ricker, 400.0, 0.003};
+    s2 = s1;
+    s2.position = {150.2, 40.1};
+    s2.direction = {0.0, 1.0};
+    s2.wavelet.t0 = 0.006;  // starts (numerically) late: its region must grow from its particles
+    solver::Sponge sponge;
+    for (std::size_t i = 0; i < on.size(); ++i)
+      if (on.ref_x[i] > 190.0) {
+        sponge.node.push_back(static_cast<std::int32_t>(i));
+        sponge.gamma.push_back(300.0 * (on.ref_x[i] - 190.0) / 10.0);
+      }
+    const RunRecord ref = record_run(off, {s1, s2}, sponge, 0.012, 1);
+    const RunRecord one = record_run(on, {s1, s2}, sponge, 0.012, 1);
+    const RunRecord two = record_run(on, {s1, s2}, sponge, 0.012, 2);
+    ASSERT_EQ(ref.values.size(), one.values.size());
+    EXPECT_EQ(0, std::memcmp(ref.values.data(), one.values.data(), ref.values.size() * sizeof(double)));
+    EXPECT_EQ(0, std::memcmp(ref.values.data(), two.values.data(), ref.values.size() * sizeof(double)));
+    // The test must exercise the skipping: early in the run most particles are at rest.
+    EXPECT_EQ(ref.updated_end, 1.0);
+    EXPECT_LT(one.updated_mid, 0.6) << "the active region skipped too little";
+    EXPECT_LT(one.updated_end, 1.0);
+    EXPECT_EQ(one.updated_end, two.updated_end);
+  }
+  omp_set_num_threads(saved);
+}
+
+TEST(ActiveRegion, InitialVelocitiesStartTheRegionWhereTheyAreNonzero) {
+  const auto ps = lattice_box(90, 60, 1.0);
+  const solver::HpmModel on(ps, {rock()}, with_active_region(params(0.5, false), true));
+  const solver::HpmModel off(ps, {rock()}, with_active_region(params(0.5, false), false));
+  std::vector<double> vx(on.size(), 0.0), vy(on.size(), 0.0);
+  for (std::size_t i = 0; i < on.size(); ++i) {
+    const double r2 = std::pow(on.ref_x[i] - 60.0, 2) + std::pow(on.ref_y[i] - 20.0, 2);
+    if (r2 < 16.0) vy[i] = std::exp(-r2 / 4.0);  // a bump without any source
+  }
+  const RunRecord ref = record_run(off, {}, {}, 0.006, 2, &vx, &vy);
+  const RunRecord act = record_run(on, {}, {}, 0.006, 2, &vx, &vy);
+  ASSERT_EQ(ref.values.size(), act.values.size());
+  EXPECT_EQ(0, std::memcmp(ref.values.data(), act.values.data(), ref.values.size() * sizeof(double)));
+  EXPECT_LT(act.updated_mid, 0.6);
+}

@@ -1,0 +1,123 @@
+#include "solver/hpm/active_region.hpp"
+
+#include <algorithm>
+
+namespace hpmseis::solver {
+
+ActiveRegion::ActiveRegion(const HpmModel& model, const std::vector<std::size_t>& seeds)
+    : model_(model) {
+  const std::size_t n = model.size();
+  n_blocks_ = static_cast<std::int32_t>((n + kBlock - 1) / kBlock);
+  // Block adjacency from the neighbour lists (each block is adjacent to itself).
+  std::vector<std::int32_t> nb;
+  adj_begin_.assign(static_cast<std::size_t>(n_blocks_) + 1, 0);
+  for (std::int32_t b = 0; b < n_blocks_; ++b) {
+    nb.clear();
+    nb.push_back(b);
+    const std::size_t end = std::min(n, static_cast<std::size_t>(b + 1) * kBlock);
+    for (std::size_t i = static_cast<std::size_t>(b) * kBlock; i < end; ++i)
+      model.for_each_neighbour(i, [&](std::size_t j, double, double, double, double, double) {
+        nb.push_back(static_cast<std::int32_t>(j / kBlock));
+      });
+    std::sort(nb.begin(), nb.end());
+    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+    adj_.insert(adj_.end(), nb.begin(), nb.end());
+    adj_begin_[static_cast<std::size_t>(b) + 1] = static_cast<std::int64_t>(adj_.size());
+  }
+  live_.assign(static_cast<std::size_t>(n_blocks_), 0);
+  active_.assign(static_cast<std::size_t>(n_blocks_), 0);
+  for (std::size_t i : seeds) make_live(static_cast<std::int32_t>(i / kBlock));
+  rebuild_work();
+}
+
+void ActiveRegion::make_live(std::int32_t block) {
+  live_[static_cast<std::size_t>(block)] = 1;
+  // Two rings: every block adjacent to a block adjacent to `block`.
+  for (std::int64_t p = adj_begin_[static_cast<std::size_t>(block)];
+       p < adj_begin_[static_cast<std::size_t>(block) + 1]; ++p) {
+    const std::int32_t c = adj_[static_cast<std::size_t>(p)];
+    for (std::int64_t q = adj_begin_[static_cast<std::size_t>(c)];
+         q < adj_begin_[static_cast<std::size_t>(c) + 1]; ++q) {
+      const std::int32_t d = adj_[static_cast<std::size_t>(q)];
+      if (active_[static_cast<std::size_t>(d)]) continue;
+      active_[static_cast<std::size_t>(d)] = 1;
+      ++n_active_blocks_;
+      if (!live_[static_cast<std::size_t>(d)]) frontier_.push_back(d);
+      changed_ = true;
+    }
+  }
+}
+
+void ActiveRegion::update(const double* ux, const double* uy, const double* vx, const double* vy,
+                          const double* ax, const double* ay) {
+  if (everything_) return;
+  const std::size_t n = model_.size();
+  // Scan the frontier as it was before this update (make_live appends new blocks to it).
+  const std::vector<std::int32_t> scan = std::move(frontier_);
+  frontier_.clear();
+  for (std::int32_t b : scan) {
+    if (live_[static_cast<std::size_t>(b)]) continue;  // made live by a seed after queuing
+    const std::size_t begin = static_cast<std::size_t>(b) * kBlock;
+    const std::size_t end = std::min(n, begin + kBlock);
+    bool nonzero = false;
+    for (std::size_t i = begin; i < end && !nonzero; ++i)
+      nonzero = ux[i] != 0.0 || uy[i] != 0.0 || vx[i] != 0.0 || vy[i] != 0.0 || ax[i] != 0.0 ||
+                ay[i] != 0.0;
+    if (nonzero)
+      make_live(b);
+    else
+      frontier_.push_back(b);
+  }
+  if (changed_) rebuild_work();
+}
+
+void ActiveRegion::rebuild_work() {
+  changed_ = false;
+  const std::size_t n = model_.size();
+  if (n_active_blocks_ == n_blocks_) {
+    everything_ = true;
+    n_active_particles_ = n;
+    work_ = ActiveWork{};
+    frontier_.clear();
+    return;
+  }
+  // Pieces of at most kChunk particles so that the static schedule spreads them over threads.
+  constexpr std::int32_t kChunk = 8 * kBlock;
+  auto active_at = [&](std::int32_t i) { return active_[static_cast<std::size_t>(i / kBlock)] != 0; };
+  work_.runs.clear();
+  for (const RegularRun& r : model_.runs) {
+    std::int32_t i = r.begin;
+    while (i < r.end) {
+      // Skip to the next active block, then take the active stretch.
+      if (!active_at(i)) {
+        i = std::min(r.end, (i / kBlock + 1) * kBlock);
+        continue;
+      }
+      std::int32_t e = i;
+      while (e < r.end && active_at(e) && e - i < kChunk) e = std::min(r.end, (e / kBlock + 1) * kBlock);
+      work_.runs.push_back({i, e, r.down, r.up});
+      i = e;
+    }
+  }
+  work_.irregular.clear();
+  for (std::size_t p = 0; p < model_.irregular.size(); ++p)
+    if (active_at(model_.irregular[p])) work_.irregular.push_back(static_cast<std::int32_t>(p));
+  work_.range_begin.clear();
+  work_.range_end.clear();
+  n_active_particles_ = 0;
+  const auto n32 = static_cast<std::int32_t>(n);
+  for (std::int32_t b = 0; b < n_blocks_;) {
+    if (!active_[static_cast<std::size_t>(b)]) {
+      ++b;
+      continue;
+    }
+    const std::int32_t begin = b * kBlock;
+    while (b < n_blocks_ && active_[static_cast<std::size_t>(b)] && (b * kBlock - begin) < kChunk) ++b;
+    const std::int32_t end = std::min(n32, b * kBlock);
+    work_.range_begin.push_back(begin);
+    work_.range_end.push_back(end);
+    n_active_particles_ += static_cast<std::size_t>(end - begin);
+  }
+}
+
+}  // namespace hpmseis::solver
