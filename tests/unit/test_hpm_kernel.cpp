@@ -277,6 +277,40 @@ TEST(HpmKernel, LatticeStencilPathAgreesWithExplicitPairs) {
   }
 }
 
+TEST(HpmKernel, SkippedArtificialPassEqualsAVanishingArtificialForce) {
+  // E_hat = 0 compiles the artificial-force terms out of both passes (lattice runs and pair
+  // lists); the straightforward path computes them with C_i ~ 1e-20 of the usual size. The
+  // forces must agree to round-off, and differ at the usual E_hat (so the switch is live).
+  const auto ps = irregular_block(30, 20, 1.0, 0.2);
+  const auto lattice = lattice_box(30, 20, 1.0);
+  for (const auto* set : {&ps, &lattice}) {
+    const solver::HpmModel off(*set, {rock()}, params(0.0, false));
+    const solver::HpmModel tiny(*set, {rock()}, params(1e-20, false));
+    const solver::HpmModel usual(*set, {rock()}, params(0.5, false));
+    ASSERT_FALSE(off.artificial_force_enabled());
+    ASSERT_TRUE(tiny.artificial_force_enabled());
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1e-3, 1e-3);
+    std::vector<double> ux(set->size()), uy(set->size());
+    for (std::size_t i = 0; i < set->size(); ++i) {
+      ux[i] = u(rng);
+      uy[i] = u(rng);
+    }
+    std::vector<double> fx, fy, gx, gy, hx, hy;
+    solver::internal_forces(off, ux, uy, fx, fy);
+    solver::internal_forces(tiny, ux, uy, gx, gy);
+    solver::internal_forces(usual, ux, uy, hx, hy);
+    const double scale = std::max(max_abs(fx), max_abs(fy));
+    double diff = 0.0, art = 0.0;
+    for (std::size_t i = 0; i < set->size(); ++i) {
+      diff = std::max({diff, std::fabs(fx[i] - gx[i]), std::fabs(fy[i] - gy[i])});
+      art = std::max({art, std::fabs(fx[i] - hx[i]), std::fabs(fy[i] - hy[i])});
+    }
+    EXPECT_LT(diff, 1e-14 * scale);
+    EXPECT_GT(art, 1e-2 * scale);
+  }
+}
+
 TEST(HpmKernel, ResultsAreBitwiseIdenticalForOneAndTwoThreads) {
   const auto ps = irregular_block(60, 50, 1.0, 0.2);
   const auto box = lattice_box(70, 60, 1.0);
