@@ -81,8 +81,9 @@ void ActiveRegion::rebuild_work() {
     frontier_.clear();
     return;
   }
-  // Pieces of at most kChunk particles so that the static schedule spreads them over threads.
-  constexpr std::int32_t kChunk = 8 * kBlock;
+  // Pieces of at most kChunk particles: long enough to stream (a lattice row is typically
+  // 500-2000 particles), short enough for the static schedule to spread them over threads.
+  constexpr std::int32_t kChunk = 256 * kBlock;
   auto active_at = [&](std::int32_t i) { return active_[static_cast<std::size_t>(i / kBlock)] != 0; };
   work_.runs.clear();
   for (const RegularRun& r : model_.runs) {
