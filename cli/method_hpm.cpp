@@ -134,6 +134,20 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   s.summary["hpm"]["weight"] = solver::weight_name(scene.hpm.weight);
   s.summary["hpm"]["artificial_force"] = scene.hpm.artificial_force_ratio;
   s.summary["hpm"]["nonlinear"] = scene.hpm.nonlinear;
+  s.summary["hpm"]["active_region"] = scene.hpm.active_region;
+  if (scene.hpm.active_region_margin > 0.0)
+    s.summary["hpm"]["active_region_margin"] = scene.hpm.active_region_margin;
+  if (scene.hpm.active_region_margin > 0.0) {
+    s.skip_note = strprintf("particles farther than vp_max t + %s h from every source were "
+                            "skipped; results differ slightly from updating every particle",
+                            num(scene.hpm.active_region_margin).c_str());
+    s.banner.push_back(strprintf(
+        "  skipping     distance rule: particles beyond vp_max t + %s h from every source are not "
+        "updated (hpm.active_region_margin; not bitwise identical to a full update)",
+        num(scene.hpm.active_region_margin).c_str()));
+  } else if (scene.hpm.active_region) {
+    s.skip_note = "particles still exactly at rest were skipped; results are unchanged";
+  }
   for (std::size_t r = 0; r < scene.receivers.size(); ++r) {
     const auto& c = sim->receiver_couplings()[r];
     s.receiver_notes.push_back(strprintf(

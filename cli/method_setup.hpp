@@ -39,6 +39,7 @@ struct MethodSetup {
   std::vector<postproc::Json> receiver_fields, source_fields;  ///< per receiver / source
   std::vector<std::pair<std::string, double>> wall;  ///< set-up phases (s), in order
   double model_memory = 0.0;       ///< bytes held outside the simulation (model, particles)
+  std::string skip_note;           ///< how the solver skips points at rest (run.log), if it does
 };
 
 /// Builds the method's discretisation and simulation for the placed sources and receivers.

@@ -479,10 +479,9 @@ int run_command(const RunOptions& options) {
                      method.points.substr(0, method.points.size() - 1).c_str(), sim.steps_done(),
                      method.n_points, method.points.c_str()));
   if (updated)
-    log.line(strprintf("active region  %.1f %% of the %s-steps computed (%s still at rest were "
-                       "skipped; results are unchanged)",
-                       100.0 * *updated, method.points.substr(0, method.points.size() - 1).c_str(),
-                       method.points.c_str()));
+    log.line(strprintf("active region  %.1f %% of the %s-steps computed (%s)", 100.0 * *updated,
+                       method.points.substr(0, method.points.size() - 1).c_str(),
+                       method.skip_note.c_str()));
   if (!failure.empty()) {
     log.line("FAILED         " + failure);
     log.line("outputs up to t = " + num(sim.time()) + " s are in " + dir.string());

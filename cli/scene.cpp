@@ -506,6 +506,14 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     scene.hpm.nonlinear = r.boolean("nonlinear").value_or(false);  // linear elastic media
     // Bitwise identical either way; false is for comparisons and benchmarks.
     scene.hpm.active_region = r.boolean("active_region").value_or(true);
+    if (const auto margin = r.number("active_region_margin")) {
+      if (!(*margin >= 2.0 && *margin <= 1e6))
+        r.fail("active_region_margin", "must be >= 2 spacings (the distance rule skips "
+                                       "particles beyond vp_max t + margin h from every source)");
+      if (!scene.hpm.active_region)
+        r.fail("active_region_margin", "needs active_region = true");
+      scene.hpm.active_region_margin = *margin;
+    }
     scene.hpm.weight = parse_weight(r);
     r.finish();
   }

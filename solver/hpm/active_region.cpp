@@ -1,11 +1,13 @@
 #include "solver/hpm/active_region.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace hpmseis::solver {
 
-ActiveRegion::ActiveRegion(const HpmModel& model, const std::vector<std::size_t>& seeds)
-    : model_(model) {
+ActiveRegion::ActiveRegion(const HpmModel& model, const std::vector<std::size_t>& seeds,
+                           const Wavefront* wavefront)
+    : model_(model), distance_rule_(wavefront != nullptr) {
   const std::size_t n = model.size();
   n_blocks_ = static_cast<std::int32_t>((n + kBlock - 1) / kBlock);
   // Block adjacency from the neighbour lists (each block is adjacent to itself).
@@ -27,7 +29,33 @@ ActiveRegion::ActiveRegion(const HpmModel& model, const std::vector<std::size_t>
   live_.assign(static_cast<std::size_t>(n_blocks_), 0);
   active_.assign(static_cast<std::size_t>(n_blocks_), 0);
   for (std::size_t i : seeds) make_live(static_cast<std::int32_t>(i / kBlock));
+  if (distance_rule_) {
+    // Activation time of each block: (smallest source distance - margin) / vp_max.
+    frontier_.clear();
+    for (std::int32_t b = 0; b < n_blocks_; ++b) {
+      double d2 = INFINITY;
+      const std::size_t end = std::min(n, static_cast<std::size_t>(b + 1) * kBlock);
+      for (std::size_t i = static_cast<std::size_t>(b) * kBlock; i < end; ++i)
+        for (const Vec2& s : wavefront->sources) {
+          const double dx = model.ref_x[i] - s.x, dy = model.ref_y[i] - s.y;
+          d2 = std::min(d2, dx * dx + dy * dy);
+        }
+      const double t = (std::sqrt(d2) - wavefront->margin) / wavefront->vp_max;
+      if (t <= 0.0)
+        activate(b);
+      else
+        pending_.emplace_back(t, b);
+    }
+    std::sort(pending_.begin(), pending_.end());
+  }
   rebuild_work();
+}
+
+void ActiveRegion::activate(std::int32_t block) {
+  if (active_[static_cast<std::size_t>(block)]) return;
+  active_[static_cast<std::size_t>(block)] = 1;
+  ++n_active_blocks_;
+  changed_ = true;
 }
 
 void ActiveRegion::make_live(std::int32_t block) {
@@ -49,8 +77,14 @@ void ActiveRegion::make_live(std::int32_t block) {
 }
 
 void ActiveRegion::update(const double* ux, const double* uy, const double* vx, const double* vy,
-                          const double* ax, const double* ay) {
+                          const double* ax, const double* ay, double t_next) {
   if (everything_) return;
+  if (distance_rule_) {
+    while (next_pending_ < pending_.size() && pending_[next_pending_].first <= t_next)
+      activate(pending_[next_pending_++].second);
+    if (changed_) rebuild_work();
+    return;
+  }
   const std::size_t n = model_.size();
   // Scan the frontier as it was before this update (make_live appends new blocks to it).
   const std::vector<std::int32_t> scan = std::move(frontier_);

@@ -15,12 +15,16 @@
 // vp t: the stencil carries information two rings per step, and with flush-to-zero the values
 // ahead of the front are exactly 0 only where they fall below 2.2e-308. Measured on the paper's
 // model (docs/performance.md) the nonzero region grows at about 3.3 vp. Skipping particles by
-// distance vp t + margin instead would change the results (by about 1e-8 of the peak at a margin
-// of ten spacings, measured), so it is not done.
+// distance vp t + margin instead drops those values and changes the results slightly, so it is
+// only an option (Wavefront below, scene key hpm.active_region_margin): a block becomes active
+// once t + dt >= (d - margin) / vp_max, d its smallest distance from a source; the exact-zero
+// tracking is then not used.
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
+#include "core/vec2.hpp"
 #include "solver/hpm/hpm_model.hpp"
 
 namespace hpmseis::solver {
@@ -34,6 +38,14 @@ struct ActiveWork {
   std::vector<std::int32_t> range_begin, range_end;
 };
 
+/// The optional distance rule: not bitwise identical to updating everything (docs/performance.md
+/// gives the measured change).
+struct Wavefront {
+  std::vector<Vec2> sources;  ///< m
+  double vp_max = 0.0;        ///< m/s
+  double margin = 0.0;        ///< m, ahead of vp_max t
+};
+
 class ActiveRegion {
  public:
   /// Particles per block (consecutive indices). Small, because a live block activates whole
@@ -41,21 +53,25 @@ class ActiveRegion {
   /// along a lattice row.
   static constexpr std::int32_t kBlock = 16;
 
-  /// `seeds`: particles that are live from the start (the sources' particles).
-  ActiveRegion(const HpmModel& model, const std::vector<std::size_t>& seeds);
+  /// `seeds`: particles that are live from the start (the sources' particles). With `wavefront`
+  /// the distance rule replaces the exact-zero tracking.
+  ActiveRegion(const HpmModel& model, const std::vector<std::size_t>& seeds,
+               const Wavefront* wavefront = nullptr);
 
   /// True once every block is active: the caller then uses the plain full loops.
   bool everything() const { return everything_; }
   const ActiveWork& work() const { return work_; }
   std::size_t active_particles() const { return n_active_particles_; }
 
-  /// After a step: frontier blocks holding a nonzero value become live and activate their two
-  /// rings. All arrays have model.size() entries.
+  /// After a step that ended at time t: frontier blocks holding a nonzero value become live and
+  /// activate their two rings (or, with the distance rule, the blocks the front reaches by
+  /// t_next, the end of the next step). All arrays have model.size() entries.
   void update(const double* ux, const double* uy, const double* vx, const double* vy,
-              const double* ax, const double* ay);
+              const double* ax, const double* ay, double t_next);
 
  private:
   void make_live(std::int32_t block);
+  void activate(std::int32_t block);
   void rebuild_work();
 
   const HpmModel& model_;
@@ -64,6 +80,9 @@ class ActiveRegion {
   std::vector<std::int32_t> adj_;
   std::vector<char> live_, active_;
   std::vector<std::int32_t> frontier_;  ///< active, not live
+  bool distance_rule_ = false;
+  std::vector<std::pair<double, std::int32_t>> pending_;  ///< distance rule: (time, block), sorted
+  std::size_t next_pending_ = 0;
   std::int32_t n_active_blocks_ = 0;
   std::size_t n_active_particles_ = 0;
   bool everything_ = false, changed_ = false;

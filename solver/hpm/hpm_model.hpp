@@ -34,6 +34,9 @@ struct HpmParameters {
   /// Skip particles whose two neighbour rings are still exactly at rest (active_region.hpp);
   /// bitwise identical results, so on by default. Used by the stepper, not by the model.
   bool active_region = true;
+  /// > 0: the distance rule instead (active_region.hpp): particles farther than
+  /// vp_max t + margin from every source are not updated. In spacings h. Changes results slightly.
+  double active_region_margin = 0.0;
 };
 
 /// Interior lattice stencil: neighbour k at offset (dx_k, dy_k) h, in increasing index order

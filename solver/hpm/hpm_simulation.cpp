@@ -60,11 +60,25 @@ void HpmSimulation::reset_active_region() {
   std::vector<std::size_t> seeds;
   for (const PointCoupling& c : source_coupling_)
     seeds.insert(seeds.end(), c.particles.begin(), c.particles.end());
+  bool initial_motion = false;
   for (std::size_t i = 0; i < ux_.size(); ++i)
     if (ux_[i] != 0.0 || uy_[i] != 0.0 || vx_[i] != 0.0 || vy_[i] != 0.0 || ax_[i] != 0.0 ||
-        ay_[i] != 0.0)
+        ay_[i] != 0.0) {
       seeds.push_back(i);
-  active_.emplace(model_, seeds);
+      initial_motion = initial_motion || vx_[i] != 0.0 || vy_[i] != 0.0;
+    }
+  // The distance rule needs every disturbance to start at a source; initial velocities use the
+  // exact rule.
+  const double margin = model_.parameters().active_region_margin;
+  if (margin > 0.0 && !initial_motion) {
+    Wavefront wf;
+    for (const PointSource& s : sources_) wf.sources.push_back(s.position);
+    wf.vp_max = max_p_velocity(model_);
+    wf.margin = margin * model_.spacing();
+    active_.emplace(model_, seeds, &wf);
+  } else {
+    active_.emplace(model_, seeds);
+  }
   if (active_->everything()) all_active_from_ = time();
 }
 
@@ -169,7 +183,7 @@ void HpmSimulation::step() {
   if (active_) {
     updated_particle_steps_ += static_cast<double>(active ? active_->active_particles() : ux_.size());
     if (active) {
-      active_->update(ux, uy, vx, vy, ax, ay);
+      active_->update(ux, uy, vx, vy, ax, ay, t + dt);
       if (active_->everything()) all_active_from_ = t;
     }
   }

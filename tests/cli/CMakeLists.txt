@@ -14,6 +14,10 @@ cli_test(exact_half_space_needs_box ${EXPECT} 2 "--half-space needs a .box. doma
          --absent ${WORK}/exact_half_space_needs_box -- ${HPMSEIS} exact ${SCENES}/profile.toml --half-space --out ${WORK}/exact_half_space_needs_box)
 cli_test(exact_half_space_receiver_not_on_surface ${EXPECT} 2 "receiver 'R1' at y = -300 m is not on the surface y = 0 m"
          --absent ${WORK}/exact_half_space_off_surface -- ${HPMSEIS} exact ${PROJECT_SOURCE_DIR}/samples/paper/paper_homogeneous.toml --half-space --out ${WORK}/exact_half_space_off_surface)
+cli_test(active_region_margin_too_small ${EXPECT} 2 "hpm.active_region_margin.*must be >= 2 spacings"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set hpm.active_region_margin=1)
+cli_test(active_region_margin_needs_region ${EXPECT} 2 "hpm.active_region_margin.*needs active_region = true"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set hpm.active_region=false --set hpm.active_region_margin=20)
 cli_test(version ${EXPECT} 0 EMPTY -- ${HPMSEIS} --version)
 cli_test(help ${EXPECT} 0 EMPTY -- ${HPMSEIS} run --help)
 cli_test(missing_scene_file ${EXPECT} 2 "does not exist" -- ${HPMSEIS} run ${SCENES}/nope.toml)

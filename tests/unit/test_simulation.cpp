@@ -391,6 +391,7 @@ namespace {
 /// and the final fields (u, v, and the snapshot's div/curl).
 struct RunRecord {
   std::vector<double> values;
+  std::vector<double> receivers;  ///< vx, vy, ux, uy of each receiver, step by step
   double updated_mid = 1.0, updated_end = 1.0;
 };
 
@@ -409,7 +410,10 @@ RunRecord record_run(const solver::HpmModel& m, const std::vector<solver::PointS
   const std::size_t n = sim.time_step().n_steps;
   for (std::size_t k = 0; k < n; ++k) {
     sim.step();
-    for (const auto& r : sim.sample_receivers()) rec.values.insert(rec.values.end(), {r.vx, r.vy, r.ux, r.uy});
+    for (const auto& r : sim.sample_receivers()) {
+      rec.values.insert(rec.values.end(), {r.vx, r.vy, r.ux, r.uy});
+      rec.receivers.insert(rec.receivers.end(), {r.vx, r.vy, r.ux, r.uy});
+    }
     if (k % 10 == 0) {
       const solver::EnergyRecord e = sim.energy();
       rec.values.insert(rec.values.end(), {e.kinetic, e.elastic, e.artificial, e.source_work, e.sponge_loss});
@@ -492,4 +496,43 @@ TEST(ActiveRegion, InitialVelocitiesStartTheRegionWhereTheyAreNonzero) {
   ASSERT_EQ(ref.values.size(), act.values.size());
   EXPECT_EQ(0, std::memcmp(ref.values.data(), act.values.data(), ref.values.size() * sizeof(double)));
   EXPECT_LT(act.updated_mid, 0.6);
+}
+
+TEST(ActiveRegion, DistanceRuleSkipsMoreAndChangesResultsBelowAMillionthOfThePeak) {
+  // hpm.active_region_margin: particles farther than vp_max t + margin from every source are
+  // not updated. That drops the operator's tiny precursor ahead of the P front, so the results
+  // are not bitwise those of a full update; with a margin of 20 h the receivers must agree to
+  // 1e-6 of their peak while the rule skips more than the exact one. (The paper's Fig. 2 run:
+  // 3e-6 at 5 h, 4e-7 at 10 h, 1e-8 at 20 h; docs/performance.md.)
+  const auto ps = lattice_box(200, 120, 1.0);
+  solver::HpmParameters p = with_active_region(params(0.5, false), true);
+  const solver::HpmModel exact(ps, {rock()}, p);
+  p.active_region_margin = 20.0;
+  const solver::HpmModel distance(ps, {rock()}, p);
+  const solver::HpmModel off(ps, {rock()}, with_active_region(params(0.5, false), false));
+  solver::PointSource s;
+  s.position = {40.3, 60.6};
+  s.amplitude = 1e6;
+  s.wavelet = {solver::WaveletType::ricker, 150.0, 0.008};  // 6 points per S wavelength
+  const RunRecord ref = record_run(off, {s}, {}, 0.03, 2);
+  const RunRecord ex = record_run(exact, {s}, {}, 0.03, 2);
+  const RunRecord dist = record_run(distance, {s}, {}, 0.03, 2);
+  ASSERT_EQ(ref.receivers.size(), dist.receivers.size());
+  // Per receiver and component (8 series): the largest difference relative to the series' peak.
+  double worst = 0.0;
+  for (std::size_t c = 0; c < 8; ++c) {
+    double peak = 0.0, diff = 0.0;
+    for (std::size_t k = c; k < ref.receivers.size(); k += 8) {
+      peak = std::max(peak, std::fabs(ref.receivers[k]));
+      diff = std::max(diff, std::fabs(ref.receivers[k] - dist.receivers[k]));
+    }
+    ASSERT_GT(peak, 0.0);
+    worst = std::max(worst, diff / peak);
+  }
+  std::printf("distance rule: largest receiver difference %.2e of the peak; updated %.3f "
+              "(exact rule %.3f)\n", worst, dist.updated_end, ex.updated_end);
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_NE(0, std::memcmp(ref.values.data(), dist.values.data(), ref.values.size() * sizeof(double)))
+      << "the distance rule is expected to drop the precursor (else the test says nothing)";
+  EXPECT_LT(dist.updated_end, ex.updated_end - 0.05) << "the distance rule should skip more";
 }
