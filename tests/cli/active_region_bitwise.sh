@@ -19,9 +19,11 @@ done
 [ -e "$work/on/snapshots" ] || { echo "no snapshots were written"; exit 1; }
 fraction=$(sed -n 's/.*"updated_fraction": \([0-9.eE+-]*\).*/\1/p' "$work/on/summary.json")
 [ -n "$fraction" ] || { echo "summary.json lacks active_region.updated_fraction"; exit 1; }
-if grep -q '"active_region"' "$work/off/summary.json"; then
-  echo "the run without the active region reports one"; exit 1
+if grep -q '"updated_fraction"' "$work/off/summary.json"; then
+  echo "the run without the active region reports skipped particle-steps"; exit 1
 fi
+grep -q '"active_region": false' "$work/off/summary.json" || {
+  echo "summary.json of the run without the active region lacks hpm.active_region = false"; exit 1; }
 awk -v f="$fraction" 'BEGIN { exit !(f > 0 && f < 0.95) }' || {
   echo "updated fraction $fraction: the test run skipped (almost) nothing"; exit 1; }
 echo "identical: $n files with and without the active region (computed $fraction of the particle-steps)"
