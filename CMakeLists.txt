@@ -16,6 +16,8 @@ option(HPMSEIS_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
 option(HPMSEIS_BUILD_TESTS "Build the test suite" ON)
 option(HPMSEIS_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(HPMSEIS_WITH_VTK "ParaView snapshot output through VTK" ON)
+option(HPMSEIS_MIXED_PRECISION
+       "Store HPM's per-particle stress matrices between the passes in single precision" OFF)
 
 include(cmake/CompilerFlags.cmake)
 include(cmake/Dependencies.cmake)

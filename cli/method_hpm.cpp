@@ -135,6 +135,13 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   s.summary["hpm"]["artificial_force"] = scene.hpm.artificial_force_ratio;
   s.summary["hpm"]["nonlinear"] = scene.hpm.nonlinear;
   s.summary["hpm"]["active_region"] = scene.hpm.active_region;
+#ifdef HPMSEIS_MIXED_PRECISION
+  s.summary["hpm"]["precision"] = "mixed (M_i in single precision)";
+  s.banner.push_back("  precision    mixed: M_i stored in single precision between the passes "
+                     "(built with HPMSEIS_MIXED_PRECISION), all arithmetic in double");
+#else
+  s.summary["hpm"]["precision"] = "double";
+#endif
   if (scene.hpm.active_region_margin > 0.0)
     s.summary["hpm"]["active_region_margin"] = scene.hpm.active_region_margin;
   if (scene.hpm.active_region_margin > 0.0) {

@@ -10,3 +10,7 @@ add_library(hpmseis_hpm
   hpm_simulation.cpp)
 target_link_libraries(hpmseis_hpm PUBLIC hpmseis_solver_common hpmseis_particlizer hpmseis_core
                       OpenMP::OpenMP_CXX PRIVATE hpmseis_warnings)
+# Mixed precision (off by default): M_i in float between the passes (docs/performance.md).
+if(HPMSEIS_MIXED_PRECISION)
+  target_compile_definitions(hpmseis_hpm PUBLIC HPMSEIS_MIXED_PRECISION)
+endif()

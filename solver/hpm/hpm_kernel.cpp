@@ -42,12 +42,13 @@ struct RunOffsets {
 /// sum_k c_k f_k e_k over the 8 neighbours for a per-particle scalar f, with c_k = axis on the
 /// axis neighbours and diag on the diagonal ones, e_k the unit lattice offset: the central
 /// differences of both passes (pass 1: c = w A^-1 r0 gives H; pass 2: c = w r0 gives fluxes).
-HPM_INLINE void central_sums(const double* f, std::ptrdiff_t i, const RunOffsets& o, double axis,
+template <typename T>
+HPM_INLINE void central_sums(const T* f, std::ptrdiff_t i, const RunOffsets& o, double axis,
                              double diag, double& sx, double& sy) {
-  const double d1 = f[i + o.ne] - f[i + o.sw];
-  const double d2 = f[i + o.se] - f[i + o.nw];
-  sx = axis * (f[i + o.e] - f[i + o.w]) + diag * (d1 + d2);
-  sy = axis * (f[i + o.n] - f[i + o.s]) + diag * (d1 - d2);
+  const double d1 = double(f[i + o.ne]) - double(f[i + o.sw]);
+  const double d2 = double(f[i + o.se]) - double(f[i + o.nw]);
+  sx = axis * (double(f[i + o.e]) - double(f[i + o.w])) + diag * (d1 + d2);
+  sy = axis * (double(f[i + o.n]) - double(f[i + o.s])) + diag * (d1 - d2);
 }
 
 /// Row of H for one displacement component (H_xx, H_xy from u_x; H_yx, H_yy from u_y).
@@ -57,7 +58,7 @@ HPM_INLINE void stencil_gradient(const double* f, std::ptrdiff_t i, const RunOff
 }
 
 /// sum_k w r0_k f_k for one entry f of the matrices M (pass 2).
-HPM_INLINE void stencil_flux(const double* f, std::ptrdiff_t i, const RunOffsets& o,
+HPM_INLINE void stencil_flux(const StressScalar* f, std::ptrdiff_t i, const RunOffsets& o,
                              const SymmetricStencil& st, double& fx, double& fy) {
   central_sums(f, i, o, st.a, st.b, fx, fy);
 }
@@ -141,10 +142,10 @@ HPM_INLINE void stress_matrix(const Grad& h, double vlam, double vmu, double c, 
 template <bool Artificial, typename Nb>
 HPM_INLINE void force_at(std::ptrdiff_t i, const Nb& nb, const double* ux, const double* uy,
                          const double* c, const HpmScratch& s, double& fx, double& fy) {
-  const double* mxx = s.mxx.data();
-  const double* mxy = s.mxy.data();
-  const double* myx = s.myx.data();
-  const double* myy = s.myy.data();
+  const StressScalar* mxx = s.mxx.data();
+  const StressScalar* mxy = s.mxy.data();
+  const StressScalar* myx = s.myx.data();
+  const StressScalar* myy = s.myy.data();
   const double mxxi = mxx[i], mxyi = mxy[i], myxi = myx[i], myyi = myy[i];
   const double uxi = ux[i], uyi = uy[i];
   double gx = 0.0, gy = 0.0;
@@ -165,8 +166,8 @@ HPM_INLINE void force_at(std::ptrdiff_t i, const Nb& nb, const double* ux, const
 template <bool Artificial>
 HPM_INLINE void stencil_force_at(std::ptrdiff_t i, const RunOffsets& o, const SymmetricStencil& st,
                                  const double* ux, const double* uy, const double* c,
-                                 const double* mxx, const double* mxy, const double* myx,
-                                 const double* myy, double& fx, double& fy) {
+                                 const StressScalar* mxx, const StressScalar* mxy, const StressScalar* myx,
+                                 const StressScalar* myy, double& fx, double& fy) {
   double ax, ay, bx, by;
   stencil_flux(mxx, i, o, st, ax, ay);  // row x of M: mxx along x, mxy along y
   stencil_flux(mxy, i, o, st, bx, by);
@@ -223,10 +224,10 @@ void stress_pass(const HpmModel& m, const double* ux, const double* uy, HpmScrat
   const double* vlam = m.vol_lambda.data();
   const double* vmu = m.vol_mu.data();
   const double* c = m.art_coeff.data();
-  double* mxx = s.mxx.data();
-  double* mxy = s.mxy.data();
-  double* myx = s.myx.data();
-  double* myy = s.myy.data();
+  StressScalar* mxx = s.mxx.data();
+  StressScalar* mxy = s.mxy.data();
+  StressScalar* myx = s.myx.data();
+  StressScalar* myy = s.myy.data();
   const LatticeStencil& st = m.stencil;
   const SymmetricStencil sym(st);
   const std::ptrdiff_t n_runs = work.n_runs, n_irr = work.n_irr;
@@ -243,8 +244,12 @@ void stress_pass(const HpmModel& m, const double* ux, const double* uy, HpmScrat
         Grad g;
         stencil_gradient(ux, i, o, sym, g.xx, g.xy);
         stencil_gradient(uy, i, o, sym, g.yx, g.yy);
-        stress_matrix<Nonlinear, Artificial>(g, vlam[i], vmu[i], c[i], axx, axy, ayy, mxx[i],
-                                             mxy[i], myx[i], myy[i]);
+        double a0, a1, a2, a3;
+        stress_matrix<Nonlinear, Artificial>(g, vlam[i], vmu[i], c[i], axx, axy, ayy, a0, a1, a2, a3);
+        mxx[i] = static_cast<StressScalar>(a0);
+        mxy[i] = static_cast<StressScalar>(a1);
+        myx[i] = static_cast<StressScalar>(a2);
+        myy[i] = static_cast<StressScalar>(a3);
       }
     }
 #pragma omp for schedule(static)
@@ -253,9 +258,13 @@ void stress_pass(const HpmModel& m, const double* ux, const double* uy, HpmScrat
       const std::ptrdiff_t i = m.irregular[pp];
       const PairNeighbours nb{m, m.pair_begin[pp], m.pair_begin[pp + 1]};
       const Grad g = gradient_at(i, nb, ux, uy);
+      double a0, a1, a2, a3;
       stress_matrix<Nonlinear, Artificial>(g, vlam[i], vmu[i], c[i], m.irr_ainv_xx[pp],
-                                           m.irr_ainv_xy[pp], m.irr_ainv_yy[pp], mxx[i], mxy[i],
-                                           myx[i], myy[i]);
+                                           m.irr_ainv_xy[pp], m.irr_ainv_yy[pp], a0, a1, a2, a3);
+      mxx[i] = static_cast<StressScalar>(a0);
+      mxy[i] = static_cast<StressScalar>(a1);
+      myx[i] = static_cast<StressScalar>(a2);
+      myy[i] = static_cast<StressScalar>(a3);
     }
   }
 }
@@ -266,10 +275,10 @@ void force_pass(const HpmModel& m, const double* ux, const double* uy, const Hpm
                 const PassWork& work) {
   const double* c = m.art_coeff.data();
   const double* im = m.inv_mass.data();
-  const double* mxx = s.mxx.data();
-  const double* mxy = s.mxy.data();
-  const double* myx = s.myx.data();
-  const double* myy = s.myy.data();
+  const StressScalar* mxx = s.mxx.data();
+  const StressScalar* mxy = s.mxy.data();
+  const StressScalar* myx = s.myx.data();
+  const StressScalar* myy = s.myy.data();
   const SymmetricStencil sym(m.stencil);
   const bool kick = half_dt != 0.0;
   const std::ptrdiff_t n_runs = work.n_runs, n_irr = work.n_irr;
@@ -464,8 +473,15 @@ void displacement_gradient(const HpmModel& m, const std::vector<double>& ux,
 StrainEnergy strain_energy(const HpmModel& m, const double* ux, const double* uy,
                            HpmScratch& s, Strain strain) {
   if (s.mxx.size() != m.size()) s.resize(m.size());
-  double* e_el = s.mxx.data();
+#ifdef HPMSEIS_MIXED_PRECISION
+  s.e_el.resize(m.size());
+  s.e_art.resize(m.size());
+  double* e_el = s.e_el.data();
+  double* e_art = s.e_art.data();
+#else
+  double* e_el = s.mxx.data();  // the M arrays are free between steps
   double* e_art = s.mxy.data();
+#endif
   if (use_nonlinear(m, strain))
     energy_pass<true>(m, ux, uy, e_el, e_art);
   else

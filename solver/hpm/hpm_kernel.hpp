@@ -14,11 +14,23 @@
 
 namespace hpmseis::solver {
 
-/// Per-particle matrices M_i of pass 1 (reused as energy-density scratch).
+#ifdef HPMSEIS_MIXED_PRECISION
+/// The mixed-precision build (CMake -DHPMSEIS_MIXED_PRECISION=ON) stores M_i between the two
+/// passes in single precision: 32 fewer bytes per particle-step; everything else, and all
+/// arithmetic, stays double (docs/performance.md gives the measured speed and misfit change).
+using StressScalar = float;
+#else
+using StressScalar = double;
+#endif
+
+/// Per-particle matrices M_i of pass 1 (in double builds reused as energy-density scratch).
 struct HpmScratch {
-  std::vector<double> mxx, mxy, myx, myy;
+  std::vector<StressScalar> mxx, mxy, myx, myy;
+  std::vector<double> e_el, e_art;  ///< energy densities (mixed-precision builds only)
   void resize(std::size_t n);
-  std::size_t memory_bytes() const { return 4 * sizeof(double) * mxx.size(); }
+  std::size_t memory_bytes() const {
+    return 4 * sizeof(StressScalar) * mxx.size() + 2 * sizeof(double) * e_el.size();
+  }
 };
 
 /// Which constitutive law the force uses.

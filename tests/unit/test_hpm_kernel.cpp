@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 
 #include "core/error.hpp"
@@ -17,6 +18,13 @@ using hpmseis::testing::lattice_box;
 using hpmseis::testing::rock;
 
 namespace {
+
+/// Identities that hold to round-off hold to the round-off of the stored M_i: double normally,
+/// single precision in the mixed-precision build (HPMSEIS_MIXED_PRECISION; the same bound as in
+/// double builds otherwise, since 50 eps(double) is far below every bound used here).
+double round_off(double bound) {
+  return std::max(bound, 50.0 * std::numeric_limits<solver::StressScalar>::epsilon());
+}
 
 solver::HpmParameters params(double e_hat, bool nonlinear) {
   solver::HpmParameters p;
@@ -89,8 +97,8 @@ TEST(HpmKernel, FiniteRigidRotationGivesZeroElasticAndArtificialForces) {
     solver::internal_forces(m, ux, uy, fx, fy);
     // Scale: the force a unit strain would produce on one particle, E h.
     const double scale = rock().young() * ps.spacing;
-    EXPECT_LT(max_abs(fx), 1e-11 * scale) << "E_hat = " << e_hat;
-    EXPECT_LT(max_abs(fy), 1e-11 * scale) << "E_hat = " << e_hat;
+    EXPECT_LT(max_abs(fx), round_off(1e-11) * scale) << "E_hat = " << e_hat;
+    EXPECT_LT(max_abs(fy), round_off(1e-11) * scale) << "E_hat = " << e_hat;
   }
   // The same rotation with the small-strain kernel is not force-free (it is not objective).
   const solver::HpmModel lin(ps, {rock()}, params(0.0, false));
@@ -114,7 +122,7 @@ TEST(HpmKernel, ArtificialForceVanishesForAffineMotion) {
       diff = std::max({diff, std::fabs(fx1[i] - fx0[i]), std::fabs(fy1[i] - fy0[i])});
     // Boundary particles carry elastic forces of order E h |G|; the artificial part is round-off.
     EXPECT_GT(max_abs(fx0), 1e-3 * rock().young());
-    EXPECT_LT(diff, 1e-12 * rock().young() * ps.spacing) << "nonlinear = " << nonlinear;
+    EXPECT_LT(diff, round_off(1e-12) * rock().young() * ps.spacing) << "nonlinear = " << nonlinear;
     // And its potential is zero.
     solver::HpmScratch s;
     EXPECT_LT(solver::strain_energy(with, ux.data(), uy.data(), s).artificial,
@@ -238,7 +246,7 @@ TEST(HpmKernel, TotalForceAndTorqueVanish) {
   }
   EXPECT_LT(std::fabs(sx), 1e-13 * scale_f);
   EXPECT_LT(std::fabs(sy), 1e-13 * scale_f);
-  EXPECT_LT(std::fabs(torque), 1e-13 * scale_t);
+  EXPECT_LT(std::fabs(torque), round_off(1e-13) * scale_t);
 }
 
 TEST(HpmKernel, LatticeStencilPathAgreesWithExplicitPairs) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <random>
 
 #include "core/error.hpp"
@@ -285,7 +286,9 @@ TEST(Simulation, DiscreteSolutionIsReciprocal) {
     diff = std::max(diff, std::fabs(ab[k].uy - ba[k].ux));  // u_y(B; e_x at A) = u_x(A; e_y at B)
   }
   EXPECT_GT(peak, 0.0);
-  EXPECT_LT(diff, 1e-9 * peak) << "peak " << peak << " diff " << diff;
+  // To round-off: that of the stored M_i in the mixed-precision build (HPMSEIS_MIXED_PRECISION).
+  const double bound = std::max(1e-9, 50.0 * std::numeric_limits<solver::StressScalar>::epsilon());
+  EXPECT_LT(diff, bound * peak) << "peak " << peak << " diff " << diff;
 }
 
 TEST(Simulation, RunsAreBitwiseIdenticalForOneAndTwoThreads) {
