@@ -142,9 +142,8 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
 #else
   s.summary["hpm"]["precision"] = "double";
 #endif
-  if (scene.hpm.active_region_margin > 0.0)
-    s.summary["hpm"]["active_region_margin"] = scene.hpm.active_region_margin;
   if (scene.hpm.active_region_margin > 0.0) {
+    s.summary["hpm"]["active_region_margin"] = scene.hpm.active_region_margin;
     s.skip_note = strprintf("particles farther than vp_max t + %s h from every source were "
                             "skipped; results differ slightly from updating every particle",
                             num(scene.hpm.active_region_margin).c_str());

@@ -87,9 +87,9 @@ void ActiveRegion::update(const double* ux, const double* uy, const double* vx, 
   }
   const std::size_t n = model_.size();
   // Scan the frontier as it was before this update (make_live appends new blocks to it).
-  const std::vector<std::int32_t> scan = std::move(frontier_);
+  scan_.swap(frontier_);
   frontier_.clear();
-  for (std::int32_t b : scan) {
+  for (std::int32_t b : scan_) {
     if (live_[static_cast<std::size_t>(b)]) continue;  // made live by a seed after queuing
     const std::size_t begin = static_cast<std::size_t>(b) * kBlock;
     const std::size_t end = std::min(n, begin + kBlock);

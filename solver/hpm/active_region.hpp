@@ -80,6 +80,7 @@ class ActiveRegion {
   std::vector<std::int32_t> adj_;
   std::vector<char> live_, active_;
   std::vector<std::int32_t> frontier_;  ///< active, not live
+  std::vector<std::int32_t> scan_;      ///< the frontier being scanned (reused: no allocation per step)
   bool distance_rule_ = false;
   std::vector<std::pair<double, std::int32_t>> pending_;  ///< distance rule: (time, block), sorted
   std::size_t next_pending_ = 0;
