@@ -73,9 +73,12 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   s.banner.push_back(strprintf(
       "  particles    %zu, h = %s m, %s surface%s; influence radius %s h; weight %s", p.size(),
       num(scene.spacing).c_str(),
-      scene.surface == particles::SurfaceMode::conforming ? "conforming" : "staircase",
+      particles::surface_mode_name(scene.surface),
       scene.surface == particles::SurfaceMode::conforming
           ? strprintf(" (%zu on the surface)", disc.fill.n_surface_particles).c_str()
+      : scene.surface == particles::SurfaceMode::fitted
+          ? strprintf(" (%zu columns bent, largest shift %s m)", disc.fill.n_fitted_columns,
+                      num(disc.fill.max_fit_shift).c_str()).c_str()
           : "",
       num(scene.hpm.influence_radius).c_str(), solver::weight_name(scene.hpm.weight)));
   s.banner.push_back(strprintf(

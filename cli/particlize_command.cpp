@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "particlizer/conforming.hpp"
+#include "particlizer/fitted_surface.hpp"
 #include "postproc/json.hpp"
 #include "solver/hpm/hpm_model.hpp"
 #ifdef HPMSEIS_WITH_VTK
@@ -59,11 +60,14 @@ int particlize_command(const CommonOptions& options) {
                                      f.n_surface_particles, f.n_removed, f.n_repaired).c_str()
                          : "",
                      num(scene.spacing).c_str(),
-                     scene.surface == particles::SurfaceMode::conforming ? "conforming" : "staircase",
-                     f.seconds, static_cast<double>(p.size()) / std::max(f.seconds, 1e-9)));
+                     particles::surface_mode_name(scene.surface), f.seconds, static_cast<double>(p.size()) / std::max(f.seconds, 1e-9)));
   for (std::size_t m = 0; m < scene.materials.size(); ++m)
     log.line(strprintf("  material %zu   %s: %zu particles", m, scene.materials[m].name.c_str(),
                        m < f.per_material.size() ? f.per_material[m] : 0));
+  if (scene.surface == particles::SurfaceMode::fitted)
+    log.line(strprintf("  fitted       %zu columns bent to the free surface (largest shift %s m, "
+                       "faded out over %d rows)",
+                       f.n_fitted_columns, num(f.max_fit_shift).c_str(), particles::kFitRows));
   log.line(strprintf("  surface      %zu particles within one spacing of the free surface, %zu of "
                      "an absorbing boundary",
                      n_free, n_absorbing));
@@ -105,7 +109,9 @@ int particlize_command(const CommonOptions& options) {
   j["hpmseis_version"] = HPMSEIS_VERSION;
   j["scene"] = scene.path;
   j["domain"] = disc.domain.description;
-  j["surface_mode"] = scene.surface == particles::SurfaceMode::conforming ? "conforming" : "staircase";
+  j["surface_mode"] = particles::surface_mode_name(scene.surface);
+  j["n_fitted_columns"] = f.n_fitted_columns;
+  j["max_fit_shift_m"] = f.max_fit_shift;
   j["n_particles"] = p.size();
   j["n_surface_particles"] = f.n_surface_particles;
   j["spacing"] = scene.spacing;

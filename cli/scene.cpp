@@ -483,8 +483,11 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     const std::string surface = r.string("surface").value_or("staircase");
     if (surface == "conforming")
       scene.surface = particles::SurfaceMode::conforming;
+    else if (surface == "fitted")
+      scene.surface = particles::SurfaceMode::fitted;
     else if (surface != "staircase")
-      r.fail("surface", "'" + surface + "': use \"staircase\" (lattice cells, the default) or "
+      r.fail("surface", "'" + surface + "': use \"staircase\" (lattice cells, the default), "
+                        "\"fitted\" (lattice columns bent to follow the surface) or "
                         "\"conforming\" (particles on the free surface)");
     if (!(scene.hpm.influence_radius > 1.0 && scene.hpm.influence_radius <= 4.0))
       r.fail("influence_radius", num(scene.hpm.influence_radius) +

@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "particlizer/conforming.hpp"
+#include "particlizer/fitted_surface.hpp"
 #include "particlizer/particle_grid.hpp"
 
 namespace hpmseis::particles {
@@ -99,7 +100,35 @@ void check_resolution(const geometry::Domain& d, const ParticleSet& ps) {
   }
 }
 
+/// Free-surface flags, distances and normals, and absorbing-edge flags (within one spacing).
+void mark_boundaries(const geometry::Domain& domain, ParticleSet& ps) {
+  const double h = ps.spacing;
+  std::vector<long> seg;
+  const std::vector<double> dfree = boundary_distance(ps, domain, geometry::BoundaryKind::free, h, &seg);
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (!std::isfinite(dfree[i])) continue;
+    ps.flags[i] |= kFreeSurface;
+    ps.surface_distance[i] = dfree[i];
+    const Vec2 n = geometry::outward_normal(domain.boundary[static_cast<std::size_t>(seg[i])],
+                                            ps.position(i));
+    ps.normal_x[i] = n.x;
+    ps.normal_y[i] = n.y;
+  }
+  const std::vector<double> dabs = boundary_distance(ps, domain, geometry::BoundaryKind::absorbing, h);
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (std::isfinite(dabs[i])) ps.flags[i] |= kAbsorbingEdge;
+}
+
 }  // namespace
+
+const char* surface_mode_name(SurfaceMode m) {
+  switch (m) {
+    case SurfaceMode::conforming: return "conforming";
+    case SurfaceMode::fitted: return "fitted";
+    case SurfaceMode::staircase: break;
+  }
+  return "staircase";
+}
 
 double lattice_particle_count(const geometry::Domain& domain, double spacing) {
   return std::ceil((domain.xmax - domain.xmin) / spacing - 1e-9) *
@@ -260,22 +289,6 @@ ParticleSet fill_lattice(const geometry::Domain& domain, const LatticeSpec& spec
       }
     }
   }
-  // Surface flags, distances and normals; absorbing-edge flags.
-  std::vector<long> seg;
-  const std::vector<double> dfree = boundary_distance(ps, domain, geometry::BoundaryKind::free, h, &seg);
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    if (!std::isfinite(dfree[i])) continue;
-    ps.flags[i] |= kFreeSurface;
-    ps.surface_distance[i] = dfree[i];
-    const Vec2 n = geometry::outward_normal(domain.boundary[static_cast<std::size_t>(seg[i])],
-                                            ps.position(i));
-    ps.normal_x[i] = n.x;
-    ps.normal_y[i] = n.y;
-  }
-  const std::vector<double> dabs = boundary_distance(ps, domain, geometry::BoundaryKind::absorbing, h);
-  for (std::size_t i = 0; i < ps.size(); ++i)
-    if (std::isfinite(dabs[i])) ps.flags[i] |= kAbsorbingEdge;
-
   if (ps.size() == 0)
     throw InputError(strprintf("the domain holds no lattice point at spacing %s m; use a smaller "
                                "spacing", num(h).c_str()));
@@ -283,6 +296,8 @@ ParticleSet fill_lattice(const geometry::Domain& domain, const LatticeSpec& spec
 
   FillReport rep;
   rep.n_lattice = ps.size();
+  if (spec.surface == SurfaceMode::fitted) fit_to_surface(domain, spec, ps, rep);
+  mark_boundaries(domain, ps);
   if (spec.surface == SurfaceMode::conforming) make_conforming(domain, spec, ps, rep);
   rep.per_material.assign(std::max<std::size_t>(spec.material_names.size(), 1), 0);
   for (int m : ps.material)

@@ -16,6 +16,7 @@ namespace hpmseis::particles {
 enum class SurfaceMode {
   staircase,   ///< lattice points only (the paper's choice): the surface is a staircase of cells
   conforming,  ///< plus particles on the free surface at spacing ~h, Voronoi volumes
+  fitted,      ///< lattice columns bent so the top particle lies h/2 below the top free surface
 };
 
 struct LatticeSpec {
@@ -35,10 +36,15 @@ struct LatticeSpec {
 /// What the fill did, for the particlize report.
 struct FillReport {
   std::size_t n_lattice = 0, n_surface_particles = 0, n_removed = 0, n_repaired = 0;
+  std::size_t n_fitted_columns = 0;  ///< fitted mode: columns bent to the surface
+  double max_fit_shift = 0.0;        ///< fitted mode: largest vertical move of a particle (m)
   std::vector<std::size_t> per_material;
   double domain_area = 0.0, total_volume = 0.0;  ///< m^2
   double seconds = 0.0;
 };
+
+/// "staircase", "conforming" or "fitted" (the scene's spelling).
+const char* surface_mode_name(SurfaceMode m);
 
 /// Fills the domain. Throws InputError when h does not divide a box's sides, when the fill
 /// leaves fewer than 3 particles across, or when a region/interface names an unknown material.

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 
 #include "core/error.hpp"
@@ -13,6 +14,7 @@
 #include "geometry/profile.hpp"
 #include "geometry/validate.hpp"
 #include "particlizer/conforming.hpp"
+#include "particlizer/fitted_surface.hpp"
 #include "particlizer/lattice_fill.hpp"
 #include "tests/support/temp_files.hpp"
 
@@ -151,12 +153,60 @@ TEST(Validate, RejectsSelfIntersectionsOverlapsAndGaps) {
   EXPECT_NO_THROW(geometry::validate(d));
 }
 
+TEST(Fill, FittedSurfacePutsEveryColumnTopHalfASpacingBelowTheSurface) {
+  const double h = 1.0;
+  const geometry::Domain d = profile_domain(write("fit1.csv", steep_profile()), -40.0, h);
+  particles::FillReport rep;
+  const particles::ParticleSet stair = particles::fill_lattice(d, spec_for(h, particles::SurfaceMode::staircase));
+  const particles::ParticleSet fit = particles::fill_lattice(d, spec_for(h, particles::SurfaceMode::fitted), &rep);
+  ASSERT_EQ(fit.size(), stair.size()) << "the fit moves particles, it neither adds nor removes any";
+  std::map<long, std::vector<std::size_t>> columns;
+  for (std::size_t i = 0; i < fit.size(); ++i) {
+    ASSERT_EQ(fit.x[i], stair.x[i]) << "particles move vertically only";
+    columns[std::lround(fit.x[i] / h - 0.5)].push_back(i);
+  }
+  double largest_move = 0;
+  for (const auto& [c, m] : columns) {
+    double s;
+    ASSERT_TRUE(d.free_surface_height(fit.x[m.back()], s));
+    EXPECT_NEAR(fit.y[m.back()], s - 0.5 * h, 1e-9 * h) << "column " << c;
+    // Bottom-up order kept; the spacing stays within h -+ h / (2 kFitRows).
+    for (std::size_t k = 1; k < m.size(); ++k) {
+      const double gap = fit.y[m[k]] - fit.y[m[k - 1]];
+      ASSERT_GE(gap, h * (1.0 - 0.5 / particles::kFitRows) - 1e-12) << "column " << c;
+      ASSERT_LE(gap, h * (1.0 + 0.5 / particles::kFitRows) + 1e-12) << "column " << c;
+    }
+    // Deeper than kFitRows below the top nothing moved.
+    for (std::size_t k = 0; k + particles::kFitRows < m.size(); ++k)
+      ASSERT_EQ(fit.y[m[k]], stair.y[m[k]]) << "column " << c;
+    for (std::size_t i : m) largest_move = std::max(largest_move, std::fabs(fit.y[i] - stair.y[i]));
+  }
+  EXPECT_GT(largest_move, 0.4 * h) << "the flanks cross the lattice rows at every height";
+  EXPECT_LE(largest_move, 0.5 * h);
+  EXPECT_DOUBLE_EQ(rep.max_fit_shift, largest_move);
+
+  // A box's top lies on the lattice: the fit changes nothing, to the last bit.
+  const geometry::Domain box = geometry::make_box({0.0, 40.0, -30.0, 0.0, {"left", "right", "bottom"}});
+  const particles::ParticleSet b0 = particles::fill_lattice(box, spec_for(h, particles::SurfaceMode::staircase));
+  particles::FillReport brep;
+  const particles::ParticleSet b1 = particles::fill_lattice(box, spec_for(h, particles::SurfaceMode::fitted), &brep);
+  ASSERT_EQ(b0.size(), b1.size());
+  EXPECT_EQ(brep.n_fitted_columns, 0u);
+  for (std::size_t i = 0; i < b0.size(); ++i) {
+    ASSERT_EQ(b0.x[i], b1.x[i]);
+    ASSERT_EQ(b0.y[i], b1.y[i]);
+    ASSERT_EQ(b0.volume[i], b1.volume[i]);
+    ASSERT_EQ(b0.flags[i], b1.flags[i]);
+  }
+}
+
 TEST(Fill, StaircaseAndConformingAreasInsideAndSurfaceFlags) {
   const double h = 1.0;
   const geometry::Domain d = profile_domain(write("f1.csv", steep_profile()), -40.0, h);
   const double area = d.area();
   const double perimeter = d.boundary_length(BoundaryKind::free) + d.boundary_length(BoundaryKind::absorbing);
-  for (auto mode : {particles::SurfaceMode::staircase, particles::SurfaceMode::conforming}) {
+  for (auto mode : {particles::SurfaceMode::staircase, particles::SurfaceMode::conforming,
+                    particles::SurfaceMode::fitted}) {
     particles::FillReport rep;
     const particles::ParticleSet ps = particles::fill_lattice(d, spec_for(h, mode), &rep);
     const double err = std::fabs(ps.total_volume() - area) / area;
@@ -164,6 +214,11 @@ TEST(Fill, StaircaseAndConformingAreasInsideAndSurfaceFlags) {
       EXPECT_LT(err, 1e-3) << "conforming";
       EXPECT_LT(err, 1e-9) << "conforming: the clipped Voronoi cells tile the domain";
       EXPECT_GT(rep.n_surface_particles, 200u);
+    } else if (mode == particles::SurfaceMode::fitted) {
+      // Column strips from the bottom up to the surface: they tile the domain (400 m wide, a
+      // whole number of spacings).
+      EXPECT_LT(err, 1e-9) << "fitted";
+      EXPECT_GT(rep.n_fitted_columns, 80u) << "the two flanks (100 columns) are off the lattice";
     } else {
       // Each cell the boundary crosses is at most h^2 wrong, and there are at most
       // ~2 perimeter / h of them: |N h^2 - A| <= 2 perimeter h.
