@@ -71,14 +71,6 @@ double ring_area_in_cell(const geometry::Ring& ring, const std::vector<Vec2>& ce
   return poly.size() < 3 ? 0.0 : std::fabs(geometry::signed_area(poly));
 }
 
-int material_of(const geometry::Domain& d, const LatticeSpec& spec, Vec2 p) {
-  const std::string m = d.material_at(p);
-  if (m.empty()) return spec.material;
-  for (std::size_t k = 0; k < spec.material_names.size(); ++k)
-    if (spec.material_names[k] == m) return static_cast<int>(k);
-  return spec.material;  // unknown names were refused by the lattice fill already
-}
-
 /// Particles along every chain of consecutive free segments, at equal arc-length spacing ~h,
 /// both chain ends included.
 void place_surface_particles(const geometry::Domain& d, const LatticeSpec& spec, ParticleSet& ps,
@@ -263,6 +255,14 @@ void voronoi_volumes(const geometry::Domain& d, ParticleSet& ps) {
 }
 
 }  // namespace
+
+int material_of(const geometry::Domain& d, const LatticeSpec& spec, Vec2 p) {
+  const std::string m = d.material_at(p);
+  if (m.empty()) return spec.material;
+  for (std::size_t k = 0; k < spec.material_names.size(); ++k)
+    if (spec.material_names[k] == m) return static_cast<int>(k);
+  return spec.material;  // unknown names were refused by the lattice fill already
+}
 
 double clipped_area(const std::vector<Vec2>& cell, const geometry::Domain& domain) {
   double a = ring_area_in_cell(domain.outer, cell);

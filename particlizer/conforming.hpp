@@ -14,6 +14,9 @@ namespace hpmseis::particles {
 void make_conforming(const geometry::Domain& domain, const LatticeSpec& spec, ParticleSet& ps,
                      FillReport& report);
 
+/// Material index (into spec.material_names) of the ground at p: its region or layer.
+int material_of(const geometry::Domain& domain, const LatticeSpec& spec, Vec2 p);
+
 /// Area of (convex polygon `cell`, counter-clockwise) intersected with the domain (m^2).
 double clipped_area(const std::vector<Vec2>& cell, const geometry::Domain& domain);
 

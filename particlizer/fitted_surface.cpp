@@ -38,7 +38,12 @@ void fit_to_surface(const geometry::Domain& d, const LatticeSpec& spec, Particle
     for (std::size_t k = 0; k <= rows + 1; ++k)
       y_new[k] = yt - static_cast<double>(k) * h +
                  (k < rows ? shift * (1.0 - static_cast<double>(k) / static_cast<double>(rows)) : 0.0);
-    for (std::size_t k = 0; k < rows; ++k) ps.y[members[members.size() - 1 - k]] = y_new[k];
+    const bool layered = !d.regions.empty() || !d.interfaces.empty();
+    for (std::size_t k = 0; k < rows; ++k) {
+      const std::size_t i = members[members.size() - 1 - k];
+      ps.y[i] = y_new[k];
+      if (layered) ps.material[i] = material_of(d, spec, ps.position(i));  // may cross a layer
+    }
     // Volumes: each particle's segment of the column strip (width h) between the midpoints to
     // its neighbours above and below, clipped to the domain; the top one's reaches above the
     // surface. On a steep slope the surface also cuts the segments under the top particle.

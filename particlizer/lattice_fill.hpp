@@ -1,7 +1,8 @@
 #pragma once
 // Particles for a domain: a square lattice of spacing h clipped to the polygon by a scan-line
 // fill (one particle per h x h cell whose centre lies inside the solid, V = h^2), materials per
-// region or layer, and the free-surface flags with distance and outward normal. In
+// region or layer, and the free-surface flags with distance and outward normal. In `fitted`
+// mode the lattice columns are bent to the top free surface (fitted_surface.hpp). In
 // `conforming` mode particles are also placed on the free surface itself and every volume is
 // the particle's Voronoi cell clipped to the domain, so the volumes add up to the domain area.
 #include <string>

@@ -72,6 +72,10 @@ HPM_CONFORMING_SPACINGS = [1.0, 0.8, 0.5, 0.4]
 # HPM (E_hat = 0.5 E, staircase) with the quadratic weight (1 - r/r_e)^2 instead of the default
 # mps weight (hpm.weight): more accurate on the full space and on Lamb's problem.
 HPM_QUADRATIC_SPACINGS = [1.25, 1.0, 0.8, 0.5]
+# HPM (E_hat = 0.5 E) with the fitted surface (lattice columns bent to the surface, scene key
+# particles.surface = "fitted"), with the default mps weight and with the quadratic weight, on
+# the non-flat case (on a box the fitted surface is the staircase, bitwise).
+HPM_FITTED_SPACINGS = [1.25, 1.0, 0.8, 0.625, 0.5]
 REF_H = 1.0              # FEM-Richardson reference from element sizes REF_H and REF_H / 2
 # --quick: a few coarse runs to test the pipeline (seconds each); the hill reference then comes
 # from FEM at 4 m and 2 m and its misfits mean little.
@@ -80,6 +84,7 @@ QUICK_FDM_SPACINGS = [2.5, 2.0]
 QUICK_FEM_SPACINGS = [2.5, 2.0]
 QUICK_HPM_CONFORMING_SPACINGS = [2.0]
 QUICK_HPM_QUADRATIC_SPACINGS = [2.0]
+QUICK_HPM_FITTED_SPACINGS = [2.0]
 QUICK_REF_H = 4.0
 
 REF_SAMPLE_S = 5e-5      # sample interval of the references (exact and Richardson)
@@ -96,13 +101,14 @@ CASES = {
                  methods=["hpm", "hpmq", "hpmc", "fdm2", "fdm4", "fem"],
                  title="(b) Lamb's problem, 300 m along the free surface"),
     "hill": dict(scene="hill.toml", window=(0.0, 0.22), reference="fem_richardson",
-                 methods=["hpm", "hpmc", "fem"],
+                 methods=["hpm", "hpmc", "hpmf", "hpmfq", "fem"],
                  title="(c) behind a 30 m Gaussian hill, 300 m from the source"),
 }
 REF_TEXT = {"exact_full_space": "the exact full-space solution",
             "exact_half_space": "the exact Lamb (half-space) solution",
             "fem_richardson": "FEM Richardson extrapolation", "pending": "(reference pending)"}
-METHOD_LABEL = {"hpmc": "HPM 0.5E conforming", "hpmq": "HPM 0.5E quadratic weight", "fdm2": "FDM-2", "fdm4": "FDM-4", "fem": "FEM"}
+METHOD_LABEL = {"hpmc": "HPM 0.5E conforming", "hpmq": "HPM 0.5E quadratic weight",
+                "hpmf": "HPM 0.5E fitted", "hpmfq": "HPM 0.5E fitted, quadratic weight", "fdm2": "FDM-2", "fdm4": "FDM-4", "fem": "FEM"}
 # ------------------------------------------------------------------------------------------------
 
 
@@ -266,6 +272,7 @@ class Study:
         self.fem_sp = QUICK_FEM_SPACINGS if self.quick else FEM_SPACINGS
         self.hpmc_sp = QUICK_HPM_CONFORMING_SPACINGS if self.quick else HPM_CONFORMING_SPACINGS
         self.hpmq_sp = QUICK_HPM_QUADRATIC_SPACINGS if self.quick else HPM_QUADRATIC_SPACINGS
+        self.hpmf_sp = QUICK_HPM_FITTED_SPACINGS if self.quick else HPM_FITTED_SPACINGS
         self.ref_h = args.ref_h if args.ref_h else (QUICK_REF_H if self.quick else REF_H)
         self.env = dict(os.environ)
         # Passive OpenMP waiting: with active spinning a run slows down many times over when
@@ -300,6 +307,8 @@ class Study:
                 runs += [("hpmc", h, None) for h in self.hpmc_sp]
             elif m == "hpmq":
                 runs += [("hpmq", h, None) for h in self.hpmq_sp]
+            elif m in ("hpmf", "hpmfq"):
+                runs += [(m, h, None) for h in self.hpmf_sp]
             elif m.startswith("fdm"):
                 runs += [(m, h, None) for h in self.fdm_sp]
             elif m == "fem":
@@ -317,7 +326,7 @@ class Study:
                         f"{box[0]:g} m x {box[1]:g} m")
                 continue
             keep.append(r)
-        order = {"hpm": 0, "hpmq": 0.4, "hpmc": 0.5, "fdm4": 1, "fdm2": 2, "fem": 3}
+        order = {"hpm": 0, "hpmq": 0.4, "hpmc": 0.5, "hpmf": 0.6, "hpmfq": 0.7, "fdm4": 1, "fdm2": 2, "fem": 3}
         keep.sort(key=lambda r: (-r[1], order[r[0]], r[2] or 0))
         if c["reference"] == "fem_richardson":
             pair = [r for r in keep if r[0] == "fem" and
@@ -327,7 +336,7 @@ class Study:
 
     def command(self, case, method, h, e_hat, out):
         cmd = [str(self.exe), "run", str(HERE / CASES[case]["scene"]),
-               "--method", "fdm" if method.startswith("fdm") else "hpm" if method in ("hpmc", "hpmq") else method,
+               "--method", "fdm" if method.startswith("fdm") else "hpm" if method in ("hpmc", "hpmq", "hpmf", "hpmfq") else method,
                "--out", str(out), "-q", "--threads", str(self.args.threads),
                "--set", f"particles.spacing={h:g}", "--set", "output.snapshot_interval=0"]
         if method == "hpm":
@@ -336,6 +345,11 @@ class Study:
             cmd += ["--set", "hpm.artificial_force=0.5", "--set", "particles.surface=conforming"]
         elif method == "hpmq":
             cmd += ["--set", "hpm.artificial_force=0.5", "--set", "hpm.weight=quadratic"]
+        elif method == "hpmf":
+            cmd += ["--set", "hpm.artificial_force=0.5", "--set", "particles.surface=fitted"]
+        elif method == "hpmfq":
+            cmd += ["--set", "hpm.artificial_force=0.5", "--set", "particles.surface=fitted",
+                    "--set", "hpm.weight=quadratic"]
         elif method.startswith("fdm"):
             cmd += ["--set", f"fdm.order={method[3]}", "--set", f"fdm.spacing={h:g}"]
         else:
@@ -616,6 +630,8 @@ STYLE = {
     "HPM 1E": dict(color="tab:purple", marker="o", ls="-"),
     "HPM 0.5E conforming": dict(color="navy", marker="*", ls="-"),
     "HPM 0.5E quadratic weight": dict(color="black", marker="v", ls="-"),
+    "HPM 0.5E fitted": dict(color="tab:brown", marker="P", ls="-"),
+    "HPM 0.5E fitted, quadratic weight": dict(color="magenta", marker="X", ls="-"),
     "FDM-2": dict(color="tab:orange", marker="s", ls="--"),
     "FDM-4": dict(color="tab:red", marker="^", ls="--"),
     "FEM": dict(color="tab:green", marker="D", ls="-."),

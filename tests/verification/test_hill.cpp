@@ -1,7 +1,8 @@
 // A non-flat free surface (the paper's Fig. 7 experiment, samples/paper_fig7): HPM against the
 // Q4 FEM reference on the same Gaussian hill, at the receiver behind the hill, in the P, S and
-// Rayleigh windows separately. Both run through the same set-up code as `hpmseis run`
-// (cli/method_setup.hpp), so this also checks the --method fem path end to end.
+// Rayleigh windows separately, for the staircase, conforming and fitted surfaces. Both run
+// through the same set-up code as `hpmseis run` (cli/method_setup.hpp), so this also checks the
+// --method fem path end to end.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -120,10 +121,11 @@ TEST(HillVerification, HpmAgreesWithFemBehindTheHill) {
   std::printf("arrivals at the receiver: P %.3f s, S %.3f s, Rayleigh %.3f s\n", tp, ts, tr);
 
   const double spacings[] = {1.0, 0.5};
-  const char* runs[] = {"fem staircase", "hpm staircase", "hpm conforming"};
-  Trace traces[2][3];
+  const char* runs[] = {"fem staircase", "hpm staircase", "hpm conforming", "hpm fitted"};
+  constexpr int kRuns = 4;
+  Trace traces[2][kRuns];
   for (int k = 0; k < 2; ++k)
-    for (int m = 0; m < 3; ++m) {
+    for (int m = 0; m < kRuns; ++m) {
       const std::string what = runs[m];
       double seconds = 0;
       traces[k][m] = run(what.substr(0, 3), what.substr(4), spacings[k], &seconds);
@@ -142,12 +144,18 @@ TEST(HillVerification, HpmAgreesWithFemBehindTheHill) {
   // O(h) error of the geometry: its P and S windows must converge at least at first order
   // (difference down by 1.4x); its Rayleigh window is reported only (measured: 16-28 % at
   // 1 m, 16-19 % at 0.5 m, no convergence towards FEM; see docs/verification.md).
+  // The fitted surface (the staircase bent to the profile) must meet the same tolerances at
+  // 0.5 m, beat the staircase in every window, halve its P and S differences from 1 m to
+  // 0.5 m, and hold the Rayleigh wave within the Rayleigh tolerance already at 1 m and within
+  // half of it at 0.5 m (measured 5.3 / 4.2 % and 2.6 / 3.1 %; FEM itself changes by 5.4 %
+  // between 1 m and 0.5 m there).
   const double tolerance[] = {0.05, 0.05, 0.10};
+  double staircase_at_half[3][2] = {};
   std::printf("\nrelative L2 difference to FEM at the same spacing (vx / vy)\n");
   std::printf("%-9s %-16s %-18s %-18s\n", "window", "run", "h = 1 m", "h = 0.5 m");
   for (int wi = 0; wi < 3; ++wi) {
     const Window& w = windows[wi];
-    for (int m = 1; m < 3; ++m) {
+    for (int m = 1; m < kRuns; ++m) {
       double d[2][2];
       for (int k = 0; k < 2; ++k)
         for (int c = 0; c < 2; ++c) d[k][c] = misfit(traces[k][m], traces[k][0], w, c == 1);
@@ -155,9 +163,19 @@ TEST(HillVerification, HpmAgreesWithFemBehindTheHill) {
                   d[1][0], d[1][1]);
       for (int c = 0; c < 2; ++c) {
         const std::string what = std::string(w.name) + " " + runs[m] + (c ? " vy" : " vx");
+        if (m == 1) staircase_at_half[wi][c] = d[1][c];
         if (m == 2) {  // conforming
           EXPECT_LE(d[1][c], tolerance[wi]) << what;
           EXPECT_LT(d[1][c], 0.5 * d[0][c]) << what;
+        } else if (m == 3) {  // fitted
+          EXPECT_LE(d[1][c], tolerance[wi]) << what;
+          EXPECT_LT(d[1][c], staircase_at_half[wi][c]) << what << ": not better than the staircase";
+          if (wi < 2) {
+            EXPECT_LT(d[1][c], 0.5 * d[0][c]) << what;
+          } else {
+            EXPECT_LE(d[0][c], tolerance[wi]) << what << " at 1 m";
+            EXPECT_LE(d[1][c], 0.5 * tolerance[wi]) << what;
+          }
         } else if (wi < 2) {  // staircase, body waves
           EXPECT_LT(d[1][c], d[0][c] / 1.4) << what;
         }
