@@ -117,6 +117,8 @@ cli_test(interface_crosses_surface ${EXPECT} 2 "crossing_interface.csv:2: the in
          "--set=interface=[{file = \"crossing_interface.csv\", material = \"rock\"}]")
 cli_test(gmsh_unknown_material ${EXPECT} 2 "gmsh_unnamed.geo: physical surface group 3 is named 'granite', which is not a scene material \\(rock\\)"
          --absent ${WORK}/g_mat -- ${HPMSEIS} particlize ${SCENES}/gmsh.toml --out ${WORK}/g_mat)
+cli_test(unknown_surface_mode ${EXPECT} 2 "particles.surface: 'smooth': use \"staircase\" .*\"fitted\" .*\"conforming\""
+         --absent ${WORK}/p_surf -- ${HPMSEIS} particlize ${SCENES}/profile.toml --out ${WORK}/p_surf --set particles.surface=smooth)
 cli_test(receiver_not_above_surface ${EXPECT} 2 "receiver.0.position: on_surface = true, but no free surface lies above x = 500 m"
          -- ${HPMSEIS} particlize ${SCENES}/profile.toml "--set=receiver.0.position=[500.0, 0.0]")
 
@@ -126,8 +128,8 @@ add_test(NAME cli.blowup_leaves_valid_outputs
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blowup_outputs_valid.sh ${HPMSEIS} ${SCENES}/unstable.toml ${WORK}/blowup)
 set_tests_properties(cli.threads_bitwise_identical cli.blowup_leaves_valid_outputs PROPERTIES LABELS cli)
 
-# The active region changes no bit: the hill of the paper's Fig. 7 (staircase and conforming
-# surfaces, sponge on three sides) at h = 4 m, and the cli scene with finite strain, E_hat = 0.
+# The active region changes no bit: the hill of the paper's Fig. 7 (staircase, conforming and
+# fitted surfaces, sponge on three sides) at h = 4 m, and the cli scene with finite strain, E_hat = 0.
 cli_test(active_region_bitwise_hill ${CMAKE_CURRENT_SOURCE_DIR}/active_region_bitwise.sh ${HPMSEIS}
          ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml ${WORK}/active_region_hill
          --set particles.spacing=4 --set source.0.f0=20 --set time.duration=0.12
@@ -135,6 +137,10 @@ cli_test(active_region_bitwise_hill ${CMAKE_CURRENT_SOURCE_DIR}/active_region_bi
 cli_test(active_region_bitwise_conforming ${CMAKE_CURRENT_SOURCE_DIR}/active_region_bitwise.sh ${HPMSEIS}
          ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml ${WORK}/active_region_conforming
          --set particles.spacing=4 --set particles.surface=conforming --set source.0.f0=20
+         --set time.duration=0.12 --set output.snapshot_interval=0.04)
+cli_test(active_region_bitwise_fitted ${CMAKE_CURRENT_SOURCE_DIR}/active_region_bitwise.sh ${HPMSEIS}
+         ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml ${WORK}/active_region_fitted
+         --set particles.spacing=4 --set particles.surface=fitted --set source.0.f0=20
          --set time.duration=0.12 --set output.snapshot_interval=0.04)
 cli_test(active_region_bitwise_finite_strain ${CMAKE_CURRENT_SOURCE_DIR}/active_region_bitwise.sh ${HPMSEIS}
          ${SCENES}/small.toml ${WORK}/active_region_small --set hpm.nonlinear=true
