@@ -49,11 +49,22 @@ int exact_command(const ExactOptions& options) {
   const Scene scene = load_scene(options.scene, options.sets);
   const Discretisation disc = place_points(scene);  // used positions; no particles needed
   if (scene.receivers.empty()) throw InputError(scene.path + ": the scene has no [[receiver]]");
-  for (std::size_t k = 0; k < scene.sources.size(); ++k)
-    if (scene.sources[k].type != solver::SourceType::force)
-      throw InputError(strprintf("%s: source.%zu.type: the exact solution exists for \"force\" "
-                                 "sources only",
-                                 scene.where(strprintf("source.%zu.type", k)).c_str(), k));
+  for (std::size_t k = 0; k < scene.sources.size(); ++k) {
+    const auto& s = scene.sources[k];
+    const bool ok = s.type == solver::SourceType::force ||
+                    (s.type == solver::SourceType::moment && !options.half_space);
+    if (!ok)
+      throw InputError(strprintf("%s: source.%zu.type: the exact %s solution exists for %s only",
+                                 scene.where(strprintf("source.%zu.type", k)).c_str(), k,
+                                 options.half_space ? "half-space" : "full-space",
+                                 options.half_space ? "\"force\" sources"
+                                                    : "\"force\" and moment-tensor sources"));
+    if (s.wavelet.type != solver::WaveletType::ricker)
+      throw InputError(strprintf("%s: source.%zu.wavelet: the exact solutions are implemented for "
+                                 "the Ricker wavelet only, not \"%s\"",
+                                 scene.where(strprintf("source.%zu.wavelet", k)).c_str(), k,
+                                 solver::wavelet_name(s.wavelet.type)));
+  }
   if (scene.materials.size() != 1)
     throw InputError(scene.path + ": the exact solution is for one homogeneous [[material]]; the "
                      "scene has " + std::to_string(scene.materials.size()));
@@ -98,10 +109,15 @@ int exact_command(const ExactOptions& options) {
                                           {s.position.x, surface_y - s.position.y, s.direction,
                                            s.amplitude, s.wavelet.f0, s.wavelet.t0},
                                           rec.position.x, times)
-              : postproc::full_space_line_force(
-                    {m.vp, m.vs, m.rho},
-                    {s.position, s.direction, s.amplitude, s.wavelet.f0, s.wavelet.t0},
-                    rec.position, times);
+              : s.type == solver::SourceType::moment
+                    ? postproc::full_space_moment({m.vp, m.vs, m.rho},
+                                                  {s.position, s.moment.xx, s.moment.yy,
+                                                   s.moment.xy, s.wavelet.f0, s.wavelet.t0},
+                                                  rec.position, times)
+                    : postproc::full_space_line_force(
+                          {m.vp, m.vs, m.rho},
+                          {s.position, s.direction, s.amplitude, s.wavelet.f0, s.wavelet.t0},
+                          rec.position, times);
       for (std::size_t k = 0; k < n; ++k) {
         total.ux[k] += e.ux[k];
         total.uy[k] += e.uy[k];
@@ -126,7 +142,8 @@ int exact_command(const ExactOptions& options) {
     if (!disc.sources.empty()) info.source = disc.sources.front().position;
     info.method = options.half_space
                       ? "exact 2D half-space line force (Lamb's problem, wavenumber integration)"
-                      : "exact 2D full-space line force (Hankel-function Green's tensor)";
+                      : "exact 2D full-space line force or moment tensor (Hankel-function "
+                        "Green's tensor)";
     info.scene = scene.path;
     info.sample_interval = dt;
     info.notes.push_back(strprintf("box reflections (absent here) would reach this receiver from "

@@ -120,14 +120,8 @@ MethodSetup setup_fdm(const Scene& scene, Discretisation& disc) {
   }
   for (std::size_t k = 0; k < scene.sources.size(); ++k) {
     const auto& src = scene.sources[k];
-    s.banner.push_back(strprintf(
-        "  source %zu     %s [%s, %s] amplitude %s %s at (%s, %s) m; Ricker f0 %s Hz, t0 %s s; "
-        "interpolated onto the vx and vy grids",
-        k, src.type == solver::SourceType::force ? "force" : "velocity injection",
-        num(src.direction.x).c_str(), num(src.direction.y).c_str(), num(src.amplitude).c_str(),
-        src.type == solver::SourceType::force ? "N/m" : "m/s", num(disc.sources[k].position.x).c_str(),
-        num(disc.sources[k].position.y).c_str(), num(src.wavelet.f0).c_str(),
-        num(src.wavelet.t0).c_str()));
+    s.banner.push_back(describe_source(k, src, disc.sources[k].position) +
+                       "; interpolated onto the vx and vy grids");
   }
   if (sides.any()) {
     const auto& g = model->grid;

@@ -114,15 +114,12 @@ MethodSetup setup_fem(const Scene& scene, Discretisation& disc) {
   }
   for (std::size_t k = 0; k < scene.sources.size(); ++k) {
     const auto& src = scene.sources[k];
-    s.banner.push_back(strprintf(
-        "  source %zu     %s [%s, %s] amplitude %s %s at (%s, %s) m; Ricker f0 %s Hz, t0 %s s; "
-        "on the 4 nodes of element %zu (shape functions)",
-        k, src.type == solver::SourceType::force ? "force" : "velocity injection",
-        num(src.direction.x).c_str(), num(src.direction.y).c_str(), num(src.amplitude).c_str(),
-        src.type == solver::SourceType::force ? "N/m" : "m/s",
-        num(disc.sources[k].position.x).c_str(), num(disc.sources[k].position.y).c_str(),
-        num(src.wavelet.f0).c_str(), num(src.wavelet.t0).c_str(),
-        sim->source_couplings()[k].element));
+    s.banner.push_back(describe_source(k, src, disc.sources[k].position) +
+                       strprintf("; on the 4 nodes of element %zu (%s)",
+                                 sim->source_couplings()[k].element,
+                                 src.type == solver::SourceType::moment
+                                     ? "nodal forces M grad N_a"
+                                     : "shape functions"));
   }
   describe_sponge(sim->sponge(), model->n_nodes(), "mesh nodes", s);
   if (!sim->sponge().node.empty()) {

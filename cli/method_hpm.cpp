@@ -19,6 +19,27 @@ postproc::Json vec_json(double x, double y) {
 
 }  // namespace
 
+std::string describe_source(std::size_t k, const solver::PointSource& src, Vec2 position) {
+  std::string what;
+  switch (src.type) {
+    case solver::SourceType::force:
+    case solver::SourceType::velocity:
+      what = strprintf("%s [%s, %s] amplitude %s %s",
+                       src.type == solver::SourceType::force ? "force" : "velocity injection",
+                       num(src.direction.x).c_str(), num(src.direction.y).c_str(),
+                       num(src.amplitude).c_str(),
+                       src.type == solver::SourceType::force ? "N/m" : "m/s");
+      break;
+    case solver::SourceType::moment:
+      what = strprintf("moment tensor Mxx %s, Myy %s, Mxy %s N m/m",
+                       num(src.moment.xx).c_str(), num(src.moment.yy).c_str(),
+                       num(src.moment.xy).c_str());
+      break;
+  }
+  return strprintf("  source %zu     %s at (%s, %s) m; %s", k, what.c_str(), num(position.x).c_str(),
+                   num(position.y).c_str(), src.wavelet.describe().c_str());
+}
+
 void describe_sponge(const solver::Sponge& sp, std::size_t n_total, const std::string& points,
                      MethodSetup& setup) {
   if (sp.node.empty()) return;
@@ -103,15 +124,12 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
           : std::string("  artificial   off (E_hat = 0): expect zero-energy particle oscillations"));
   for (std::size_t k = 0; k < scene.sources.size(); ++k) {
     const auto& src = scene.sources[k];
-    s.banner.push_back(strprintf(
-        "  source %zu     %s [%s, %s] amplitude %s %s at (%s, %s) m; Ricker f0 %s Hz, t0 %s s; "
-        "spread over %zu particles",
-        k, src.type == solver::SourceType::force ? "force" : "velocity injection",
-        num(src.direction.x).c_str(), num(src.direction.y).c_str(), num(src.amplitude).c_str(),
-        src.type == solver::SourceType::force ? "N/m" : "m/s",
-        num(disc.sources[k].position.x).c_str(), num(disc.sources[k].position.y).c_str(),
-        num(src.wavelet.f0).c_str(), num(src.wavelet.t0).c_str(),
-        sim->source_couplings()[k].particles.size()));
+    s.banner.push_back(describe_source(k, src, disc.sources[k].position) +
+                       strprintf("; %s over %zu particles",
+                                 src.type == solver::SourceType::moment
+                                     ? "nodal forces M grad N_k (the MLS gradient)"
+                                     : "spread",
+                                 sim->source_couplings()[k].particles.size()));
   }
   describe_sponge(sim->sponge(), p.size(), "particles", s);
   if (!sim->sponge().node.empty()) {

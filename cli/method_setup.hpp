@@ -63,6 +63,10 @@ auto with_time_keys(const Scene& scene, Make&& make) -> decltype(make()) {
   }
 }
 
+/// Banner text for source k at `position` (m): kind, size, position and wavelet; the solver's
+/// coupling ("spread over 9 particles") is appended by the caller.
+std::string describe_source(std::size_t k, const solver::PointSource& src, Vec2 position);
+
 /// Banner line "  sponge ..." and warnings for a sponge on `n_total` points.
 void describe_sponge(const solver::Sponge& sponge, std::size_t n_total, const std::string& points,
                      MethodSetup& setup);

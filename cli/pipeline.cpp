@@ -119,7 +119,7 @@ void check_source_resolution(const Scene& scene, double spacing, const std::stri
     if (lambda_min < 2.0 * spacing) {
       const std::string key = strprintf("source.%zu.f0", k);
       throw InputError(strprintf(
-          "%s: %s: f0 = %s Hz has wavelengths down to %s m (%s m/s at 2.5 f0 = %s Hz), shorter "
+          "%s: %s: f0 = %s Hz has wavelengths down to %s m (%s m/s at the band edge %s Hz), shorter "
           "than two spacings (%s = %s m): the %s cannot carry them. Use f0 <= %s Hz "
           "(15 points per wavelength need f0 <= %s Hz) or %s <= %s m",
           scene.where(key).c_str(), key.c_str(), num(w.f0).c_str(), num(lambda_min).c_str(),

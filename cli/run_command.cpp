@@ -350,7 +350,7 @@ int run_command(const RunOptions& options) {
                      ts.dt / ts.stability.dt_limit, ts.courant, ts.n_steps,
                      num(static_cast<double>(ts.n_steps) * ts.dt).c_str()));
   log.line(strprintf("  resolution   %.1f points per minimum S wavelength, %.1f per P (vs %s, vp %s "
-                     "m/s at 2.5 f0 = %s Hz; h = %s m)",
+                     "m/s at the wavelet band edge %s Hz; h = %s m)",
                      ppw_s, ppw_p, num(vs_min).c_str(), num(vp_min).c_str(), num(f_max).c_str(),
                      num(h).c_str()));
   for (const auto& w : method.warnings) log.line("  warning      " + w);

@@ -126,6 +126,26 @@ class TableReader {
     };
     return Vec2{get(0), get(1)};
   }
+  /// An array of `count` finite numbers.
+  std::optional<std::vector<double>> numbers(const std::string& key, std::size_t count,
+                                             const std::string& meaning) {
+    const toml::node* n = node(key);
+    if (!n) return std::nullopt;
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != count)
+      fail(key, strprintf("expected %zu numbers %s, found ", count, meaning.c_str()) +
+                    (a ? strprintf("%zu element(s)", a->size()) : type_name(*n)));
+    std::vector<double> out;
+    for (const toml::node& e : *a) {
+      if (!e.is_number()) fail(key, "expected numbers " + meaning + ", found an element " + type_name(e));
+      const double v = e.is_integer() ? static_cast<double>(e.as_integer()->get())
+                                      : e.as_floating_point()->get();
+      if (!std::isfinite(v)) fail(key, "the numbers must be finite");
+      out.push_back(v);
+    }
+    return out;
+  }
+  bool has(const std::string& key) const { return table_.get(key) != nullptr; }
   std::optional<std::vector<std::string>> strings(const std::string& key) {
     const toml::node* n = node(key);
     if (!n) return std::nullopt;
@@ -577,30 +597,100 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     s.position = *pos;
     scene.source_on_surface.push_back(r.boolean("on_surface").value_or(false) ? 1 : 0);
     const std::string type = r.string("type").value_or("force");
-    if (type == "force")
-      s.type = solver::SourceType::force;
-    else if (type == "velocity")
-      s.type = solver::SourceType::velocity;
-    else
-      r.fail("type", "unknown source type \"" + type + "\"; use \"force\" or \"velocity\"");
-    const auto dir = r.vec2("direction");
-    if (!dir) r.missing("direction", "unit vector [dx, dy] of the force");
-    const double len = norm(*dir);
-    if (std::fabs(len - 1.0) > 1e-6)
-      r.fail("direction", strprintf("must be a unit vector, but its length is %.6g; e.g. use "
-                                    "[%.6g, %.6g]",
-                                    len, len > 0 ? dir->x / len : 1.0, len > 0 ? dir->y / len : 0.0));
-    s.direction = *dir;
-    s.amplitude = r.number("amplitude").value_or(1.0);
-    if (!(std::fabs(s.amplitude) <= kMaxAmplitude))
-      r.fail("amplitude", "|amplitude| must be at most " + num(kMaxAmplitude) +
-                              " (N/m for a force, m/s for a velocity source)");
+    if (type == "force" || type == "velocity") {
+      s.type = type == "force" ? solver::SourceType::force : solver::SourceType::velocity;
+      if (r.has("moment"))
+        r.fail("moment", "source type \"" + type + "\" has a direction and an amplitude, not a moment; "
+                         "for a moment tensor set type = \"moment\", \"explosion\" or "
+                         "\"double_couple\"");
+      const auto dir = r.vec2("direction");
+      if (!dir) r.missing("direction", "unit vector [dx, dy] of the force");
+      const double len = norm(*dir);
+      if (std::fabs(len - 1.0) > 1e-6)
+        r.fail("direction", strprintf("must be a unit vector, but its length is %.6g; e.g. use "
+                                      "[%.6g, %.6g]",
+                                      len, len > 0 ? dir->x / len : 1.0, len > 0 ? dir->y / len : 0.0));
+      s.direction = *dir;
+      s.amplitude = r.number("amplitude").value_or(1.0);
+      if (!(std::fabs(s.amplitude) <= kMaxAmplitude))
+        r.fail("amplitude", "|amplitude| must be at most " + num(kMaxAmplitude) +
+                                " (N/m for a force, m/s for a velocity source)");
+    } else if (type == "moment" || type == "explosion" || type == "double_couple") {
+      // Moment tensors (N m per metre of thickness = N): the size is the moment itself.
+      s.type = solver::SourceType::moment;
+      for (const char* key : {"direction", "amplitude"})
+        if (r.has(key))
+          r.fail(key, "source type \"" + type + "\" has no " + key + ": its size and "
+                      "orientation are the moment" +
+                      (type == "double_couple" ? std::string(" and fault_angle") : std::string()));
+      if (type == "moment") {
+        const auto m = r.numbers("moment", 3, "[Mxx, Myy, Mxy] in N m/m");
+        if (!m) r.missing("moment", "the moment tensor [Mxx, Myy, Mxy] in N m/m");
+        s.moment = {(*m)[0], (*m)[1], (*m)[2]};
+      } else {
+        const double m0 = r.required_number("moment", type == "explosion"
+                                                          ? "the isotropic moment M0 in N m/m (Mxx = Myy = M0)"
+                                                          : "the scalar moment M0 in N m/m");
+        if (type == "explosion") {
+          s.moment = {m0, m0, 0.0};
+        } else {
+          // Fault plane at angle phi from +x (counter-clockwise), slip s = (cos phi, sin phi)
+          // of the side its normal n = (-sin phi, cos phi) points to: M = M0 (s n^T + n s^T).
+          const double phi = r.required_number("fault_angle", "angle of the fault plane from +x in degrees (counter-clockwise)");
+          if (!(std::fabs(phi) <= 360.0)) r.fail("fault_angle", "must lie in [-360, 360] degrees");
+          const double a = 2.0 * phi * M_PI / 180.0;
+          s.moment = {-m0 * std::sin(a), m0 * std::sin(a), m0 * std::cos(a)};
+        }
+      }
+      const double biggest = std::max({std::fabs(s.moment.xx), std::fabs(s.moment.yy), std::fabs(s.moment.xy)});
+      if (!(biggest <= kMaxAmplitude))
+        r.fail("moment", "the moment's components must be at most " + num(kMaxAmplitude) + " N m/m");
+      if (biggest == 0.0) r.fail("moment", "the moment tensor is zero: the source would do nothing");
+      s.amplitude = 1.0;
+    } else {
+      r.fail("type", "unknown source type \"" + type + "\"; use \"force\", \"velocity\", "
+                     "\"moment\", \"explosion\" or \"double_couple\"");
+    }
+    // Wavelets (solver/common/wavelet.hpp): t0 is the peak of the Ricker and the Gaussian, the
+    // centre (zero crossing) of the Gaussian's derivative, a shift of a file; the analytic
+    // ones start at rest with the default t0 = 1.2 / f0.
     const std::string wavelet = r.string("wavelet").value_or("ricker");
-    if (wavelet != "ricker") r.fail("wavelet", "unknown wavelet \"" + wavelet + "\"; use \"ricker\"");
-    s.wavelet.type = solver::WaveletType::ricker;
-    s.wavelet.f0 = r.required_number("f0", "Ricker peak frequency in Hz");
-    if (!(s.wavelet.f0 > 0.0)) r.fail("f0", "must be > 0 Hz");
-    s.wavelet.t0 = r.number("t0").value_or(1.2 / s.wavelet.f0);
+    if (wavelet == "file") {
+      s.wavelet.type = solver::WaveletType::sampled;
+      if (r.has("f0"))
+        r.fail("f0", "a wavelet file has no f0: its samples set the frequency content");
+      const auto f = r.string("wavelet_file");
+      if (!f) r.missing("wavelet_file", "the two-column file (time in s, value) of wavelet = \"file\"");
+      const std::filesystem::path fp(*f);
+      const std::string resolved =
+          (fp.is_absolute() ? fp : std::filesystem::path(path).parent_path() / fp).lexically_normal().string();
+      if (!std::filesystem::is_regular_file(resolved))
+        r.fail("wavelet_file", "'" + resolved + "' does not exist (relative paths are relative "
+                               "to the scene file's folder)");
+      try {
+        s.wavelet.samples = solver::read_wavelet_file(resolved);
+      } catch (const InputError& e) {
+        r.fail("wavelet_file", e.what());
+      }
+      s.wavelet.f0 = s.wavelet.samples->max_frequency / 2.5;  // for rules written in f0
+      s.wavelet.t0 = r.number("t0").value_or(0.0);
+    } else {
+      if (wavelet == "ricker")
+        s.wavelet.type = solver::WaveletType::ricker;
+      else if (wavelet == "gaussian")
+        s.wavelet.type = solver::WaveletType::gaussian;
+      else if (wavelet == "gaussian_derivative")
+        s.wavelet.type = solver::WaveletType::gaussian_derivative;
+      else
+        r.fail("wavelet", "unknown wavelet \"" + wavelet + "\"; use \"ricker\", \"gaussian\", "
+                          "\"gaussian_derivative\" or \"file\" (with wavelet_file)");
+      if (r.has("wavelet_file"))
+        r.fail("wavelet_file", "only wavelet = \"file\" reads a file; this source's wavelet is \"" +
+                                   wavelet + "\"");
+      s.wavelet.f0 = r.required_number("f0", "centre frequency of the wavelet in Hz");
+      if (!(s.wavelet.f0 > 0.0)) r.fail("f0", "must be > 0 Hz");
+      s.wavelet.t0 = r.number("t0").value_or(1.2 / s.wavelet.f0);
+    }
     if (s.wavelet.t0 < 0.0) r.fail("t0", "must be >= 0 s");
     if (s.wavelet.t0 > kMaxTime)
       r.fail("t0", strprintf("t0 = %s s is beyond %s s; give the time of the wavelet's peak in s",

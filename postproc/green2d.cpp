@@ -401,4 +401,38 @@ ExactSeismogram full_space_line_force(const FullSpaceMedium& medium, const LineF
   return out;
 }
 
+ExactSeismogram full_space_moment(const FullSpaceMedium& medium, const MomentRicker& src,
+                                  Vec2 receiver, const std::vector<double>& times,
+                                  GreenMethod method) {
+  ExactSeismogram out;
+  out.t = times;
+  out.ux.assign(times.size(), 0.0);
+  out.uy.assign(times.size(), 0.0);
+  out.vx.assign(times.size(), 0.0);
+  out.vy.assign(times.size(), 0.0);
+  const double d = medium.vs / (200.0 * src.f0);
+  // Column k of M is the force whose derivative along e_k the moment's response is:
+  // u = sum_k d/dx_s,k [G (M_xk, M_yk)], f'(0) ~ [8 (f(d) - f(-d)) - (f(2d) - f(-2d))] / (12 d).
+  const Vec2 columns[2] = {{src.mxx, src.mxy}, {src.mxy, src.myy}};
+  const Vec2 axes[2] = {{1.0, 0.0}, {0.0, 1.0}};
+  for (int k = 0; k < 2; ++k) {
+    const double a = norm(columns[k]);
+    if (a == 0.0) continue;
+    const Vec2 dir = (1.0 / a) * columns[k];
+    const double steps[4] = {d, -d, 2 * d, -2 * d}, coef[4] = {8.0, -8.0, -1.0, 1.0};
+    for (int q = 0; q < 4; ++q) {
+      const LineForceRicker f{src.position + steps[q] * axes[k], dir, a, src.f0, src.t0};
+      const ExactSeismogram e = full_space_line_force(medium, f, receiver, times, method);
+      const double c = coef[q] / (12.0 * d);
+      for (std::size_t i = 0; i < times.size(); ++i) {
+        out.ux[i] += c * e.ux[i];
+        out.uy[i] += c * e.uy[i];
+        out.vx[i] += c * e.vx[i];
+        out.vy[i] += c * e.vy[i];
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace hpmseis::postproc

@@ -44,4 +44,19 @@ ExactSeismogram full_space_line_force(const FullSpaceMedium& medium, const LineF
                                       Vec2 receiver, const std::vector<double>& times,
                                       GreenMethod method = GreenMethod::frequency_domain);
 
+/// A point moment tensor M s(t) with a Ricker s(t) (N m per metre of thickness).
+struct MomentRicker {
+  Vec2 position;                      ///< x_s (m)
+  double mxx = 0.0, myy = 0.0, mxy = 0.0;  ///< N m/m
+  double f0 = 0.0;                    ///< Ricker peak frequency (Hz)
+  double t0 = 0.0;                    ///< time of the Ricker peak (s)
+};
+
+/// Exact response to a moment tensor: u_i = M_jk dG_ij/dx_s,k, the derivative taken with
+/// respect to the source position by 4th-order central differences of full_space_line_force
+/// (step vs / (200 f0); truncation about 1e-6, relative accuracy about 1e-5 of the peak).
+ExactSeismogram full_space_moment(const FullSpaceMedium& medium, const MomentRicker& src,
+                                  Vec2 receiver, const std::vector<double>& times,
+                                  GreenMethod method = GreenMethod::frequency_domain);
+
 }  // namespace hpmseis::postproc

@@ -11,7 +11,16 @@ void apply_point_sources(const std::vector<PointSource>& sources,
     const double amp = src.amplitude * src.wavelet.value(t);
     for (std::size_t q = 0; q < c.n; ++q) {
       const std::size_t k = c.nodes[q];
-      if (src.type == SourceType::force) {
+      if (src.type == SourceType::moment) {
+        const Vec2 f = moment_nodal_force(src, c, q, t);
+        const double dax = f.x * st.inv_mass[k], day = f.y * st.inv_mass[k];
+        st.ax[k] += dax;
+        st.ay[k] += day;
+        if (kick) {
+          st.vx[k] += half_dt * dax;
+          st.vy[k] += half_dt * day;
+        }
+      } else if (src.type == SourceType::force) {
         // f_k = N_k F(t): acceleration N_k F / m_k, and its share of the closing half kick.
         const double dax = c.weights[q] * amp * src.direction.x * st.inv_mass[k];
         const double day = c.weights[q] * amp * src.direction.y * st.inv_mass[k];
@@ -39,6 +48,14 @@ double point_source_power(const std::vector<PointSource>& sources,
   double p = 0.0;
   for (std::size_t s = 0; s < sources.size(); ++s) {
     const PointSource& src = sources[s];
+    if (src.type == SourceType::moment) {
+      const NodalWeights& c = coupling[s];
+      for (std::size_t q = 0; q < c.n; ++q) {
+        const Vec2 f = moment_nodal_force(src, c, q, t);
+        p += f.x * vx[c.nodes[q]] + f.y * vy[c.nodes[q]];
+      }
+      continue;
+    }
     if (src.type != SourceType::force) continue;
     const double amp = src.amplitude * src.wavelet.value(t);
     p += amp * (src.direction.x * coupling[s].interpolate(vx) +

@@ -3,7 +3,10 @@
 // nodes k with weights N_k (sum 1; the receivers' interpolation weights, so the pair is
 // adjoint). A force F(t) = amplitude s(t) direction adds the acceleration N_k F / m_k; a
 // velocity source (the paper's injection) adds N_k amplitude s(t) direction to v_k after the
-// closing half kick, and its kinetic energy counts as source work.
+// closing half kick, and its kinetic energy counts as source work. A moment source M s(t)
+// applies the nodal forces f_k = s(t) M grad N_k(x_s): their virtual work is M : grad u(x_s)
+// (the equivalent body force -M . grad delta), they add up to zero force and their first moment
+// sum_k f_k X_k^T is M exactly wherever the interpolation reproduces linear fields.
 #include <cstddef>
 #include <vector>
 
@@ -16,6 +19,8 @@ struct NodalWeights {
   const std::size_t* nodes = nullptr;
   const double* weights = nullptr;
   std::size_t n = 0;
+  const double* grad_x = nullptr;  ///< dN_k/dx at the point (1/m); moment sources need them
+  const double* grad_y = nullptr;  ///< dN_k/dy (1/m)
   double interpolate(const double* f) const {
     double s = 0.0;
     for (std::size_t q = 0; q < n; ++q) s += weights[q] * f[nodes[q]];
@@ -36,7 +41,17 @@ void apply_point_sources(const std::vector<PointSource>& sources,
                          const std::vector<NodalWeights>& coupling, double t, double half_dt,
                          bool kick, NodalState state, double& source_work);
 
-/// sum over the force sources of F(t) . v(x_source): the power they deliver (W/m).
+/// The nodal force of moment source `src` on its q-th node at time t (N/m).
+inline Vec2 moment_nodal_force(const PointSource& src, const NodalWeights& c, std::size_t q,
+                               double t) {
+  const double s = src.wavelet.value(t);
+  const MomentTensor& m = src.moment;
+  return {s * (m.xx * c.grad_x[q] + m.xy * c.grad_y[q]),
+          s * (m.xy * c.grad_x[q] + m.yy * c.grad_y[q])};
+}
+
+/// sum over the force and moment sources of the nodal forces f_k . v_k: the power they
+/// deliver (W/m).
 double point_source_power(const std::vector<PointSource>& sources,
                           const std::vector<NodalWeights>& coupling, double t, const double* vx,
                           const double* vy);

@@ -16,15 +16,22 @@
 namespace hpmseis::solver {
 
 enum class SourceType {
-  force,    ///< point line force amplitude * s(t) * direction (N/m)
-  velocity  ///< the paper's injection: v += amplitude * s(t) * direction (m/s) each step
+  force,     ///< point line force amplitude * s(t) * direction (N/m)
+  velocity,  ///< the paper's injection: v += amplitude * s(t) * direction (m/s) each step
+  moment     ///< point moment tensor M s(t) (N m/m = N): equivalent body force -M . grad delta
+};
+
+/// Symmetric 2D moment tensor (N m per metre of thickness, i.e. N).
+struct MomentTensor {
+  double xx = 0.0, yy = 0.0, xy = 0.0;
 };
 
 struct PointSource {
   Vec2 position;                ///< m
   SourceType type = SourceType::force;
   Vec2 direction{1.0, 0.0};     ///< unit vector
-  double amplitude = 1.0;       ///< N/m (force) or m/s (velocity)
+  double amplitude = 1.0;       ///< N/m (force) or m/s (velocity); 1 for a moment source
+  MomentTensor moment;          ///< moment sources only (N)
   Wavelet wavelet;
 };
 

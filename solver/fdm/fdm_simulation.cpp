@@ -63,6 +63,12 @@ FdmSimulation::FdmSimulation(const FdmModel& model, std::vector<PointSource> sou
                      num(sponge_.gamma_max) +
                      " 1/s must be finite, the width > 0 and gamma_max >= 0");
   for (std::size_t s = 0; s < sources_.size(); ++s)
+    if (sources_[s].type == SourceType::moment)
+      throw InputError(strprintf("[[source]] %zu: moment-tensor sources (moment, explosion, "
+                                 "double_couple) are not implemented in the FDM reference yet; "
+                                 "run them with --method hpm or --method fem",
+                                 s));
+  for (std::size_t s = 0; s < sources_.size(); ++s)
     source_coupling_.push_back(couple(sources_[s].position, strprintf("source %zu", s)));
   for (const Receiver& r : receivers_)
     receiver_coupling_.push_back(couple(r.position, "receiver '" + r.name + "'"));

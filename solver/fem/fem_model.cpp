@@ -130,6 +130,26 @@ void shape_functions(double xi, double eta, double n[4]) {
   for (int a = 0; a < 4; ++a) n[a] = 0.25 * (1.0 + kXi[a] * xi) * (1.0 + kEta[a] * eta);
 }
 
+void shape_gradients(const FemModel& m, std::size_t e, double xi, double eta, double gx[4],
+                     double gy[4]) {
+  double dxi[4], deta[4];
+  double j11 = 0, j12 = 0, j21 = 0, j22 = 0;  // J = d(x, y) / d(xi, eta)
+  for (int a = 0; a < 4; ++a) {
+    dxi[a] = 0.25 * kXi[a] * (1.0 + kEta[a] * eta);
+    deta[a] = 0.25 * (1.0 + kXi[a] * xi) * kEta[a];
+    const auto k = static_cast<std::size_t>(m.quads[4 * e + static_cast<std::size_t>(a)]);
+    j11 += m.x[k] * dxi[a];
+    j12 += m.x[k] * deta[a];
+    j21 += m.y[k] * dxi[a];
+    j22 += m.y[k] * deta[a];
+  }
+  const double det = j11 * j22 - j12 * j21;
+  for (int a = 0; a < 4; ++a) {
+    gx[a] = (j22 * dxi[a] - j21 * deta[a]) / det;
+    gy[a] = (-j12 * dxi[a] + j11 * deta[a]) / det;
+  }
+}
+
 FemModel::FemModel(const mesher::QuadMesh& mesh, const std::vector<Material>& materials,
                    ForceStorage storage)
     : x(mesh.x), y(mesh.y), quads(mesh.quads), material(mesh.material) {

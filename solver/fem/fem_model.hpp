@@ -101,4 +101,8 @@ bool locate(const FemModel& model, double px, double py, double tolerance, Eleme
 /// The four bilinear shape functions N_a(xi, eta), a = 0..3 counter-clockwise from (-1, -1).
 void shape_functions(double xi, double eta, double n[4]);
 
+/// Their gradients dN_a/dx, dN_a/dy (1/m) at (xi, eta) of element e: J^-T dN_a/d(xi, eta).
+void shape_gradients(const FemModel& model, std::size_t e, double xi, double eta, double gx[4],
+                     double gy[4]);
+
 }  // namespace hpmseis::solver::fem

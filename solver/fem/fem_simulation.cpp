@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <set>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -34,7 +36,18 @@ FemSimulation::FemSimulation(const FemModel& model, std::vector<PointSource> sou
   for (std::size_t s = 0; s < sources_.size(); ++s)
     source_coupling_.push_back(couple(sources_[s].position.x, sources_[s].position.y,
                                       strprintf("[[source]] %zu", s)));
-  for (const NodeCoupling& c : source_coupling_) source_weights_.push_back({c.nodes, c.weights, 4});
+  moment_.resize(sources_.size());
+  for (std::size_t s = 0; s < sources_.size(); ++s) {
+    const NodeCoupling& c = source_coupling_[s];
+    if (sources_[s].type != SourceType::moment) {
+      source_weights_.push_back({c.nodes, c.weights, 4, c.grad_x, c.grad_y});
+      continue;
+    }
+    moment_[s] = couple_moment(c, sources_[s].position.x, sources_[s].position.y);
+    const MomentCoupling& m = moment_[s];
+    source_weights_.push_back({m.nodes.data(), m.zero.data(), m.nodes.size(), m.grad_x.data(),
+                               m.grad_y.data()});
+  }
   for (const Receiver& r : receivers_)
     receiver_coupling_.push_back(couple(r.position.x, r.position.y, "receiver '" + r.name + "'"));
 
@@ -76,9 +89,80 @@ NodeCoupling FemSimulation::couple(double px, double py, const std::string& what
   c.element = p.element;
   c.distance = p.distance;
   shape_functions(p.xi, p.eta, c.weights);
+  shape_gradients(model_, p.element, p.xi, p.eta, c.grad_x, c.grad_y);
   for (std::size_t a = 0; a < 4; ++a)
     c.nodes[a] = static_cast<std::size_t>(model_.quads[4 * p.element + a]);
   return c;
+}
+
+FemSimulation::MomentCoupling FemSimulation::couple_moment(const NodeCoupling& c, double px,
+                                                          double py) const {
+  // grad N_a at the centre of element e puts the point moment at that centre (its force system's
+  // second moments are those of a moment there), not at p. So blend the centre gradients of the
+  // elements sharing a node with p's element, with weights phi_e that reproduce linear
+  // functions: sum phi_e = 1, sum phi_e c_e = p (least squares with uniform weights, linear
+  // basis); then the blended system is centred on p.
+  std::set<std::size_t> patch;
+  for (std::size_t a = 0; a < 4; ++a)
+    for (std::int64_t k = model_.node_begin[c.nodes[a]]; k < model_.node_begin[c.nodes[a] + 1]; ++k)
+      patch.insert(static_cast<std::size_t>(model_.node_slot[static_cast<std::size_t>(k)] / 4));
+  std::vector<std::size_t> elems(patch.begin(), patch.end());
+  std::vector<double> cx(elems.size()), cy(elems.size());
+  double mx = 0.0, my = 0.0;
+  for (std::size_t q = 0; q < elems.size(); ++q) {
+    double sx = 0.0, sy = 0.0;
+    for (std::size_t a = 0; a < 4; ++a) {
+      const auto k = static_cast<std::size_t>(model_.quads[4 * elems[q] + a]);
+      sx += 0.25 * model_.x[k];
+      sy += 0.25 * model_.y[k];
+    }
+    cx[q] = sx;  // the image of (xi, eta) = (0, 0): the mean of the corners
+    cy[q] = sy;
+    mx += sx / static_cast<double>(elems.size());
+    my += sy / static_cast<double>(elems.size());
+  }
+  double cxx = 0.0, cxy = 0.0, cyy = 0.0;
+  for (std::size_t q = 0; q < elems.size(); ++q) {
+    cxx += (cx[q] - mx) * (cx[q] - mx);
+    cxy += (cx[q] - mx) * (cy[q] - my);
+    cyy += (cy[q] - my) * (cy[q] - my);
+  }
+  const double det = cxx * cyy - cxy * cxy;
+  std::vector<double> phi(elems.size(), 0.0);
+  if (elems.size() >= 3 && det > 1e-12 * (cxx + cyy) * (cxx + cyy)) {
+    const double bx = (cyy * (px - mx) - cxy * (py - my)) / det;
+    const double by = (-cxy * (px - mx) + cxx * (py - my)) / det;
+    for (std::size_t q = 0; q < elems.size(); ++q)
+      phi[q] = 1.0 / static_cast<double>(elems.size()) + (cx[q] - mx) * bx + (cy[q] - my) * by;
+  } else {  // a lone element: its own gradients at p
+    elems = {c.element};
+    phi = {1.0};
+  }
+  std::map<std::size_t, std::pair<double, double>> grad;
+  for (std::size_t q = 0; q < elems.size(); ++q) {
+    double gx[4], gy[4];
+    if (elems.size() == 1) {
+      for (std::size_t a = 0; a < 4; ++a) {
+        gx[a] = c.grad_x[a];
+        gy[a] = c.grad_y[a];
+      }
+    } else {
+      shape_gradients(model_, elems[q], 0.0, 0.0, gx, gy);
+    }
+    for (std::size_t a = 0; a < 4; ++a) {
+      auto& g = grad[static_cast<std::size_t>(model_.quads[4 * elems[q] + a])];
+      g.first += phi[q] * gx[a];
+      g.second += phi[q] * gy[a];
+    }
+  }
+  MomentCoupling m;
+  for (const auto& [node, g] : grad) {  // by node index: deterministic
+    m.nodes.push_back(node);
+    m.grad_x.push_back(g.first);
+    m.grad_y.push_back(g.second);
+  }
+  m.zero.assign(m.nodes.size(), 0.0);
+  return m;
 }
 
 std::size_t FemSimulation::memory_bytes() const {
@@ -297,8 +381,16 @@ double FemSimulation::source_power_half(double t, double half_dt) const {
   double p = 0.0;
   for (std::size_t s = 0; s < sources_.size(); ++s) {
     const PointSource& src = sources_[s];
-    if (src.type != SourceType::force) continue;
     const NodeCoupling& c = source_coupling_[s];
+    if (src.type == SourceType::moment) {
+      for (std::size_t q = 0; q < source_weights_[s].n; ++q) {
+        const std::size_t k = source_weights_[s].nodes[q];
+        const Vec2 f = moment_nodal_force(src, source_weights_[s], q, t);
+        p += f.x * (vx_[k] + half_dt * ax_[k]) + f.y * (vy_[k] + half_dt * ay_[k]);
+      }
+      continue;
+    }
+    if (src.type != SourceType::force) continue;
     double v_x = 0.0, v_y = 0.0;
     for (std::size_t q = 0; q < 4; ++q) {
       const std::size_t k = c.nodes[q];

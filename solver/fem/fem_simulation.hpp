@@ -25,6 +25,7 @@ struct NodeCoupling {
   double distance = 0.0;          ///< m outside the mesh (0 inside)
   std::size_t nodes[4] = {0, 0, 0, 0};
   double weights[4] = {0, 0, 0, 0};
+  double grad_x[4] = {0, 0, 0, 0}, grad_y[4] = {0, 0, 0, 0};  ///< grad N_a at the point (1/m)
   double interpolate(const double* f) const {
     return weights[0] * f[nodes[0]] + weights[1] * f[nodes[1]] + weights[2] * f[nodes[2]] +
            weights[3] * f[nodes[3]];
@@ -58,7 +59,15 @@ class FemSimulation final : public Simulation {
   std::vector<PointSource> sources_;
   Sponge sponge_;
   std::vector<NodeCoupling> source_coupling_, receiver_coupling_;
-  std::vector<NodalWeights> source_weights_;  ///< views of source_coupling_
+  std::vector<NodalWeights> source_weights_;  ///< views of source_coupling_ (or moment_)
+  /// Moment sources: nodal force directions grad N_a (1/m) of the elements around the point,
+  /// blended so that the force system is centred on it (empty for other sources).
+  struct MomentCoupling {
+    std::vector<std::size_t> nodes;
+    std::vector<double> zero, grad_x, grad_y;
+  };
+  std::vector<MomentCoupling> moment_;
+  MomentCoupling couple_moment(const NodeCoupling& c, double px, double py) const;
 
   NodeCoupling couple(double px, double py, const std::string& what) const;
   void element_forces();  ///< fe_ = K_e u_e for every element (set-up; no-op when assembled)

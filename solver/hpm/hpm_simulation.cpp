@@ -26,9 +26,12 @@ HpmSimulation::HpmSimulation(const HpmModel& model, std::vector<PointSource> sou
     throw InputError("duration = " + num(time.duration) + " s must be > 0");
   for (std::size_t s = 0; s < sources_.size(); ++s)
     source_coupling_.push_back(
-        couple_point(model_, sources_[s].position, strprintf("[[source]] %zu", s)));
+        couple_point(model_, sources_[s].position, strprintf("[[source]] %zu", s),
+                     sources_[s].type == SourceType::moment));
   for (const PointCoupling& c : source_coupling_)
-    source_weights_.push_back({c.particles.data(), c.weights.data(), c.particles.size()});
+    source_weights_.push_back({c.particles.data(), c.weights.data(), c.particles.size(),
+                               c.grad_x.empty() ? nullptr : c.grad_x.data(),
+                               c.grad_y.empty() ? nullptr : c.grad_y.data()});
   for (const Receiver& r : receivers_)
     receiver_coupling_.push_back(couple_point(model_, r.position, "receiver '" + r.name + "'"));
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 #include <string>
 
 #include "core/error.hpp"
@@ -9,7 +10,7 @@
 
 namespace hpmseis::solver {
 
-PointCoupling couple_point(const HpmModel& m, Vec2 x, const std::string& what) {
+PointCoupling couple_point(const HpmModel& m, Vec2 x, const std::string& what, bool gradient) {
   PointCoupling c;
   c.position = x;
   double best = std::numeric_limits<double>::infinity();
@@ -31,6 +32,8 @@ PointCoupling couple_point(const HpmModel& m, Vec2 x, const std::string& what) {
         num(m.spacing()).c_str()));
   const std::size_t i = c.nearest;
   const double dx = x.x - m.ref_x[i], dy = x.y - m.ref_y[i];
+  // N_j(x) = (w_ij A_i^-1 r0_ij) . (x - X_i) for the neighbours j, N_i = 1 - sum_j N_j: the
+  // MLS interpolant of particle i, exact for linear fields.
   double self = 1.0;
   m.for_each_neighbour(i, [&](std::size_t j, double wax, double way, double, double, double) {
     const double nj = wax * dx + way * dy;
@@ -42,6 +45,35 @@ PointCoupling couple_point(const HpmModel& m, Vec2 x, const std::string& what) {
   });
   c.particles.insert(c.particles.begin(), i);
   c.weights.insert(c.weights.begin(), self);
+  if (!gradient) return c;
+  // The gradient at x: the particles' own deformation-gradient operators (particle k's
+  // grad u = sum_j (u_j - u_k) (w_kj A_k^-1 r0_kj)^T) interpolated with the weights N_k(x).
+  // Centred on x (sum_k N_k X_k = x), zero sum, and sum_j X_j grad N_j^T = I exactly.
+  std::map<std::size_t, std::pair<double, double>> grad;
+  for (std::size_t q = 0; q < c.particles.size(); ++q) {
+    const std::size_t k = c.particles[q];
+    const double nk = c.weights[q];
+    double sx = 0.0, sy = 0.0;
+    m.for_each_neighbour(k, [&](std::size_t j, double wax, double way, double, double, double) {
+      grad[j].first += nk * wax;
+      grad[j].second += nk * way;
+      sx += wax;
+      sy += way;
+    });
+    grad[k].first -= nk * sx;
+    grad[k].second -= nk * sy;
+  }
+  std::map<std::size_t, double> weight;
+  for (std::size_t q = 0; q < c.particles.size(); ++q) weight[c.particles[q]] = c.weights[q];
+  c.particles.clear();
+  c.weights.clear();
+  for (const auto& [k, g] : grad) {  // by particle index: deterministic
+    c.particles.push_back(k);
+    const auto w = weight.find(k);
+    c.weights.push_back(w == weight.end() ? 0.0 : w->second);
+    c.grad_x.push_back(g.first);
+    c.grad_y.push_back(g.second);
+  }
   return c;
 }
 

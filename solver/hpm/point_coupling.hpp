@@ -19,6 +19,7 @@ struct PointCoupling {
   double distance = 0.0;               ///< |x - X_i| (m)
   std::vector<std::size_t> particles;  ///< k
   std::vector<double> weights;         ///< N_k
+  std::vector<double> grad_x, grad_y;  ///< grad N_k (1/m): the gradient of the interpolant
 
   /// sum_k N_k f_k for a per-particle field f.
   double interpolate(const double* f) const {
@@ -29,7 +30,10 @@ struct PointCoupling {
 };
 
 /// Builds the coupling; throws InputError naming `what` if x is farther than one spacing from
-/// every particle (outside the solid).
-PointCoupling couple_point(const HpmModel& model, Vec2 x, const std::string& what);
+/// every particle (outside the solid). With `gradient`, grad_x, grad_y hold the gradient of the
+/// interpolant at x built from the particles' own gradient operators (two rings of particles;
+/// weights N_k are 0 for the outer ones); without, they stay empty.
+PointCoupling couple_point(const HpmModel& model, Vec2 x, const std::string& what,
+                           bool gradient = false);
 
 }  // namespace hpmseis::solver

@@ -117,6 +117,29 @@ cli_test(interface_crosses_surface ${EXPECT} 2 "crossing_interface.csv:2: the in
          "--set=interface=[{file = \"crossing_interface.csv\", material = \"rock\"}]")
 cli_test(gmsh_unknown_material ${EXPECT} 2 "gmsh_unnamed.geo: physical surface group 3 is named 'granite', which is not a scene material \\(rock\\)"
          --absent ${WORK}/g_mat -- ${HPMSEIS} particlize ${SCENES}/gmsh.toml --out ${WORK}/g_mat)
+# Sources and wavelets: a run with an explosion and a double couple with a file wavelet, and
+# one clear error per kind of bad input.
+cli_test(moment_sources_run sh -c "rm -rf ${WORK}/moment && ${HPMSEIS} run ${SCENES}/moment.toml --out ${WORK}/moment -q && grep -q 'moment tensor Mxx -4.33013e+08, Myy 4.33013e+08, Mxy 2.5e+08' ${WORK}/moment/run.log && grep -q 'wavelet file .*ok_wavelet.csv (241 samples' ${WORK}/moment/run.log")
+cli_test(unknown_wavelet ${EXPECT} 2 "source.0.wavelet: unknown wavelet \"mexican_hat\". use \"ricker\", \"gaussian\", \"gaussian_derivative\" or \"file\""
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set source.0.wavelet=mexican_hat)
+cli_test(moment_wrong_size ${EXPECT} 2 "source.0.moment: expected 3 numbers \\[Mxx, Myy, Mxy\\] in N m/m, found 2 element"
+         --absent ${WORK}/moment_size -- ${HPMSEIS} run ${SCENES}/moment.toml --out ${WORK}/moment_size --set source.0.type=moment "--set=source.0.moment=[1.0e9, 2.0e9]")
+cli_test(explosion_with_direction ${EXPECT} 2 "source.0.direction: source type \"explosion\" has no direction"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set source.0.type=explosion --set source.0.moment=1e9)
+cli_test(double_couple_needs_angle ${EXPECT} 2 "source.. 0 lacks the required key 'fault_angle' .angle of the fault plane"
+         -- ${HPMSEIS} run ${SCENES}/moment.toml --set source.0.type=double_couple)
+cli_test(force_with_moment ${EXPECT} 2 "source.0.moment: source type \"force\" has a direction and an amplitude, not a moment"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set source.0.moment=1e9)
+cli_test(wavelet_file_missing ${EXPECT} 2 "source.1.wavelet_file: '.*nope.csv' does not exist"
+         -- ${HPMSEIS} run ${SCENES}/moment.toml --set source.1.wavelet_file=nope.csv)
+cli_test(wavelet_file_times_back ${EXPECT} 2 "back_wavelet.csv:3: time 0.001 s is not after the previous 0.001 s"
+         -- ${HPMSEIS} run ${SCENES}/moment.toml --set source.1.wavelet_file=back_wavelet.csv)
+cli_test(wavelet_file_with_f0 ${EXPECT} 2 "source.1.f0: a wavelet file has no f0"
+         -- ${HPMSEIS} run ${SCENES}/moment.toml --set source.1.f0=50)
+cli_test(fdm_refuses_moment ${EXPECT} 2 "moment-tensor sources .* are not implemented in the FDM reference yet"
+         -- ${HPMSEIS} run ${SCENES}/moment.toml --method fdm)
+cli_test(exact_refuses_file_wavelet ${EXPECT} 2 "source.1.wavelet: the exact solutions are implemented for the Ricker wavelet only"
+         -- ${HPMSEIS} exact ${SCENES}/moment.toml --out ${WORK}/exact_file_wavelet)
 cli_test(unknown_surface_mode ${EXPECT} 2 "particles.surface: 'smooth': use \"staircase\" .*\"fitted\" .*\"conforming\""
          --absent ${WORK}/p_surf -- ${HPMSEIS} particlize ${SCENES}/profile.toml --out ${WORK}/p_surf --set particles.surface=smooth)
 cli_test(receiver_not_above_surface ${EXPECT} 2 "receiver.0.position: on_surface = true, but no free surface lies above x = 500 m"

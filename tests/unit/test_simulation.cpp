@@ -6,11 +6,15 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <random>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
+#include "solver/common/wavelet.hpp"
 #include "solver/hpm/hpm_simulation.hpp"
 #include "tests/support/particle_sets.hpp"
+#include "tests/support/temp_files.hpp"
 
 using namespace hpmseis;
 using hpmseis::testing::lattice_box;
@@ -538,4 +542,161 @@ TEST(ActiveRegion, DistanceRuleSkipsMoreAndChangesResultsBelowAMillionthOfThePea
   EXPECT_NE(0, std::memcmp(ref.values.data(), dist.values.data(), ref.values.size() * sizeof(double)))
       << "the distance rule is expected to drop the precursor (else the test says nothing)";
   EXPECT_LT(dist.updated_end, ex.updated_end - 0.05) << "the distance rule should skip more";
+}
+
+// ---------------------------------------------------------------- moment sources, wavelets
+
+TEST(MomentSource, NodalForcesHaveNoResultantTheTensorAsMomentAndAreCentredOnThePoint) {
+  // grad N_k at x: zero sum (no net force), sum_k X_k grad N_k^T = I (first moment M), exact
+  // gradients of linear fields everywhere (also on an irregular block, at its corners), and on
+  // the lattice exact gradients of quadratic fields at x: the force system sits at x, not at the
+  // nearest particle.
+  auto check = [](const solver::HpmModel& m, Vec2 x, bool quadratic) {
+    const solver::PointCoupling c = solver::couple_point(m, x, "test point", true);
+    ASSERT_EQ(c.grad_x.size(), c.particles.size());
+    double sx = 0, sy = 0, xx = 0, xy = 0, yx = 0, yy = 0, lx = 0, ly = 0, qx = 0, qy = 0;
+    for (std::size_t q = 0; q < c.particles.size(); ++q) {
+      const double X = m.ref_x[c.particles[q]], Y = m.ref_y[c.particles[q]];
+      const double gx = c.grad_x[q], gy = c.grad_y[q];
+      sx += gx;
+      sy += gy;
+      xx += gx * X;
+      xy += gy * X;
+      yx += gx * Y;
+      yy += gy * Y;
+      const double lin = 2.0 - 0.7 * X + 1.3 * Y;
+      lx += gx * lin;
+      ly += gy * lin;
+      const double quad = (X - 1.1) * (X - 1.1) + (Y - 0.4) * (X + 2.0) - 0.3 * Y * Y;
+      qx += gx * quad;
+      qy += gy * quad;
+    }
+    EXPECT_NEAR(sx, 0.0, 1e-12);
+    EXPECT_NEAR(sy, 0.0, 1e-12);
+    EXPECT_NEAR(xx, 1.0, 1e-12);
+    EXPECT_NEAR(xy, 0.0, 1e-12);
+    EXPECT_NEAR(yx, 0.0, 1e-12);
+    EXPECT_NEAR(yy, 1.0, 1e-12);
+    EXPECT_NEAR(lx, -0.7, 1e-12);
+    EXPECT_NEAR(ly, 1.3, 1e-12);
+    if (quadratic) {
+      EXPECT_NEAR(qx, 2.0 * (x.x - 1.1) + (x.y - 0.4), 1e-10) << x.x << ", " << x.y;
+      EXPECT_NEAR(qy, (x.x + 2.0) - 0.6 * x.y, 1e-10) << x.x << ", " << x.y;
+    }
+  };
+  const solver::HpmModel lattice(lattice_box(20, 20, 1.0), {rock()}, params(0.5));
+  for (const Vec2 x : {Vec2{10.0, 10.0}, Vec2{9.7, 10.35}, Vec2{8.5, 11.5}, Vec2{12.2, 7.9}})
+    check(lattice, x, true);
+  const solver::HpmModel block(hpmseis::testing::irregular_block(14, 12, 1.0, 0.25), {rock()},
+                               params(0.5));
+  for (const Vec2 x : {Vec2{3.3, 4.1}, Vec2{0.2, 0.3}, Vec2{13.8, 11.7}, Vec2{7.0, 6.0}})
+    check(block, x, false);
+}
+
+TEST(MomentSource, EnergyBalanceHoldsAndSeveralSourcesSuperpose) {
+  // The work of a moment source is counted like a force's (H - H0 = W up to O(dt^2)); the
+  // response to an explosion plus a force equals the sum of their responses (small strain).
+  const auto ps = lattice_box(120, 100, 1.0);
+  const solver::HpmModel m(ps, {rock()}, params(0.5, false));
+  solver::PointSource moment;
+  moment.type = solver::SourceType::moment;
+  moment.position = {60.3, 50.2};
+  moment.moment = {1e6, -4e5, 3e5};
+  moment.wavelet = {solver::WaveletType::ricker, 150.0, 0.008};
+  solver::PointSource force;
+  force.position = {40.0, 30.6};
+  force.direction = {0.6, 0.8};
+  force.amplitude = 1e6;
+  force.wavelet = {solver::WaveletType::gaussian_derivative, 120.0, 0.01};
+  struct Keep : solver::Observer {
+    void samples(double, const std::vector<solver::ReceiverSample>& v) override {
+      vx.push_back(v[0].vx);
+      vy.push_back(v[0].vy);
+    }
+    std::vector<double> vx, vy;
+  };
+  auto run = [&](std::vector<solver::PointSource> sources, std::optional<double> dt, Keep& k) {
+    solver::TimeSettings ts;
+    ts.duration = 0.03;
+    ts.dt = dt;
+    solver::HpmSimulation sim(m, sources, {{"R", {80.0, 70.0}}}, ts);
+    const solver::RunResult r = sim.run(k);
+    return std::pair{r.energy_balance_error, sim.time_step().dt};
+  };
+  Keep a, b, both, half;
+  const auto [coarse, dt] = run({moment}, std::nullopt, a);
+  const double fine = run({moment}, 0.5 * dt, half).first;
+  std::printf("moment source: energy balance error %.3e at the default dt, %.3e at dt/2\n",
+              coarse, fine);
+  EXPECT_LT(coarse, 2e-2);
+  EXPECT_GT(coarse / fine, 3.0);
+  EXPECT_LT(coarse / fine, 5.0);
+  run({force}, std::nullopt, b);
+  run({moment, force}, std::nullopt, both);
+  ASSERT_EQ(both.vx.size(), a.vx.size());
+  double peak = 0, diff = 0;
+  for (std::size_t k = 0; k < a.vx.size(); ++k) {
+    peak = std::max({peak, std::fabs(a.vx[k] + b.vx[k]), std::fabs(a.vy[k] + b.vy[k])});
+    diff = std::max({diff, std::fabs(both.vx[k] - a.vx[k] - b.vx[k]),
+                     std::fabs(both.vy[k] - a.vy[k] - b.vy[k])});
+  }
+  EXPECT_GT(peak, 0.0);
+  EXPECT_LT(diff, 1e-12 * peak);
+}
+
+TEST(Wavelet, AnalyticWaveletsPeakWhereTheirT0SaysAndFilesAreInterpolatedAndChecked) {
+  using solver::Wavelet;
+  using solver::WaveletType;
+  const double f0 = 40.0, t0 = 0.03;
+  const Wavelet ricker(WaveletType::ricker, f0, t0), gauss(WaveletType::gaussian, f0, t0),
+      dgauss(WaveletType::gaussian_derivative, f0, t0);
+  EXPECT_DOUBLE_EQ(ricker.value(t0), 1.0);
+  EXPECT_DOUBLE_EQ(gauss.value(t0), 1.0);
+  EXPECT_DOUBLE_EQ(dgauss.value(t0), 0.0);
+  const double te = 1.0 / (std::sqrt(2.0) * M_PI * f0);
+  EXPECT_NEAR(dgauss.value(t0 - te), 1.0, 1e-14);
+  EXPECT_NEAR(dgauss.value(t0 + te), -1.0, 1e-14);
+  EXPECT_LT(dgauss.value(t0 - 1.01 * te), 1.0);
+  EXPECT_LT(dgauss.value(t0 - 0.99 * te), 1.0);
+  // The derivative wavelet is d/dt of the Gaussian, scaled: compare with a central difference.
+  const double d = 1e-7, scale = std::sqrt(2.0 * M_E) / (2.0 * M_PI * f0);
+  for (double t : {0.01, 0.025, 0.033, 0.05})
+    EXPECT_NEAR(dgauss.value(t), scale * (gauss.value(t + d) - gauss.value(t - d)) / (2 * d), 1e-7);
+  EXPECT_NEAR(gauss.max_frequency(), 2.1 * f0, 1e-12);
+
+  // A Ricker written to a file at 1e-4 s (50 samples per period of f0) and read back.
+  std::string text = "# a Ricker\nt,s\n";
+  for (int k = 0; k <= 600; ++k) text += strprintf("%.6f, %.17g\n", 1e-4 * k, ricker.value(1e-4 * k));
+  const std::string path = hpmseis::testing::write_temp_file("wavelet", "ricker.csv", text);
+  const auto w = solver::read_wavelet_file(path);
+  ASSERT_EQ(w->t.size(), 601u);
+  Wavelet sampled;
+  sampled.type = WaveletType::sampled;
+  sampled.samples = w;
+  sampled.t0 = 0.002;  // a shift
+  double err = 0;
+  for (double t = 0.0; t < 0.065; t += 1.3e-5)
+    err = std::max(err, std::fabs(sampled.value(t + 0.002) - ricker.value(t)));
+  std::printf("sampled Ricker: max interpolation error %.2e; band edge %.1f Hz (f0 %g Hz)\n", err,
+              w->max_frequency, f0);
+  EXPECT_LT(err, 1e-4);
+  EXPECT_EQ(sampled.value(-0.001), 0.0);
+  EXPECT_EQ(sampled.value(0.07), 0.0);
+  EXPECT_GT(w->max_frequency, 2.5 * f0);  // 1 % of the peak spectrum: about 2.8 f0
+  EXPECT_LT(w->max_frequency, 3.1 * f0);
+
+  auto error_of = [](const std::string& name, const std::string& body) {
+    const std::string p = hpmseis::testing::write_temp_file("wavelet", name, body);
+    try {
+      solver::read_wavelet_file(p);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_NE(error_of("back.csv", "0 0\n0.1 1\n0.1 0.5\n0.2 0\n").find("back.csv:3: time 0.1 s is not after"), std::string::npos);
+  EXPECT_NE(error_of("short.csv", "0 0\n0.1 1\n0.2 0\n").find("3 sample(s)"), std::string::npos);
+  EXPECT_NE(error_of("abrupt.csv", "0 0\n0.1 1\n0.2 1\n0.3 0.5\n").find("ends at 0.3"), std::string::npos);
+  EXPECT_NE(error_of("three.csv", "0 0 1\n").find("three.csv:1: expected two columns"), std::string::npos);
+  EXPECT_NE(error_of("text.csv", "t s\n0 0\nx 1\n").find("text.csv:3: 'x 1' is not two numbers"), std::string::npos);
 }

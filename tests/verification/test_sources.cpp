@@ -1,0 +1,175 @@
+// Moment-tensor sources against the exact full-space solution (postproc::full_space_moment):
+// an explosion and a 2D double couple in the rock of the paper (vp 4000, vs 2310, rho 2700),
+// 50 Hz Ricker, 16 receivers on a circle of 150 m, h = 1 m (18.5 points per S wavelength).
+// The source sits off the lattice and off the mesh nodes, so its centring is tested too. The
+// radiation pattern must hold: at every azimuth the P amplitude (peak radial velocity in the
+// P window) and the S amplitude (peak transverse velocity in the S window) within 5 % of the
+// pattern's largest exact amplitude (the issue's bound), and an explosion radiates no S.
+// Runs go through the scene parser and the same set-up as `hpmseis run`.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "cli/method_setup.hpp"
+#include "cli/scene.hpp"
+#include "core/format.hpp"
+#include "postproc/green2d.hpp"
+#include "postproc/misfit.hpp"
+#include "tests/support/temp_files.hpp"
+
+using namespace hpmseis;
+
+namespace {
+
+constexpr double kVp = 4000.0, kVs = 2310.0, kRho = 2700.0, kF0 = 50.0, kT0 = 0.024;
+constexpr double kRadius = 150.0, kDuration = 0.11;
+constexpr int kAzimuths = 16;
+const Vec2 kSource{300.25, -300.4};
+
+Vec2 receiver(int k) {
+  const double a = 2.0 * M_PI * k / kAzimuths;
+  return {kSource.x + kRadius * std::cos(a), kSource.y + kRadius * std::sin(a)};
+}
+
+std::string scene_text(const std::string& source_keys) {
+  std::string s = strprintf(R"(
+[domain]
+type = "box"
+xmin = 0.0
+xmax = 600.0
+ymin = -600.0
+ymax = 0.0
+[[material]]
+name = "rock"
+vp = %g
+vs = %g
+rho = %g
+[particles]
+spacing = 1.0
+[fem]
+element_size = 1.0
+[time]
+duration = %g
+[[source]]
+position = [%.17g, %.17g]
+%s
+f0 = %g
+t0 = %g
+)",
+                            kVp, kVs, kRho, kDuration, kSource.x, kSource.y,
+                            source_keys.c_str(), kF0, kT0);
+  for (int k = 0; k < kAzimuths; ++k) {
+    const Vec2 r = receiver(k);
+    s += strprintf("[[receiver]]\nname = \"A%02d\"\nposition = [%.17g, %.17g]\n", k, r.x, r.y);
+  }
+  return s;
+}
+
+struct Trace {
+  std::vector<double> t, vx, vy;
+};
+
+class Collect : public solver::Observer {
+ public:
+  void samples(double t, const std::vector<solver::ReceiverSample>& v) override {
+    if (traces.empty()) traces.resize(v.size());
+    for (std::size_t r = 0; r < v.size(); ++r) {
+      traces[r].t.push_back(t);
+      traces[r].vx.push_back(v[r].vx);
+      traces[r].vy.push_back(v[r].vy);
+    }
+  }
+  std::vector<Trace> traces;
+};
+
+struct Run {
+  std::vector<Trace> traces;
+  solver::MomentTensor moment;
+};
+
+Run run(const std::string& method, const std::string& name, const std::string& source_keys) {
+  const std::string path = hpmseis::testing::write_temp_file("sources_" + name + "_" + method,
+                                                             "scene.toml", scene_text(source_keys));
+  const app::Scene scene = app::load_scene(path, {});
+  app::Discretisation disc = app::place_points(scene);
+  app::MethodSetup setup =
+      method == "hpm" ? app::setup_hpm(scene, disc) : app::setup_fem(scene, disc);
+  Collect c;
+  setup.sim->run(c);
+  std::printf("%s %s: %zu %s, %zu steps\n", method.c_str(), name.c_str(), setup.n_points,
+              setup.points.c_str(), setup.sim->time_step().n_steps);
+  return {c.traces, scene.sources[0].moment};
+}
+
+/// Peak radial velocity in the P window and peak transverse velocity in the S window.
+std::pair<double, double> amplitudes(const Trace& tr, int k) {
+  const double a = 2.0 * M_PI * k / kAzimuths, c = std::cos(a), s = std::sin(a);
+  const double tp = kRadius / kVp + kT0, ts = kRadius / kVs + kT0;
+  double p = 0.0, sv = 0.0;
+  for (std::size_t i = 0; i < tr.t.size(); ++i) {
+    const double radial = tr.vx[i] * c + tr.vy[i] * s, transverse = -tr.vx[i] * s + tr.vy[i] * c;
+    if (std::fabs(tr.t[i] - tp) < 1.0 / kF0) p = std::max(p, std::fabs(radial));
+    if (std::fabs(tr.t[i] - ts) < 1.0 / kF0) sv = std::max(sv, std::fabs(transverse));
+  }
+  return {p, sv};
+}
+
+void check_pattern(const std::string& label, const Run& r, bool explosion, double max_misfit) {
+  std::vector<std::pair<double, double>> got(kAzimuths), want(kAzimuths);
+  std::vector<double> misfit(kAzimuths);
+  double p_max = 0.0, s_max = 0.0;
+  for (int k = 0; k < kAzimuths; ++k) {
+    const Trace& tr = r.traces[static_cast<std::size_t>(k)];
+    const postproc::ExactSeismogram e = postproc::full_space_moment(
+        {kVp, kVs, kRho}, {kSource, r.moment.xx, r.moment.yy, r.moment.xy, kF0, kT0}, receiver(k),
+        tr.t);
+    const Trace ex{tr.t, e.vx, e.vy};
+    got[static_cast<std::size_t>(k)] = amplitudes(tr, k);
+    want[static_cast<std::size_t>(k)] = amplitudes(ex, k);
+    p_max = std::max(p_max, want[static_cast<std::size_t>(k)].first);
+    s_max = std::max(s_max, want[static_cast<std::size_t>(k)].second);
+    double num2 = 0.0, den2 = 0.0;
+    for (std::size_t i = 0; i < tr.t.size(); ++i) {
+      num2 += std::pow(tr.vx[i] - ex.vx[i], 2) + std::pow(tr.vy[i] - ex.vy[i], 2);
+      den2 += ex.vx[i] * ex.vx[i] + ex.vy[i] * ex.vy[i];
+    }
+    misfit[static_cast<std::size_t>(k)] = std::sqrt(num2 / den2);
+  }
+  std::printf("%s: azimuth  P got/exact      S got/exact      misfit\n", label.c_str());
+  double worst_p = 0.0, worst_s = 0.0, worst_m = 0.0;
+  for (int k = 0; k < kAzimuths; ++k) {
+    const auto& g = got[static_cast<std::size_t>(k)];
+    const auto& w = want[static_cast<std::size_t>(k)];
+    const double m = misfit[static_cast<std::size_t>(k)];
+    std::printf("  %6.1f  %.4e / %.4e  %.4e / %.4e  %.2f %%\n", 360.0 * k / kAzimuths, g.first,
+                w.first, g.second, w.second, 100.0 * m);
+    worst_p = std::max(worst_p, std::fabs(g.first - w.first) / p_max);
+    worst_m = std::max(worst_m, m);
+    if (explosion)
+      worst_s = std::max(worst_s, g.second / p_max);
+    else
+      worst_s = std::max(worst_s, std::fabs(g.second - w.second) / s_max);
+  }
+  std::printf("  worst: P %.2f %% of the largest P, S %.2f %% of the largest %s, misfit %.2f %%\n",
+              100 * worst_p, 100 * worst_s, explosion ? "P (an explosion has no S)" : "S",
+              100 * worst_m);
+  EXPECT_LE(worst_p, 0.05) << label << ": P radiation pattern";
+  EXPECT_LE(worst_s, explosion ? 0.01 : 0.05) << label << ": S radiation pattern";
+  EXPECT_LE(worst_m, max_misfit) << label << ": waveforms";
+}
+
+}  // namespace
+
+TEST(MomentSourceVerification, ExplosionAndDoubleCoupleRadiateAsTheExactSolution) {
+  const std::string explosion = "type = \"explosion\"\nmoment = 1.0e9";
+  const std::string double_couple = "type = \"double_couple\"\nmoment = 1.0e9\nfault_angle = 30.0";
+  // Misfit bounds: HPM's own full-space error at 18.5 points per S wavelength is 2.1 %
+  // (docs/verification.md), FEM Q4 at 1 m about 5 % (measured 5.3 % here; 9 % when the moment
+  // sat at the centre of its element instead of at the point); both with a margin.
+  check_pattern("HPM explosion", run("hpm", "explosion", explosion), true, 0.05);
+  check_pattern("HPM double couple", run("hpm", "dc", double_couple), false, 0.05);
+  check_pattern("FEM double couple", run("fem", "dc", double_couple), false, 0.07);
+}
