@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -62,14 +63,19 @@ FdmSimulation::FdmSimulation(const FdmModel& model, std::vector<PointSource> sou
     throw InputError("FDM sponge: width = " + num(sponge_.width) + " m and gamma_max = " +
                      num(sponge_.gamma_max) +
                      " 1/s must be finite, the width > 0 and gamma_max >= 0");
-  for (std::size_t s = 0; s < sources_.size(); ++s)
-    if (sources_[s].type == SourceType::moment)
-      throw InputError(strprintf("[[source]] %zu: moment-tensor sources (moment, explosion, "
-                                 "double_couple) are not implemented in the FDM reference yet; "
-                                 "run them with --method hpm or --method fem",
-                                 s));
-  for (std::size_t s = 0; s < sources_.size(); ++s)
-    source_coupling_.push_back(couple(sources_[s].position, strprintf("source %zu", s)));
+  for (std::size_t s = 0; s < sources_.size(); ++s) {
+    PointSource& src = sources_[s];
+    if (src.type != SourceType::moment) {
+      source_coupling_.push_back(couple(src.position, strprintf("source %zu", s)));
+      continue;
+    }
+    // A moment source becomes fixed nodal forces s(t) c_k: the coupling's weights are the
+    // c_k (N per unit s), applied like a force of amplitude 1 along (1, 1).
+    source_coupling_.push_back(couple_moment(src.position, src.moment, strprintf("source %zu", s)));
+    src.type = SourceType::force;
+    src.direction = {1.0, 1.0};
+    src.amplitude = 1.0;
+  }
   for (const Receiver& r : receivers_)
     receiver_coupling_.push_back(couple(r.position, "receiver '" + r.name + "'"));
 
@@ -240,6 +246,63 @@ PointGridCoupling FdmSimulation::couple(Vec2 p, const std::string& name) const {
   ay.stride = static_cast<std::size_t>(nx_ + 1 + 4);
   pc.vx = grid_coupling(sx - 0.5, sy, nx_, ny_ + 1, ax);
   pc.vy = grid_coupling(sx, sy - 0.5, nx_ + 1, ny_, ay);
+  return pc;
+}
+
+PointGridCoupling FdmSimulation::couple_moment(Vec2 p, const MomentTensor& m,
+                                               const std::string& name) const {
+  // The stress glut: sigma -> sigma - M s(t) delta_h(x - p), with delta_h the bilinear spread
+  // onto the normal-stress nodes (Mxx, Myy) and the shear nodes (Mxy), divided by h^2. The
+  // velocity update's divergence (2nd-order differences) turns it into the nodal forces
+  //   f_vx(i, j) = -(1/h) [Mxx (w_n(i+1, j) - w_n(i, j)) + Mxy (w_s(i, j) - w_s(i, j-1))],
+  //   f_vy(i, j) = -(1/h) [Mxy (w_s(i, j) - w_s(i-1, j)) + Myy (w_n(i, j+1) - w_n(i, j))]:
+  // no resultant, first moment M, centred on p (both spreads are centred on it).
+  const Grid& g = model_.grid;
+  if (!(p.x >= g.x0 + 2.0 * h_ && p.x <= g.xmax() - 2.0 * h_ && p.y >= g.y0 + 2.0 * h_ &&
+        p.y <= g.ymax() - 2.0 * h_))
+    throw InputError(strprintf("%s: a moment source at (%s, %s) m must lie at least 2 grid "
+                               "spacings (%s m) inside the FDM grid; move it inward or use "
+                               "--method hpm or fem",
+                               name.c_str(), num(p.x).c_str(), num(p.y).c_str(),
+                               num(2.0 * h_).c_str()));
+  std::map<std::pair<int, int>, double> fx, fy;  // (i, j) of vx / vy nodes -> c (N)
+  auto spread = [&](double sx, double sy, auto&& add) {
+    const int i0 = static_cast<int>(std::floor(sx)), j0 = static_cast<int>(std::floor(sy));
+    const double a = sx - i0, b = sy - j0;
+    add(i0, j0, (1 - a) * (1 - b));
+    add(i0 + 1, j0, a * (1 - b));
+    add(i0, j0 + 1, (1 - a) * b);
+    add(i0 + 1, j0 + 1, a * b);
+  };
+  const double sx = (p.x - g.x0) / h_, sy = (p.y - g.y0) / h_, inv_h = 1.0 / h_;
+  spread(sx, sy, [&](int i, int j, double w) {  // normal node (i, j)
+    fx[{i - 1, j}] -= inv_h * m.xx * w;
+    fx[{i, j}] += inv_h * m.xx * w;
+    fy[{i, j - 1}] -= inv_h * m.yy * w;
+    fy[{i, j}] += inv_h * m.yy * w;
+  });
+  spread(sx - 0.5, sy - 0.5, [&](int i, int j, double w) {  // shear node (i + 1/2, j + 1/2)
+    fx[{i, j}] -= inv_h * m.xy * w;
+    fx[{i, j + 1}] += inv_h * m.xy * w;
+    fy[{i, j}] -= inv_h * m.xy * w;
+    fy[{i + 1, j}] += inv_h * m.xy * w;
+  });
+  Array2 ax, ay;  // index helpers, as in couple()
+  ax.nx = nx_;
+  ax.ny = ny_ + 1;
+  ax.stride = static_cast<std::size_t>(nx_ + 4);
+  ay.nx = nx_ + 1;
+  ay.ny = ny_;
+  ay.stride = static_cast<std::size_t>(nx_ + 1 + 4);
+  PointGridCoupling pc;
+  for (const auto& [ij, c] : fx) {
+    pc.vx.nodes[pc.vx.n] = ax.index(ij.first, ij.second);
+    pc.vx.weights[pc.vx.n++] = c;
+  }
+  for (const auto& [ij, c] : fy) {
+    pc.vy.nodes[pc.vy.n] = ay.index(ij.first, ij.second);
+    pc.vy.weights[pc.vy.n++] = c;
+  }
   return pc;
 }
 

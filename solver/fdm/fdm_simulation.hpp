@@ -49,7 +49,10 @@
 // linearly from the two nearest lines (weights 1.5 and -0.5 at h/2). The force on a velocity
 // node is N_k F / m_k with the node mass m_k = rho h^2 (rho h^2 / 2 on a boundary line); a
 // force on the free surface y = ymax thus acts on the vy rows h/2 and 3h/2 below it with
-// weights 1.5 and -0.5 (resultant F, point of action on the surface). Source work
+// weights 1.5 and -0.5 (resultant F, point of action on the surface). A moment source is a
+// stress glut sigma -> sigma - M s(t) delta_h, delta_h spread bilinearly onto the normal and
+// shear stress nodes, which the velocity update's 2nd-order divergence turns into fixed nodal
+// forces (for both orders; the source must lie 2 h inside the grid). Source work
 // W += (dt/4) F(t) . (v_before + v_after) at the source for each half kick, as HPM counts it.
 // Sponge: after the closing half kick, v <- v exp(-gamma(d) dt) on the velocity nodes within
 // the profile width of an absorbing side (d = distance to the nearest absorbing side), the
@@ -148,6 +151,8 @@ class FdmSimulation final : public Simulation {
   };
 
   PointGridCoupling couple(Vec2 p, const std::string& name) const;
+  /// A moment source's nodal force coefficients (N per unit s(t)) in the weights.
+  PointGridCoupling couple_moment(Vec2 p, const MomentTensor& m, const std::string& name) const;
   void set_source_values(double t);
   /// sum over force sources of F(t) . v(x_src) with the given vx, vy arrays.
   double source_power(double t, const double* vx, const double* vy) const;

@@ -136,8 +136,8 @@ cli_test(wavelet_file_times_back ${EXPECT} 2 "back_wavelet.csv:3: time 0.001 s i
          -- ${HPMSEIS} run ${SCENES}/moment.toml --set source.1.wavelet_file=back_wavelet.csv)
 cli_test(wavelet_file_with_f0 ${EXPECT} 2 "source.1.f0: a wavelet file has no f0"
          -- ${HPMSEIS} run ${SCENES}/moment.toml --set source.1.f0=50)
-cli_test(fdm_refuses_moment ${EXPECT} 2 "moment-tensor sources .* are not implemented in the FDM reference yet"
-         -- ${HPMSEIS} run ${SCENES}/moment.toml --method fdm)
+cli_test(fdm_moment_near_edge ${EXPECT} 2 "source 0: a moment source at \\(1, -100.6\\) m must lie at least 2 grid spacings \\(2 m\\) inside the FDM grid"
+         -- ${HPMSEIS} run ${SCENES}/moment.toml --method fdm "--set=source.0.position=[1.0, -100.6]")
 cli_test(exact_refuses_file_wavelet ${EXPECT} 2 "source.1.wavelet: the exact solutions are implemented for the Ricker wavelet only"
          -- ${HPMSEIS} exact ${SCENES}/moment.toml --out ${WORK}/exact_file_wavelet)
 cli_test(unknown_surface_mode ${EXPECT} 2 "particles.surface: 'smooth': use \"staircase\" .*\"fitted\" .*\"conforming\""

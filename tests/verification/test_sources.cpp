@@ -5,7 +5,8 @@
 // radiation pattern must hold: at every azimuth the P amplitude (peak radial velocity in the
 // P window) and the S amplitude (peak transverse velocity in the S window) within 5 % of the
 // pattern's largest exact amplitude (the issue's bound), and an explosion radiates no S.
-// Runs go through the scene parser and the same set-up as `hpmseis run`.
+// HPM, FEM and the FDM reference; runs go through the scene parser and the same set-up as
+// `hpmseis run`.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -34,7 +35,7 @@ Vec2 receiver(int k) {
   return {kSource.x + kRadius * std::cos(a), kSource.y + kRadius * std::sin(a)};
 }
 
-std::string scene_text(const std::string& source_keys) {
+std::string scene_text(const std::string& source_keys, int fdm_order) {
   std::string s = strprintf(R"(
 [domain]
 type = "box"
@@ -51,6 +52,9 @@ rho = %g
 spacing = 1.0
 [fem]
 element_size = 1.0
+[fdm]
+spacing = 1.0
+order = %d
 [time]
 duration = %g
 [[source]]
@@ -59,7 +63,7 @@ position = [%.17g, %.17g]
 f0 = %g
 t0 = %g
 )",
-                            kVp, kVs, kRho, kDuration, kSource.x, kSource.y,
+                            kVp, kVs, kRho, fdm_order, kDuration, kSource.x, kSource.y,
                             source_keys.c_str(), kF0, kT0);
   for (int k = 0; k < kAzimuths; ++k) {
     const Vec2 r = receiver(k);
@@ -90,13 +94,15 @@ struct Run {
   solver::MomentTensor moment;
 };
 
-Run run(const std::string& method, const std::string& name, const std::string& source_keys) {
-  const std::string path = hpmseis::testing::write_temp_file("sources_" + name + "_" + method,
-                                                             "scene.toml", scene_text(source_keys));
+Run run(const std::string& method, const std::string& name, const std::string& source_keys,
+        int fdm_order = 2) {
+  const std::string path = hpmseis::testing::write_temp_file(
+      "sources_" + name + "_" + method, "scene.toml", scene_text(source_keys, fdm_order));
   const app::Scene scene = app::load_scene(path, {});
   app::Discretisation disc = app::place_points(scene);
-  app::MethodSetup setup =
-      method == "hpm" ? app::setup_hpm(scene, disc) : app::setup_fem(scene, disc);
+  app::MethodSetup setup = method == "hpm"   ? app::setup_hpm(scene, disc)
+                           : method == "fem" ? app::setup_fem(scene, disc)
+                                             : app::setup_fdm(scene, disc);
   Collect c;
   setup.sim->run(c);
   std::printf("%s %s: %zu %s, %zu steps\n", method.c_str(), name.c_str(), setup.n_points,
@@ -172,4 +178,7 @@ TEST(MomentSourceVerification, ExplosionAndDoubleCoupleRadiateAsTheExactSolution
   check_pattern("HPM explosion", run("hpm", "explosion", explosion), true, 0.05);
   check_pattern("HPM double couple", run("hpm", "dc", double_couple), false, 0.05);
   check_pattern("FEM double couple", run("fem", "dc", double_couple), false, 0.07);
+  // The FDM reference: its stress-glut source on the 2nd-order divergence (both orders).
+  check_pattern("FDM-2 explosion", run("fdm", "explosion2", explosion, 2), true, 0.03);
+  check_pattern("FDM-4 double couple", run("fdm", "dc4", double_couple, 4), false, 0.03);
 }
