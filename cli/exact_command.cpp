@@ -49,6 +49,9 @@ int exact_command(const ExactOptions& options) {
   const Scene scene = load_scene(options.scene, options.sets);
   const Discretisation disc = place_points(scene);  // used positions; no particles needed
   if (scene.receivers.empty()) throw InputError(scene.path + ": the scene has no [[receiver]]");
+  if (scene.initial_wave)
+    throw InputError(scene.where("initial_wave") + ": [initial_wave]: `hpmseis exact` computes "
+                     "the response to sources; an initial wave's exact motion is the wave itself");
   for (std::size_t k = 0; k < scene.sources.size(); ++k) {
     const auto& s = scene.sources[k];
     const bool ok = s.type == solver::SourceType::force ||

@@ -28,6 +28,9 @@ int cells_across(const Scene& scene, double a, double b, double h, const char* a
 }  // namespace
 
 MethodSetup setup_fdm(const Scene& scene, Discretisation& disc) {
+  if (scene.initial_wave)
+    throw InputError(scene.where("initial_wave") + ": [initial_wave] is implemented for HPM; run "
+                     "the scene with --method hpm");
   MethodSetup s;
   s.name = "fdm";
   s.title = "FDM";

@@ -17,6 +17,9 @@ constexpr double kBytesPerElement = 400.0;
 }  // namespace
 
 MethodSetup setup_fem(const Scene& scene, Discretisation& disc) {
+  if (scene.initial_wave)
+    throw InputError(scene.where("initial_wave") + ": [initial_wave] is implemented for HPM; run "
+                     "the scene with --method hpm");
   MethodSetup s;
   s.name = "fem";
   s.title = "FEM";

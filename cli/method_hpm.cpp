@@ -3,7 +3,10 @@
 #include <memory>
 
 #include "cli/method_setup.hpp"
+#include "core/error.hpp"
 #include "core/format.hpp"
+#include "postproc/initial_wave.hpp"
+#include "postproc/lamb2d.hpp"
 #include "solver/hpm/hpm_model.hpp"
 #include "solver/hpm/hpm_simulation.hpp"
 
@@ -59,6 +62,70 @@ void describe_sponge(const solver::Sponge& sp, std::size_t n_total, const std::s
   setup.summary["sponge"]["n_points"] = sp.node.size();
 }
 
+namespace {
+
+/// [initial_wave]: checks that the analytic wave fits the model and sets it as HPM's state.
+void apply_initial_wave(const Scene& scene, const Discretisation& disc,
+                        const solver::HpmModel& model, solver::HpmSimulation& sim,
+                        MethodSetup& s) {
+  postproc::InitialWave w = *scene.initial_wave;
+  const std::string at = scene.where("initial_wave") + ": [initial_wave]: ";
+  if (scene.materials.size() != 1)
+    throw InputError(at + "the analytic wave needs one homogeneous material; the scene has " +
+                     std::to_string(scene.materials.size()));
+  const solver::Material& m = scene.materials[0];
+  if (!(m.vs > 0.0)) throw InputError(at + "needs a solid (vs > 0)");
+  const geometry::Domain& d = disc.domain;
+  const double ext = postproc::initial_wave_extent(w, m.vp, m.vs), h = scene.spacing;
+  std::string what;
+  if (w.type == postproc::InitialWaveType::rayleigh) {
+    if (!d.free_surface_height(w.position, w.surface_y))
+      throw InputError(at + "no free surface lies above x0 = " + num(w.position) + " m");
+    if (w.position - ext < d.xmin || w.position + ext > d.xmax)
+      throw InputError(at + strprintf("the packet spans x0 -+ %s m (3 envelope widths), beyond "
+                                      "the domain's x = %s..%s m; move x0 or lower cycles",
+                                      num(ext).c_str(), num(d.xmin).c_str(), num(d.xmax).c_str()));
+    for (double x = w.position - ext; x <= w.position + ext; x += 0.5 * h) {
+      double y;
+      if (!d.free_surface_height(x, y) || std::fabs(y - w.surface_y) > 1e-3 * h)
+        throw InputError(at + strprintf("the free surface is not flat under the packet (at x = "
+                                        "%s m it is at %s m, at x0 at %s m); the eigenfunction "
+                                        "needs a flat surface over x0 -+ %s m",
+                                        num(x).c_str(), num(y).c_str(), num(w.surface_y).c_str(),
+                                        num(ext).c_str()));
+    }
+    const double cr = postproc::rayleigh_speed(m.vp, m.vs);
+    what = strprintf("Rayleigh packet, f0 %s Hz (c_R %s m/s, wavelength %s m), centre x0 = %s m "
+                     "on the surface y = %s m, travelling to %sx, envelope exp(-((x - x0)/%s m)^2), "
+                     "peak |u_y| %s m at the surface",
+                     num(w.f0).c_str(), num(cr).c_str(), num(cr / w.f0).c_str(),
+                     num(w.position).c_str(), num(w.surface_y).c_str(), w.direction > 0 ? "+" : "-",
+                     num(w.cycles * cr / w.f0).c_str(), num(w.amplitude).c_str());
+  } else {
+    double top = d.ymax;  // the lowest point of the top surface
+    for (double x = d.xmin; x <= d.xmax; x += 0.5 * h) {
+      double y;
+      if (d.free_surface_height(x, y)) top = std::min(top, y);
+    }
+    if (w.position + ext > top || w.position - ext < d.ymin)
+      throw InputError(at + strprintf("the pulse spans y0 -+ %s m; it must lie between the bottom "
+                                      "y = %s m and the lowest point of the surface, %s m",
+                                      num(ext).c_str(), num(d.ymin).c_str(), num(top).c_str()));
+    const bool p = w.type == postproc::InitialWaveType::plane_p;
+    what = strprintf("plane %s pulse travelling up (+y), Ricker shape of f0 %s Hz, centre y0 = %s m, "
+                     "peak |u_%s| %s m, across the whole width",
+                     p ? "P" : "S", num(w.f0).c_str(), num(w.position).c_str(), p ? "y" : "x",
+                     num(w.amplitude).c_str());
+  }
+  const postproc::WaveFields f = postproc::initial_wave_fields(w, m.vp, m.vs, model.ref_x, model.ref_y);
+  sim.set_initial_state(f.ux, f.uy, f.vx, f.vy);
+  s.banner.push_back("  initial wave " + what);
+  s.summary["initial_wave"] = postproc::Json::object();
+  s.summary["initial_wave"]["description"] = what;
+}
+
+}  // namespace
+
 MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   MethodSetup s;
   s.name = "hpm";
@@ -82,6 +149,7 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
                                                    scene.time, sponge);
   });
   s.wall.emplace_back("stability_estimate", seconds_since(t0));
+  if (scene.initial_wave) apply_initial_wave(scene, disc, *model, *sim, s);
   const auto& p = disc.particles;
   s.n_points = p.size();
   s.model_memory = static_cast<double>(model->memory_bytes()) +

@@ -78,6 +78,7 @@ solver::SpongeProfile sponge_profile(const Scene& scene, const geometry::Domain&
   double vp_max = 0.0, f0_min = INFINITY;
   for (const auto& m : scene.materials) vp_max = std::max(vp_max, m.vp);
   for (const auto& s : scene.sources) f0_min = std::min(f0_min, s.wavelet.f0);
+  if (scene.initial_wave) f0_min = std::min(f0_min, scene.initial_wave->f0);
   const double width = scene.absorbing_width.value_or(vp_max / f0_min);
   if (width < 5.0 * spacing)
     throw InputError(strprintf("%s: boundary.width: %s m is less than 5 spacings (%s = %s m); the "

@@ -269,6 +269,7 @@ int run_command(const RunOptions& options) {
     sample_every = steps_for(*scene.sample_interval, ts.dt, ts.n_steps);
     double f0_max = 0.0;
     for (const auto& s : scene.sources) f0_max = std::max(f0_max, s.wavelet.f0);
+    if (scene.initial_wave) f0_max = std::max(f0_max, scene.initial_wave->f0);
     if (1.0 / (2.0 * sample_every * ts.dt) < 5.0 * f0_max)
       throw InputError(strprintf(
           "%s: output.sample_interval: %s s (%d steps of %s s) puts the Nyquist frequency "
@@ -317,6 +318,7 @@ int run_command(const RunOptions& options) {
   // Banner.
   double f_max = 0.0;
   for (const auto& s : scene.sources) f_max = std::max(f_max, s.wavelet.max_frequency());
+  if (scene.initial_wave) f_max = std::max(f_max, 2.5 * scene.initial_wave->f0);
   // Slowest waves of the materials present (the first material fills what nothing claims).
   double vs_min = INFINITY, vp_min = INFINITY;
   for (std::size_t m = 0; m < scene.materials.size(); ++m) {

@@ -585,9 +585,44 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     r.finish();
   }
 
+  // [initial_wave]
+  if (const toml::table* iw = top.table("initial_wave")) {
+    TableReader r(ctx, *iw, "initial_wave", "[initial_wave]");
+    postproc::InitialWave w;
+    const std::string type = r.string("type").value_or("");
+    if (type == "rayleigh")
+      w.type = postproc::InitialWaveType::rayleigh;
+    else if (type == "plane_p")
+      w.type = postproc::InitialWaveType::plane_p;
+    else if (type == "plane_s")
+      w.type = postproc::InitialWaveType::plane_s;
+    else
+      r.fail("type", "'" + type + "': use \"rayleigh\" (a Rayleigh-wave packet on a flat "
+                     "surface), \"plane_p\" or \"plane_s\" (a plane pulse travelling up)");
+    w.f0 = r.required_number("f0", "centre frequency in Hz");
+    if (!(w.f0 > 0.0)) r.fail("f0", "must be > 0 Hz");
+    w.amplitude = r.number("amplitude").value_or(1e-3);
+    if (!(std::fabs(w.amplitude) > 0.0 && std::fabs(w.amplitude) <= 1e3))
+      r.fail("amplitude", "peak displacement in m: nonzero, at most 1e3 m in magnitude");
+    if (w.type == postproc::InitialWaveType::rayleigh) {
+      w.position = r.required_number("x0", "centre of the packet along x in m");
+      w.direction = r.number("direction").value_or(1.0);
+      if (w.direction != 1.0 && w.direction != -1.0)
+        r.fail("direction", "1 (towards +x) or -1 (towards -x)");
+      w.cycles = r.number("cycles").value_or(2.0);
+      if (!(w.cycles >= 0.5 && w.cycles <= 50.0))
+        r.fail("cycles", "the envelope half-width in wavelengths must lie in [0.5, 50]");
+    } else {
+      w.position = r.required_number("y0", "height of the pulse's centre at t = 0 in m");
+    }
+    r.finish();
+    scene.initial_wave = w;
+  }
+
   // [[source]]
   const auto sources = top.tables("source");
-  if (sources.empty()) top.missing("source", "at least one [[source]] table");
+  if (sources.empty() && !scene.initial_wave)
+    top.missing("source", "at least one [[source]] table (or an [initial_wave])");
   for (std::size_t k = 0; k < sources.size(); ++k) {
     const std::string p = strprintf("source.%zu", k);
     TableReader r(ctx, *sources[k], p, "[[source]] " + std::to_string(k));

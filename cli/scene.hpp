@@ -10,6 +10,7 @@
 #include "geometry/domain.hpp"
 #include "geometry/profile.hpp"
 #include "particlizer/lattice_fill.hpp"
+#include "postproc/initial_wave.hpp"
 #include "solver/hpm/hpm_model.hpp"
 #include "solver/common/material.hpp"
 #include "solver/hpm/hpm_simulation.hpp"
@@ -42,6 +43,8 @@ struct Scene {
   solver::TimeSettings time;  ///< duration, dt, safety (steps intervals filled by the app)
 
   std::vector<solver::PointSource> sources;
+  /// [initial_wave]: an analytic wavefield at t = 0 (HPM), with or without sources.
+  std::optional<postproc::InitialWave> initial_wave;
   std::vector<solver::Receiver> receivers;
   /// Per source / receiver: `on_surface = true` puts it on the free surface above its x.
   std::vector<char> source_on_surface, receiver_on_surface;

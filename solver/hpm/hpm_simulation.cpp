@@ -68,10 +68,11 @@ void HpmSimulation::reset_active_region() {
     if (ux_[i] != 0.0 || uy_[i] != 0.0 || vx_[i] != 0.0 || vy_[i] != 0.0 || ax_[i] != 0.0 ||
         ay_[i] != 0.0) {
       seeds.push_back(i);
-      initial_motion = initial_motion || vx_[i] != 0.0 || vy_[i] != 0.0;
+      initial_motion = initial_motion || ux_[i] != 0.0 || uy_[i] != 0.0 || vx_[i] != 0.0 ||
+                       vy_[i] != 0.0;
     }
-  // The distance rule needs every disturbance to start at a source; initial velocities use the
-  // exact rule.
+  // The distance rule needs every disturbance to start at a source; an initial wavefield uses
+  // the exact rule.
   const double margin = model_.parameters().active_region_margin;
   if (margin > 0.0 && !initial_motion) {
     Wavefront wf;
@@ -98,8 +99,17 @@ std::size_t HpmSimulation::memory_bytes() const {
 
 void HpmSimulation::set_initial_velocity(const std::vector<double>& vx,
                                          const std::vector<double>& vy) {
-  std::fill(ux_.begin(), ux_.end(), 0.0);
-  std::fill(uy_.begin(), uy_.end(), 0.0);
+  const std::vector<double> zero(ux_.size(), 0.0);
+  set_initial_state(zero, zero, vx, vy);
+}
+
+void HpmSimulation::set_initial_state(const std::vector<double>& ux, const std::vector<double>& uy,
+                                      const std::vector<double>& vx, const std::vector<double>& vy) {
+  const std::size_t n = ux_.size();
+  if (ux.size() != n || uy.size() != n || vx.size() != n || vy.size() != n)
+    throw InputError("initial state: one value per particle expected");
+  ux_ = ux;
+  uy_ = uy;
   vx_ = vx;
   vy_ = vy;
   step_ = 0;

@@ -40,6 +40,9 @@ class HpmSimulation final : public Simulation {
 
   /// Sets u = 0 and v = given velocities (for free-vibration tests); t = 0.
   void set_initial_velocity(const std::vector<double>& vx, const std::vector<double>& vy);
+  /// Sets u and v (one value per particle, model order) at t = 0: an initial wavefield.
+  void set_initial_state(const std::vector<double>& ux, const std::vector<double>& uy,
+                         const std::vector<double>& vx, const std::vector<double>& vy);
 
   /// Share of the particle-steps so far that were computed (1 without the active region).
   std::optional<double> updated_fraction() const override;

@@ -140,6 +140,13 @@ cli_test(fdm_moment_near_edge ${EXPECT} 2 "source 0: a moment source at \\(1, -1
          -- ${HPMSEIS} run ${SCENES}/moment.toml --method fdm "--set=source.0.position=[1.0, -100.6]")
 cli_test(exact_refuses_file_wavelet ${EXPECT} 2 "source.1.wavelet: the exact solutions are implemented for the Ricker wavelet only"
          -- ${HPMSEIS} exact ${SCENES}/moment.toml --out ${WORK}/exact_file_wavelet)
+# [initial_wave]: the samples run it (sample.rayleigh_over_hill); bad input gets one error.
+cli_test(initial_wave_unknown_type ${EXPECT} 2 "initial_wave.type: 'love': use \"rayleigh\""
+         -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/sources/rayleigh_over_hill.toml --set initial_wave.type=love)
+cli_test(initial_wave_not_flat ${EXPECT} 2 "the free surface is not flat under the packet"
+         --absent ${WORK}/iw_flat -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/sources/rayleigh_over_hill.toml --out ${WORK}/iw_flat --set initial_wave.x0=500)
+cli_test(initial_wave_fdm ${EXPECT} 2 "\\[initial_wave\\] is implemented for HPM"
+         -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/sources/rayleigh_over_hill.toml --method fem)
 cli_test(unknown_surface_mode ${EXPECT} 2 "particles.surface: 'smooth': use \"staircase\" .*\"fitted\" .*\"conforming\""
          --absent ${WORK}/p_surf -- ${HPMSEIS} particlize ${SCENES}/profile.toml --out ${WORK}/p_surf --set particles.surface=smooth)
 cli_test(receiver_not_above_surface ${EXPECT} 2 "receiver.0.position: on_surface = true, but no free surface lies above x = 500 m"

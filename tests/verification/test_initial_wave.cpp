@@ -1,0 +1,202 @@
+// Initial wavefields ([initial_wave], postproc/initial_wave.hpp) in HPM against their exact
+// motion: a Rayleigh-wave packet on a flat free surface translates rigidly at c_R, so its exact
+// trace at a receiver is the initial field at x_r - c_R t; a plane P or S pulse travelling up
+// doubles at the free surface (the exact surface motion is twice the incident one, until the
+// diffractions from the box's free sides arrive). Runs go through the scene parser and the set-up
+// of `hpmseis run`. Medium: the paper's rock; h = 2 m.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "cli/method_setup.hpp"
+#include "cli/scene.hpp"
+#include "core/format.hpp"
+#include "postproc/initial_wave.hpp"
+#include "postproc/lamb2d.hpp"
+#include "tests/support/temp_files.hpp"
+
+using namespace hpmseis;
+
+namespace {
+
+constexpr double kVp = 4000.0, kVs = 2310.0;
+
+struct Trace {
+  std::vector<double> t, vx, vy;
+};
+
+class Collect : public solver::Observer {
+ public:
+  void samples(double t, const std::vector<solver::ReceiverSample>& v) override {
+    if (traces.empty()) traces.resize(v.size());
+    for (std::size_t r = 0; r < v.size(); ++r) {
+      traces[r].t.push_back(t);
+      traces[r].vx.push_back(v[r].vx);
+      traces[r].vy.push_back(v[r].vy);
+    }
+  }
+  std::vector<Trace> traces;
+};
+
+std::vector<Trace> run(const std::string& name, const std::string& text,
+                       postproc::InitialWave* wave) {
+  const std::string path = hpmseis::testing::write_temp_file("initial_wave_" + name, "scene.toml", text);
+  const app::Scene scene = app::load_scene(path, {});
+  app::Discretisation disc = app::place_points(scene);
+  app::MethodSetup setup = app::setup_hpm(scene, disc);
+  Collect c;
+  setup.sim->run(c);
+  *wave = *scene.initial_wave;
+  std::printf("%s: %zu particles, %zu steps\n", name.c_str(), setup.n_points,
+              setup.sim->time_step().n_steps);
+  return c.traces;
+}
+
+std::string box(double ymin, double duration, const std::string& wave, const std::string& receivers) {
+  return strprintf(R"(
+[domain]
+type = "box"
+xmin = 0.0
+xmax = 1200.0
+ymin = %g
+ymax = 0.0
+[[material]]
+name = "rock"
+vp = %g
+vs = %g
+rho = 2700.0
+[particles]
+spacing = 2.0
+[time]
+duration = %g
+[initial_wave]
+%s
+%s)",
+                   ymin, kVp, kVs, duration, wave.c_str(), receivers.c_str());
+}
+
+double relative_l2(const std::vector<double>& a, const std::vector<double>& b) {
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    num += (a[i] - b[i]) * (a[i] - b[i]);
+    den += b[i] * b[i];
+  }
+  return std::sqrt(num / den);
+}
+
+double norm2(const std::vector<double>& a) {
+  double s = 0;
+  for (double v : a) s += v * v;
+  return std::sqrt(s);
+}
+
+/// Time lag of b behind a (s): the cross-correlation peak, refined by a parabola.
+double lag(const Trace& a, const Trace& b) {
+  const std::size_t n = a.t.size();
+  const double dt = a.t[1] - a.t[0];
+  double best = -INFINITY;
+  long kbest = 0;
+  std::vector<double> c(2 * n - 1);
+  for (long k = -static_cast<long>(n) + 1; k < static_cast<long>(n); ++k) {
+    double s = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const long j = static_cast<long>(i) + k;
+      if (j >= 0 && j < static_cast<long>(n)) s += a.vy[i] * b.vy[static_cast<std::size_t>(j)];
+    }
+    c[static_cast<std::size_t>(k + static_cast<long>(n) - 1)] = s;
+    if (s > best) {
+      best = s;
+      kbest = k;
+    }
+  }
+  const std::size_t i = static_cast<std::size_t>(kbest + static_cast<long>(n) - 1);
+  const double cm = c[i - 1], c0 = c[i], cp = c[i + 1];
+  return dt * (static_cast<double>(kbest) + 0.5 * (cm - cp) / (cm - 2 * c0 + cp));
+}
+
+}  // namespace
+
+TEST(InitialWaveVerification, RayleighPacketTravelsAtTheRayleighSpeedAndKeepsItsShape) {
+  // f0 = 20 Hz: Rayleigh wavelength 106 m (53 points), envelope half-width one wavelength.
+  const std::string receivers =
+      "[[receiver]]\nname = \"R500\"\nposition = [500.0, 0.0]\n"
+      "[[receiver]]\nname = \"R700\"\nposition = [700.0, 0.0]\n"
+      "[[receiver]]\nname = \"deep\"\nposition = [600.0, -40.0]\n";
+  postproc::InitialWave w;
+  const std::vector<Trace> tr = run(
+      "rayleigh",
+      box(-400.0, 0.3, "type = \"rayleigh\"\nf0 = 20.0\nx0 = 350.0\ncycles = 1.0\namplitude = 1.0e-3",
+          receivers),
+      &w);
+  const double cr = postproc::rayleigh_speed(kVp, kVs), hv = postproc::rayleigh_hv_ratio(kVp, kVs);
+  const double xr[3] = {500.0, 700.0, 600.0}, yr[3] = {0.0, 0.0, -40.0};
+  std::vector<double> hv_hpm;
+  for (int r = 0; r < 3; ++r) {
+    const Trace& t = tr[static_cast<std::size_t>(r)];
+    // The exact trace: the initial packet at x_r - c_R t.
+    std::vector<double> xs(t.t.size()), ys(t.t.size(), yr[r]);
+    for (std::size_t i = 0; i < t.t.size(); ++i) xs[i] = xr[r] - cr * t.t[i];
+    const postproc::WaveFields e = postproc::initial_wave_fields(w, kVp, kVs, xs, ys);
+    const double mx = relative_l2(t.vx, e.vx), my = relative_l2(t.vy, e.vy);
+    std::printf("receiver at (%g, %g) m: misfit vx %.3f %%, vy %.3f %%; L2 ratio |vx|/|vy| %.4f "
+                "(exact trace %.4f, surface ellipticity %.4f)\n",
+                xr[r], yr[r], 100 * mx, 100 * my, norm2(t.vx) / norm2(t.vy),
+                norm2(e.vx) / norm2(e.vy), hv);
+    // HPM's own error at 23 points per S wavelength (measured 0.8-2.4 %).
+    EXPECT_LE(mx, 0.03) << r;
+    EXPECT_LE(my, 0.03) << r;
+    if (yr[r] == 0.0) {
+      // On the surface the exact trace's ratio is the ellipticity (the components are a
+      // Hilbert pair): this checks the eigenfunction itself. HPM's ellipticity is within
+      // 1.5 % of it (measured +1.0 %, as on Lamb's problem, docs/verification.md).
+      EXPECT_NEAR(norm2(e.vx) / norm2(e.vy), hv, 1e-3 * hv) << r;
+      EXPECT_NEAR(norm2(t.vx) / norm2(t.vy), hv, 1.5e-2 * hv) << r;
+      hv_hpm.push_back(norm2(t.vx) / norm2(t.vy));
+    }
+  }
+  // The packet keeps its ellipticity as it travels (measured: 0.01 % change over 200 m).
+  ASSERT_EQ(hv_hpm.size(), 2u);
+  EXPECT_NEAR(hv_hpm[1], hv_hpm[0], 2e-3 * hv_hpm[0]);
+  const double l = lag(tr[0], tr[1]), c = 200.0 / l;
+  std::printf("speed between 500 m and 700 m: %.2f m/s against c_R %.2f m/s (%+.3f %%)\n", c, cr,
+              100 * (c / cr - 1));
+  EXPECT_NEAR(c, cr, 0.005 * cr);  // the issue's 0.5 %
+  EXPECT_NEAR(c, cr, 0.001 * cr);  // measured 0.05 %: catches a dispersion regression
+}
+
+TEST(InitialWaveVerification, PlanePulsesFromBelowDoubleAtTheFreeSurface) {
+  // A Ricker pulse of f0 = 20 Hz centred 350 m deep travels up; the surface receiver at the
+  // centre sees 2 u_inc(0, t) until the waves diffracted at the free sides 600 m away arrive.
+  for (const char* type : {"plane_p", "plane_s"}) {
+    const bool p = std::string(type) == "plane_p";
+    const double c = p ? kVp : kVs;
+    const double y0 = p ? -350.0 : -210.0;
+    const double duration = p ? 0.135 : 0.135;
+    postproc::InitialWave w;
+    const std::vector<Trace> tr = run(
+        type,
+        box(p ? -800.0 : -500.0, duration,
+            strprintf("type = \"%s\"\nf0 = 20.0\ny0 = %g\namplitude = 1.0e-3", type, y0),
+            "[[receiver]]\nname = \"top\"\nposition = [600.0, 0.0]\n"),
+        &w);
+    const Trace& t = tr[0];
+    std::vector<double> xs(t.t.size(), 600.0), ys(t.t.size());
+    for (std::size_t i = 0; i < t.t.size(); ++i) ys[i] = -c * t.t[i];  // u_inc(0, t) = u0(-c t)
+    const postproc::WaveFields e = postproc::initial_wave_fields(w, kVp, kVs, xs, ys);
+    std::vector<double> want = p ? e.vy : e.vx;
+    for (double& v : want) v *= 2.0;
+    const std::vector<double>& got = p ? t.vy : t.vx;
+    const std::vector<double>& other = p ? t.vx : t.vy;
+    const double m = relative_l2(got, want);
+    std::printf("%s: surface motion against twice the incident: misfit %.3f %%, peak ratio "
+                "%.4f; the other component %.2e of it\n",
+                type, 100 * m,
+                *std::max_element(got.begin(), got.end()) / *std::max_element(want.begin(), want.end()),
+                norm2(other) / norm2(got));
+    EXPECT_LE(m, 0.02) << type;
+    EXPECT_LE(norm2(other), 1e-6 * norm2(got)) << type << ": a plane wave has one component";
+  }
+}
