@@ -1,0 +1,153 @@
+// A two-layer model, HPM against the FDM and FEM references: a slow layer (vp 2000, vs 1155,
+// rho 2000) 200 m thick over the paper's rock (vp 4000, vs 2310, rho 2700), interface from the
+// geometry stage ([[interface]]), a 20 Hz Ricker x-force at (200, -100) m in the upper layer.
+// Receivers: in the upper layer 600 m away, where the head wave along the interface (critical
+// angle 30 degrees) arrives 63 ms before the direct P; and below the interface (transmitted
+// waves). All three methods see the same free box, so whole traces are compared, reflections
+// from the sides included. h = 1 m for all (23 points per minimum S wavelength at 2.5 f0).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "cli/method_setup.hpp"
+#include "cli/scene.hpp"
+#include "core/format.hpp"
+#include "postproc/misfit.hpp"
+#include "tests/support/temp_files.hpp"
+
+using namespace hpmseis;
+
+namespace {
+
+constexpr double kF0 = 20.0, kT0 = 0.06, kDuration = 0.4;
+
+struct Trace {
+  std::vector<double> t, vx, vy;
+};
+
+class Collect : public solver::Observer {
+ public:
+  void samples(double t, const std::vector<solver::ReceiverSample>& v) override {
+    if (traces.empty()) traces.resize(v.size());
+    for (std::size_t r = 0; r < v.size(); ++r) {
+      traces[r].t.push_back(t);
+      traces[r].vx.push_back(v[r].vx);
+      traces[r].vy.push_back(v[r].vy);
+    }
+  }
+  std::vector<Trace> traces;
+};
+
+std::vector<Trace> run(const std::string& method) {
+  const std::string iface = hpmseis::testing::write_temp_file(
+      "layers", "interface.csv", "distance,elevation\n0,-200\n1000,-200\n");
+  const std::string text = strprintf(R"(
+[domain]
+type = "box"
+xmin = 0.0
+xmax = 1000.0
+ymin = -600.0
+ymax = 0.0
+[[material]]
+name = "sediment"
+vp = 2000.0
+vs = 1155.0
+rho = 2000.0
+[[material]]
+name = "rock"
+vp = 4000.0
+vs = 2310.0
+rho = 2700.0
+[[interface]]
+file = "%s"
+material = "rock"
+[particles]
+spacing = 1.0
+[fdm]
+order = 4
+[time]
+duration = %g
+[[source]]
+position = [200.0, -100.0]
+direction = [1.0, 0.0]
+amplitude = 1.0e6
+f0 = %g
+t0 = %g
+[[receiver]]
+name = "upper"
+position = [800.0, -100.0]
+[[receiver]]
+name = "lower"
+position = [500.0, -350.0]
+)",
+                                     iface.c_str(), kDuration, kF0, kT0);
+  const std::string path = hpmseis::testing::write_temp_file("layers_" + method, "scene.toml", text);
+  const app::Scene scene = app::load_scene(path, {});
+  app::Discretisation disc = app::place_points(scene);
+  app::MethodSetup setup = method == "hpm"   ? app::setup_hpm(scene, disc)
+                           : method == "fem" ? app::setup_fem(scene, disc)
+                                             : app::setup_fdm(scene, disc);
+  Collect c;
+  setup.sim->run(c);
+  std::printf("%s: %zu %s, %zu steps\n", method.c_str(), setup.n_points, setup.points.c_str(),
+              setup.sim->time_step().n_steps);
+  return c.traces;
+}
+
+postproc::WaveformFit fit(const Trace& a, const Trace& ref, bool vy, double t1, double t2) {
+  return postproc::compare_waveforms({&a.t, vy ? &a.vy : &a.vx}, {&ref.t, vy ? &ref.vy : &ref.vx},
+                                     t1, t2, 0.005);
+}
+
+}  // namespace
+
+TEST(LayerVerification, HpmAgreesWithFdmAndFemOnTwoLayersIncludingTheHeadWave) {
+  const std::vector<Trace> hpm = run("hpm"), fdm = run("fdm"), fem = run("fem");
+  // Whole traces: every method against the other two (the references' own difference is the
+  // scale of what agreement means at this resolution).
+  const char* names[2] = {"upper", "lower"};
+  for (std::size_t r = 0; r < 2; ++r)
+    for (bool vy : {false, true}) {
+      const double hf = fit(hpm[r], fdm[r], vy, 0.0, kDuration).relative_l2;
+      const double he = fit(hpm[r], fem[r], vy, 0.0, kDuration).relative_l2;
+      const double fe = fit(fdm[r], fem[r], vy, 0.0, kDuration).relative_l2;
+      std::printf("%s %s: HPM-FDM %.2f %%, HPM-FEM %.2f %%, FDM-FEM %.2f %%\n", names[r],
+                  vy ? "vy" : "vx", 100 * hf, 100 * he, 100 * fe);
+      // Measured 3.6-4.6 % (FDM), 1.7-3.0 % (FEM); the references differ by 1.7-2.6 %.
+      EXPECT_LE(hf, 0.06) << names[r] << (vy ? " vy" : " vx");
+      EXPECT_LE(he, 0.06) << names[r] << (vy ? " vy" : " vx");
+    }
+  // The head wave at the upper receiver: x / v2 + 2 d cos(theta_c) / v1 + t0 with d = 100 m,
+  // theta_c = asin(v1 / v2) = 30 degrees; the direct P follows 63 ms later (x / v1 + t0).
+  const double x = 600.0, d = 100.0, v1 = 2000.0, v2 = 4000.0;
+  const double t_head = x / v2 + 2.0 * d * std::cos(std::asin(v1 / v2)) / v1 + kT0;
+  const double t_direct = x / v1 + kT0;
+  std::printf("upper: head wave expected at %.4f s, direct P at %.4f s\n", t_head, t_direct);
+  // In the head-wave window the motion must be there (a real arrival, not noise: at least
+  // 3 % of the direct P's peak in FDM) and HPM must match the reference in shape and time.
+  auto peak = [](const Trace& t, double t1, double t2) {
+    double p = 0;
+    for (std::size_t i = 0; i < t.t.size(); ++i)
+      if (t.t[i] >= t1 && t.t[i] <= t2) p = std::max(p, std::hypot(t.vx[i], t.vy[i]));
+    return p;
+  };
+  const double w = 0.6 / kF0;
+  const double head = peak(fdm[0], t_head - w, t_head + w);
+  const double direct = peak(fdm[0], t_direct - w, t_direct + w);
+  const double before = peak(fdm[0], 0.0, t_head - 1.5 / kF0);
+  std::printf("upper (FDM): peak |v| before the head wave %.3e, head-wave window %.3e, direct P "
+              "%.3e\n", before, head, direct);
+  EXPECT_GT(head, 0.03 * direct);
+  EXPECT_LT(before, 0.01 * head) << "nothing arrives before the head wave";
+  EXPECT_NEAR(peak(hpm[0], t_head - w, t_head + w), head, 0.1 * head) << "HPM's head wave";
+  // Shape and time in the window (measured 6.4 / 8.3 %; a 1 ms shift alone would give 12 %,
+  // the window's best-fit shift is ill-posed for this short oscillatory arrival).
+  for (bool vy : {false, true}) {
+    const auto f = fit(hpm[0], fdm[0], vy, t_head - w, t_head + w);
+    std::printf("upper %s, head-wave window: HPM-FDM misfit %.2f %%\n", vy ? "vy" : "vx",
+                100 * f.relative_l2);
+    EXPECT_LE(f.relative_l2, 0.10) << (vy ? "vy" : "vx");
+  }
+}
