@@ -210,6 +210,14 @@ double FdmSimulation::mass_vy(int i, int j) const {
   return edge * h_ * h_ / by_(i, j);
 }
 
+FdmSimulation::Array2 FdmSimulation::index_layout(bool vx_grid) const {
+  Array2 a;  // no data: only the padded shape, for index()
+  a.nx = vx_grid ? nx_ : nx_ + 1;
+  a.ny = vx_grid ? ny_ + 1 : ny_;
+  a.stride = static_cast<std::size_t>(a.nx + 4);
+  return a;
+}
+
 PointGridCoupling FdmSimulation::couple(Vec2 p, const std::string& name) const {
   const Grid& g = model_.grid;
   const double tol = 1e-9 * h_;
@@ -237,13 +245,7 @@ PointGridCoupling FdmSimulation::couple(Vec2 p, const std::string& name) const {
   PointGridCoupling pc;
   const double sx = (p.x - g.x0) / h_, sy = (p.y - g.y0) / h_;
   // The arrays are not allocated yet; the index only needs the padded stride.
-  Array2 ax, ay;
-  ax.nx = nx_;
-  ax.ny = ny_ + 1;
-  ax.stride = static_cast<std::size_t>(nx_ + 4);
-  ay.nx = nx_ + 1;
-  ay.ny = ny_;
-  ay.stride = static_cast<std::size_t>(nx_ + 1 + 4);
+  const Array2 ax = index_layout(true), ay = index_layout(false);
   pc.vx = grid_coupling(sx - 0.5, sy, nx_, ny_ + 1, ax);
   pc.vy = grid_coupling(sx, sy - 0.5, nx_ + 1, ny_, ay);
   return pc;
@@ -287,13 +289,7 @@ PointGridCoupling FdmSimulation::couple_moment(Vec2 p, const MomentTensor& m,
     fy[{i, j}] -= inv_h * m.xy * w;
     fy[{i + 1, j}] += inv_h * m.xy * w;
   });
-  Array2 ax, ay;  // index helpers, as in couple()
-  ax.nx = nx_;
-  ax.ny = ny_ + 1;
-  ax.stride = static_cast<std::size_t>(nx_ + 4);
-  ay.nx = nx_ + 1;
-  ay.ny = ny_;
-  ay.stride = static_cast<std::size_t>(nx_ + 1 + 4);
+  const Array2 ax = index_layout(true), ay = index_layout(false);
   PointGridCoupling pc;
   for (const auto& [ij, c] : fx) {
     pc.vx.nodes[pc.vx.n] = ax.index(ij.first, ij.second);

@@ -151,6 +151,8 @@ class FdmSimulation final : public Simulation {
   };
 
   PointGridCoupling couple(Vec2 p, const std::string& name) const;
+  /// The vx (or vy) array's padded shape without data, for index() before allocation.
+  Array2 index_layout(bool vx_grid) const;
   /// A moment source's nodal force coefficients (N per unit s(t)) in the weights.
   PointGridCoupling couple_moment(Vec2 p, const MomentTensor& m, const std::string& name) const;
   void set_source_values(double t);

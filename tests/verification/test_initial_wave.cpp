@@ -11,12 +11,10 @@
 #include <cstdio>
 #include <string>
 
-#include "cli/method_setup.hpp"
-#include "cli/scene.hpp"
 #include "core/format.hpp"
 #include "postproc/initial_wave.hpp"
 #include "postproc/lamb2d.hpp"
-#include "tests/support/temp_files.hpp"
+#include "tests/support/scene_run.hpp"
 
 using namespace hpmseis;
 
@@ -24,35 +22,14 @@ namespace {
 
 constexpr double kVp = 4000.0, kVs = 2310.0;
 
-struct Trace {
-  std::vector<double> t, vx, vy;
-};
-
-class Collect : public solver::Observer {
- public:
-  void samples(double t, const std::vector<solver::ReceiverSample>& v) override {
-    if (traces.empty()) traces.resize(v.size());
-    for (std::size_t r = 0; r < v.size(); ++r) {
-      traces[r].t.push_back(t);
-      traces[r].vx.push_back(v[r].vx);
-      traces[r].vy.push_back(v[r].vy);
-    }
-  }
-  std::vector<Trace> traces;
-};
+using Trace = hpmseis::testing::VelocityTrace;
 
 std::vector<Trace> run(const std::string& name, const std::string& text,
                        postproc::InitialWave* wave) {
-  const std::string path = hpmseis::testing::write_temp_file("initial_wave_" + name, "scene.toml", text);
-  const app::Scene scene = app::load_scene(path, {});
-  app::Discretisation disc = app::place_points(scene);
-  app::MethodSetup setup = app::setup_hpm(scene, disc);
-  Collect c;
-  setup.sim->run(c);
+  app::Scene scene;
+  std::vector<Trace> traces = hpmseis::testing::run_scene_text("hpm", "initial_wave_" + name, text, &scene);
   *wave = *scene.initial_wave;
-  std::printf("%s: %zu particles, %zu steps\n", name.c_str(), setup.n_points,
-              setup.sim->time_step().n_steps);
-  return c.traces;
+  return traces;
 }
 
 std::string box(double ymin, double duration, const std::string& wave, const std::string& receivers) {

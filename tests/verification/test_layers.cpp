@@ -11,11 +11,9 @@
 #include <cstdio>
 #include <string>
 
-#include "cli/method_setup.hpp"
-#include "cli/scene.hpp"
 #include "core/format.hpp"
 #include "postproc/misfit.hpp"
-#include "tests/support/temp_files.hpp"
+#include "tests/support/scene_run.hpp"
 
 using namespace hpmseis;
 
@@ -23,22 +21,7 @@ namespace {
 
 constexpr double kF0 = 20.0, kT0 = 0.06, kDuration = 0.4;
 
-struct Trace {
-  std::vector<double> t, vx, vy;
-};
-
-class Collect : public solver::Observer {
- public:
-  void samples(double t, const std::vector<solver::ReceiverSample>& v) override {
-    if (traces.empty()) traces.resize(v.size());
-    for (std::size_t r = 0; r < v.size(); ++r) {
-      traces[r].t.push_back(t);
-      traces[r].vx.push_back(v[r].vx);
-      traces[r].vy.push_back(v[r].vy);
-    }
-  }
-  std::vector<Trace> traces;
-};
+using Trace = hpmseis::testing::VelocityTrace;
 
 std::vector<Trace> run(const std::string& method) {
   const std::string iface = hpmseis::testing::write_temp_file(
@@ -83,17 +66,7 @@ name = "lower"
 position = [500.0, -350.0]
 )",
                                      iface.c_str(), kDuration, kF0, kT0);
-  const std::string path = hpmseis::testing::write_temp_file("layers_" + method, "scene.toml", text);
-  const app::Scene scene = app::load_scene(path, {});
-  app::Discretisation disc = app::place_points(scene);
-  app::MethodSetup setup = method == "hpm"   ? app::setup_hpm(scene, disc)
-                           : method == "fem" ? app::setup_fem(scene, disc)
-                                             : app::setup_fdm(scene, disc);
-  Collect c;
-  setup.sim->run(c);
-  std::printf("%s: %zu %s, %zu steps\n", method.c_str(), setup.n_points, setup.points.c_str(),
-              setup.sim->time_step().n_steps);
-  return c.traces;
+  return hpmseis::testing::run_scene_text(method, "layers", text);
 }
 
 postproc::WaveformFit fit(const Trace& a, const Trace& ref, bool vy, double t1, double t2) {

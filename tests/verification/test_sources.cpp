@@ -14,12 +14,10 @@
 #include <cstdio>
 #include <string>
 
-#include "cli/method_setup.hpp"
-#include "cli/scene.hpp"
 #include "core/format.hpp"
 #include "postproc/green2d.hpp"
 #include "postproc/misfit.hpp"
-#include "tests/support/temp_files.hpp"
+#include "tests/support/scene_run.hpp"
 
 using namespace hpmseis;
 
@@ -72,22 +70,7 @@ t0 = %g
   return s;
 }
 
-struct Trace {
-  std::vector<double> t, vx, vy;
-};
-
-class Collect : public solver::Observer {
- public:
-  void samples(double t, const std::vector<solver::ReceiverSample>& v) override {
-    if (traces.empty()) traces.resize(v.size());
-    for (std::size_t r = 0; r < v.size(); ++r) {
-      traces[r].t.push_back(t);
-      traces[r].vx.push_back(v[r].vx);
-      traces[r].vy.push_back(v[r].vy);
-    }
-  }
-  std::vector<Trace> traces;
-};
+using Trace = hpmseis::testing::VelocityTrace;
 
 struct Run {
   std::vector<Trace> traces;
@@ -96,18 +79,10 @@ struct Run {
 
 Run run(const std::string& method, const std::string& name, const std::string& source_keys,
         int fdm_order = 2) {
-  const std::string path = hpmseis::testing::write_temp_file(
-      "sources_" + name + "_" + method, "scene.toml", scene_text(source_keys, fdm_order));
-  const app::Scene scene = app::load_scene(path, {});
-  app::Discretisation disc = app::place_points(scene);
-  app::MethodSetup setup = method == "hpm"   ? app::setup_hpm(scene, disc)
-                           : method == "fem" ? app::setup_fem(scene, disc)
-                                             : app::setup_fdm(scene, disc);
-  Collect c;
-  setup.sim->run(c);
-  std::printf("%s %s: %zu %s, %zu steps\n", method.c_str(), name.c_str(), setup.n_points,
-              setup.points.c_str(), setup.sim->time_step().n_steps);
-  return {c.traces, scene.sources[0].moment};
+  app::Scene scene;
+  std::vector<Trace> traces = hpmseis::testing::run_scene_text(
+      method, "sources_" + name, scene_text(source_keys, fdm_order), &scene);
+  return {traces, scene.sources[0].moment};
 }
 
 /// Peak radial velocity in the P window and peak transverse velocity in the S window.
