@@ -79,11 +79,21 @@ solver::SpongeProfile sponge_profile(const Scene& scene, const geometry::Domain&
   for (const auto& m : scene.materials) vp_max = std::max(vp_max, m.vp);
   for (const auto& s : scene.sources) f0_min = std::min(f0_min, s.wavelet.f0);
   if (scene.initial_wave) f0_min = std::min(f0_min, scene.initial_wave->f0);
-  const double width = scene.absorbing_width.value_or(vp_max / f0_min);
+  const double wavelength = vp_max / f0_min;  // the dominant P wavelength
+  const double width = scene.absorbing_width.value_or(scene.absorbing_wavelengths.value_or(1.0) * wavelength);
+  const std::string key = scene.absorbing_wavelengths ? "boundary.width_wavelengths" : "boundary.width";
+  const double across = std::min(domain.xmax - domain.xmin, domain.ymax - domain.ymin);
+  if (width >= across)
+    throw InputError(strprintf("%s: %s: the sponge is %s m wide (%s dominant P wavelengths of %s "
+                               "m), as wide as the domain is across (%s m): nothing would be "
+                               "left undamped; narrow the sponge or enlarge the model",
+                               scene.where(key).c_str(), key.c_str(), num(width).c_str(),
+                               num(width / wavelength).c_str(), num(wavelength).c_str(),
+                               num(across).c_str()));
   if (width < 5.0 * spacing)
     throw InputError(strprintf("%s: boundary.width: %s m is less than 5 spacings (%s = %s m); the "
                                "sponge needs a smooth profile over many points (at least %s m)",
-                               scene.where("boundary.width").c_str(), num(width).c_str(),
+                               scene.where(key).c_str(), num(width).c_str(),
                                spacing_key.c_str(), num(spacing).c_str(),
                                num(5.0 * spacing).c_str()));
   return solver::SpongeProfile::for_velocity(width, vp_max);

@@ -762,6 +762,12 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     TableReader r(ctx, *boundary, "boundary", "[boundary]");
     scene.absorbing = r.strings("absorbing");
     scene.absorbing_width = r.number("width");
+    scene.absorbing_wavelengths = r.number("width_wavelengths");
+    if (scene.absorbing_width && scene.absorbing_wavelengths)
+      r.fail("width_wavelengths", "give the sponge width either in m (width) or in dominant P "
+                                  "wavelengths (width_wavelengths), not both");
+    if (scene.absorbing_wavelengths && !(*scene.absorbing_wavelengths > 0.0 && *scene.absorbing_wavelengths <= 20.0))
+      r.fail("width_wavelengths", "must lie in (0, 20] dominant P wavelengths");
     r.finish();
     if (scene.absorbing && scene.domain_type == "gmsh")
       r.fail("absorbing", "a gmsh model tags its boundary with physical curves named "
@@ -771,6 +777,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
                                    : !scene.absorbing || !scene.absorbing->empty();
     if (scene.absorbing_width && !any_absorbing)
       r.fail("width", "is set but no side is absorbing (boundary.absorbing is empty)");
+    if (scene.absorbing_wavelengths && !any_absorbing)
+      r.fail("width_wavelengths", "is set but no side is absorbing (boundary.absorbing is empty)");
     if (scene.absorbing_width && !(*scene.absorbing_width > 0.0)) r.fail("width", "must be > 0 m");
   }
   if (scene.domain_type == "box") scene.box.absorbing_sides = scene.absorbing.value_or(std::vector<std::string>{});

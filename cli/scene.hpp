@@ -50,6 +50,7 @@ struct Scene {
   std::vector<char> source_on_surface, receiver_on_surface;
 
   std::optional<double> absorbing_width;  ///< [boundary] width (m)
+  std::optional<double> absorbing_wavelengths;  ///< [boundary] width_wavelengths (vp_max / f0)
 
   std::string output_directory;   ///< output.directory, or out/<scene stem>
   double snapshot_interval = 0.0; ///< s; 0 = none

@@ -147,6 +147,10 @@ cli_test(initial_wave_not_flat ${EXPECT} 2 "the free surface is not flat under t
          --absent ${WORK}/iw_flat -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/sources/rayleigh_over_hill.toml --out ${WORK}/iw_flat --set initial_wave.x0=500)
 cli_test(initial_wave_fdm ${EXPECT} 2 "\\[initial_wave\\] is implemented for HPM"
          -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/sources/rayleigh_over_hill.toml --method fem)
+cli_test(sponge_wider_than_domain ${EXPECT} 2 "boundary.width_wavelengths: the sponge is 800 m wide \\(10 dominant P wavelengths of 80 m\\), as wide as the domain is across"
+         -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml --set boundary.width_wavelengths=10)
+cli_test(sponge_width_twice ${EXPECT} 2 "boundary.width_wavelengths: give the sponge width either in m"
+         -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml --set boundary.width=100 --set boundary.width_wavelengths=2)
 cli_test(unknown_surface_mode ${EXPECT} 2 "particles.surface: 'smooth': use \"staircase\" .*\"fitted\" .*\"conforming\""
          --absent ${WORK}/p_surf -- ${HPMSEIS} particlize ${SCENES}/profile.toml --out ${WORK}/p_surf --set particles.surface=smooth)
 cli_test(receiver_not_above_surface ${EXPECT} 2 "receiver.0.position: on_surface = true, but no free surface lies above x = 500 m"
