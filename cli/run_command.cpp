@@ -320,14 +320,20 @@ int run_command(const RunOptions& options) {
   for (const auto& s : scene.sources) f_max = std::max(f_max, s.wavelet.max_frequency());
   if (scene.initial_wave) f_max = std::max(f_max, 2.5 * scene.initial_wave->f0);
   // Slowest waves of the materials present (the first material fills what nothing claims).
-  double vs_min = INFINITY, vp_min = INFINITY;
+  double vs_min = INFINITY, vp_min = INFINITY, vs_max = 0, vp_max = 0, rho_min = INFINITY, rho_max = 0;
+  std::size_t n_present = 0;
   for (std::size_t m = 0; m < scene.materials.size(); ++m) {
     if (options.method == "hpm" && m < disc.fill.per_material.size() &&
         disc.fill.per_material[m] == 0)
       continue;
     const auto& mt = scene.materials[m];
+    ++n_present;
     vs_min = std::min(vs_min, mt.vs > 0 ? mt.vs : mt.vp);
     vp_min = std::min(vp_min, mt.vp);
+    vs_max = std::max(vs_max, mt.vs);
+    vp_max = std::max(vp_max, mt.vp);
+    rho_min = std::min(rho_min, mt.rho);
+    rho_max = std::max(rho_max, mt.rho);
   }
   const double h = method.spacing;
   const double ppw_s = vs_min / f_max / h, ppw_p = vp_min / f_max / h;
@@ -342,6 +348,11 @@ int run_command(const RunOptions& options) {
                      num(disc.domain.boundary_length(geometry::BoundaryKind::absorbing)).c_str(),
                      disc.domain.area()));
   for (const auto& line : method.banner) log.line(line);
+  if (n_present > 1)
+    log.line(strprintf("  materials    %zu present: vp %s-%s m/s, vs %s-%s m/s, rho %s-%s kg/m^3 "
+                       "(resolution below is for the slowest)",
+                       n_present, num(vp_min).c_str(), num(vp_max).c_str(), num(vs_min).c_str(),
+                       num(vs_max).c_str(), num(rho_min).c_str(), num(rho_max).c_str()));
   log.line(strprintf("  receivers    %zu%s", scene.receivers.size(),
                      scene.receivers.empty() ? " (none: no seismograms will be written)" : ""));
   log.line(strprintf("  stability    %s: dt limit %s s, Courant %.3f", ts.stability.method.c_str(),
