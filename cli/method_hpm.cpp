@@ -184,12 +184,23 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
         mt.poisson(), mt.young(),
         m < disc.fill.per_material.size() ? disc.fill.per_material[m] : std::size_t{0}));
   }
-  s.banner.push_back(
-      scene.hpm.artificial_force_ratio > 0
-          ? strprintf("  artificial   E_hat = %s E (Kondo et al. 2010; C_i = %s V_i E_hat / tr A_i)",
-                      num(scene.hpm.artificial_force_ratio).c_str(),
-                      num(scene.hpm.artificial_force_factor).c_str())
-          : std::string("  artificial   off (E_hat = 0): expect zero-energy particle oscillations"));
+  if (scene.hpm.artificial_force_per_material.empty()) {
+    s.banner.push_back(
+        scene.hpm.artificial_force_ratio > 0
+            ? strprintf("  artificial   E_hat = %s E (Kondo et al. 2010; C_i = %s V_i E_hat / tr A_i)",
+                        num(scene.hpm.artificial_force_ratio).c_str(),
+                        num(scene.hpm.artificial_force_factor).c_str())
+            : std::string("  artificial   off (E_hat = 0): expect zero-energy particle oscillations"));
+  } else {
+    std::string per;
+    for (std::size_t m = 0; m < scene.materials.size(); ++m)
+      per += strprintf("%s%s %s E", m ? ", " : "", scene.materials[m].name.c_str(),
+                       num(scene.hpm.artificial_force_per_material[m]).c_str());
+    s.banner.push_back(strprintf("  artificial   E_hat per material: %s (Kondo et al. 2010; C_i = %s "
+                                 "V_i E_hat / tr A_i; 0 leaves that material's particle "
+                                 "oscillations undamped)",
+                                 per.c_str(), num(scene.hpm.artificial_force_factor).c_str()));
+  }
   for (std::size_t k = 0; k < scene.sources.size(); ++k) {
     const auto& src = scene.sources[k];
     s.banner.push_back(describe_source(k, src, disc.sources[k].position) +

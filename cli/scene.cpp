@@ -442,6 +442,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   }
 
   // [[material]]
+  std::vector<std::optional<double>> material_e_hat;  // [[material]] artificial_force
   const auto materials = top.tables("material");
   if (materials.empty()) top.missing("material", "at least one [[material]] table");
   for (std::size_t k = 0; k < materials.size(); ++k) {
@@ -452,6 +453,11 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     m.vp = r.required_number("vp", "P-wave speed in m/s");
     m.vs = r.required_number("vs", "S-wave speed in m/s");
     m.rho = r.required_number("rho", "density in kg/m^3");
+    const std::optional<double> e_hat = r.number("artificial_force");
+    if (e_hat && !(*e_hat >= 0.0 && *e_hat <= 10.0))
+      r.fail("artificial_force", "E_hat / E of this material must lie in [0, 10]; the paper's best "
+                                 "is 0.5");
+    material_e_hat.push_back(e_hat);
     r.finish();
     // Key by key, so that the message points at the offending value.
     if (!(m.vp > 0.0)) r.fail("vp", "vp = " + num(m.vp) + " m/s; the P-wave speed must be > 0");
@@ -540,6 +546,13 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     scene.hpm.weight = parse_weight(r);
     r.finish();
   }
+
+  // Per-material E_hat ([[material]] artificial_force; the [hpm] value where not given).
+  bool any_material_e_hat = false;
+  for (const auto& e : material_e_hat) any_material_e_hat = any_material_e_hat || e.has_value();
+  if (any_material_e_hat)
+    for (const auto& e : material_e_hat)
+      scene.hpm.artificial_force_per_material.push_back(e.value_or(scene.hpm.artificial_force_ratio));
 
   // [fdm] and [fem]: the reference solvers (used with --method fdm / fem).
   scene.fdm_spacing = scene.spacing;

@@ -30,6 +30,9 @@ void validate(const HpmParameters& p) {
   if (!(p.artificial_force_ratio >= 0.0) || !std::isfinite(p.artificial_force_ratio))
     throw InputError("[hpm] artificial_force = " + num(p.artificial_force_ratio) +
                      " must be >= 0 (a ratio E_hat/E; 0.5 is the paper's best value)");
+  for (double r : p.artificial_force_per_material)
+    if (!(r >= 0.0) || !std::isfinite(r))
+      throw InputError("material artificial_force = " + num(r) + " must be >= 0 (a ratio E_hat/E)");
   if (!(p.artificial_force_factor > 0.0) || !std::isfinite(p.artificial_force_factor))
     throw InputError("[hpm] artificial_force_factor must be > 0 (default 2, the dimension)");
   if (!(p.max_condition_number > 1.0))
@@ -109,7 +112,11 @@ HpmModel::HpmModel(const particles::ParticleSet& ps, const std::vector<Material>
     inv_mass[i] = 1.0 / (mat.rho * v);
     vol_lambda[i] = v * mat.lambda();
     vol_mu[i] = v * mat.mu();
-    const double e_hat = params.artificial_force_ratio * mat.young();
+    const double ratio = params.artificial_force_per_material.empty()
+                             ? params.artificial_force_ratio
+                             : params.artificial_force_per_material.at(m);
+    const double e_hat = ratio * mat.young();
+    artificial_force_enabled_ = artificial_force_enabled_ || e_hat > 0.0;
     art_coeff[i] = params.artificial_force_factor * v * e_hat / (a_mat[i].xx + a_mat[i].yy);
     max_condition_number = std::max(max_condition_number, cond[i]);
     if (!std::isfinite(inv_mass[i]) || !std::isfinite(vol_lambda[i]) ||

@@ -28,6 +28,9 @@ struct HpmParameters {
   double influence_radius = 1.9;          ///< r_e in units of the spacing h
   WeightFunction weight = WeightFunction::mps;
   double artificial_force_ratio = 0.5;    ///< E_hat / E (0 switches the artificial force off)
+  /// Per material (index as in the materials list): E_hat / E of that material; empty: the
+  /// ratio above for all.
+  std::vector<double> artificial_force_per_material;
   double artificial_force_factor = 2.0;   ///< the d in C_i = d V_i E_hat / tr(A_i)
   bool nonlinear = false;                 ///< true: Green-Lagrange + St Venant-Kirchhoff; false: small strain
   double max_condition_number = 1.0e3;    ///< reject particles with cond(A_i) above this
@@ -66,7 +69,8 @@ class HpmModel {
 
   std::size_t size() const { return inv_mass.size(); }
   const HpmParameters& parameters() const { return params_; }
-  bool artificial_force_enabled() const { return params_.artificial_force_ratio > 0.0; }
+  /// False when every particle's E_hat is 0: the kernel then skips the artificial-force pass.
+  bool artificial_force_enabled() const { return artificial_force_enabled_; }
   double spacing() const { return spacing_; }
 
   // Per particle (structure of arrays).
@@ -100,6 +104,7 @@ class HpmModel {
 
  private:
   HpmParameters params_;
+  bool artificial_force_enabled_ = false;
   double spacing_ = 0.0;
 };
 

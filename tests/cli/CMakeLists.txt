@@ -151,6 +151,9 @@ cli_test(sponge_wider_than_domain ${EXPECT} 2 "boundary.width_wavelengths: the s
          -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml --set boundary.width_wavelengths=10)
 cli_test(sponge_width_twice ${EXPECT} 2 "boundary.width_wavelengths: give the sponge width either in m"
          -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml --set boundary.width=100 --set boundary.width_wavelengths=2)
+cli_test(material_artificial_force sh -c "rm -rf ${WORK}/mat_ehat && ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --out ${WORK}/mat_ehat -q --set time.duration=0.005 --set material.1.artificial_force=1.0 && grep -q 'E_hat per material: rock 0.5 E, sediment 1 E' ${WORK}/mat_ehat/run.log")
+cli_test(material_artificial_force_range ${EXPECT} 2 "material.1.artificial_force: E_hat / E of this material must lie in .0, 10."
+         -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --set material.1.artificial_force=-1)
 cli_test(unknown_surface_mode ${EXPECT} 2 "particles.surface: 'smooth': use \"staircase\" .*\"fitted\" .*\"conforming\""
          --absent ${WORK}/p_surf -- ${HPMSEIS} particlize ${SCENES}/profile.toml --out ${WORK}/p_surf --set particles.surface=smooth)
 cli_test(receiver_not_above_surface ${EXPECT} 2 "receiver.0.position: on_surface = true, but no free surface lies above x = 500 m"

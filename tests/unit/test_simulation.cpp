@@ -700,3 +700,30 @@ TEST(Wavelet, AnalyticWaveletsPeakWhereTheirT0SaysAndFilesAreInterpolatedAndChec
   EXPECT_NE(error_of("three.csv", "0 0 1\n").find("three.csv:1: expected two columns"), std::string::npos);
   EXPECT_NE(error_of("text.csv", "t s\n0 0\nx 1\n").find("text.csv:3: 'x 1' is not two numbers"), std::string::npos);
 }
+
+TEST(HpmModel, ArtificialForcePerMaterialOverridesTheSceneValue) {
+  auto ps = lattice_box(20, 10, 1.0);
+  for (std::size_t i = 0; i < ps.size(); ++i) ps.material[i] = ps.x[i] > 10.0 ? 1 : 0;
+  const std::vector<solver::Material> mats = {rock(), {"soft", 2000.0, 1000.0, 2000.0}};
+  auto with = [&](double global, std::vector<double> per) {
+    solver::HpmParameters p = params(global, false);
+    p.artificial_force_per_material = std::move(per);
+    return solver::HpmModel(ps, mats, p);
+  };
+  const solver::HpmModel uniform = with(0.5, {}), same = with(0.0, {0.5, 0.5});
+  const solver::HpmModel mixed = with(0.0, {0.0, 0.7}), reference = with(0.7, {});
+  const solver::HpmModel none = with(0.5, {0.0, 0.0});
+  EXPECT_TRUE(same.artificial_force_enabled());
+  EXPECT_TRUE(mixed.artificial_force_enabled());
+  EXPECT_FALSE(none.artificial_force_enabled()) << "all zero: the pass is skipped";
+  EXPECT_FALSE(with(0.0, {}).artificial_force_enabled());
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    ASSERT_EQ(same.art_coeff[i], uniform.art_coeff[i]) << i;
+    if (ps.material[i] == 0)
+      ASSERT_EQ(mixed.art_coeff[i], 0.0) << i;
+    else
+      ASSERT_EQ(mixed.art_coeff[i], reference.art_coeff[i]) << i;
+    ASSERT_EQ(none.art_coeff[i], 0.0) << i;
+  }
+  EXPECT_THROW(with(0.5, {0.5, -1.0}), InputError);
+}
