@@ -10,7 +10,7 @@ add_test(NAME verification.fullspace_paper_fig2 COMMAND test_verification
 set_tests_properties(verification.fullspace_paper_fig2 PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 900)
 add_test(NAME verification.sponge_reflection COMMAND test_verification
-         --gtest_filter=Sponge.AbsorbsTheWavefieldAtTheBoxSide)
+         --gtest_filter=Sponge.*)
 set_tests_properties(verification.sponge_reflection PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 600)
 add_test(NAME verification.lamb_staircase_conforming COMMAND test_verification
