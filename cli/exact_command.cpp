@@ -73,6 +73,9 @@ int exact_command(const ExactOptions& options) {
                      "scene has " + std::to_string(scene.materials.size()));
   const double surface_y = options.half_space ? check_half_space(scene, disc) : 0.0;
   const solver::Material& m = scene.materials[0];
+  if (m.grid)
+    throw InputError(scene.where("material.0.grid") + ": material.0.grid: the exact solution is for "
+                     "a homogeneous medium, not a gridded model");
   double f0_max = 0.0;
   for (const auto& s : scene.sources) f0_max = std::max(f0_max, s.wavelet.f0);
   const double dt = options.sample_interval.value_or(1.0 / (100.0 * f0_max));

@@ -117,9 +117,8 @@ MethodSetup setup_fdm(const Scene& scene, Discretisation& disc) {
   for (std::size_t m = 0; m < scene.materials.size(); ++m) {
     const auto& mt = scene.materials[m];
     s.banner.push_back(strprintf(
-        "  material %zu   %s: vp %s m/s, vs %s m/s, rho %s kg/m^3 (Poisson %.3f), %zu nodes", m,
-        mt.name.c_str(), num(mt.vp).c_str(), num(mt.vs).c_str(), num(mt.rho).c_str(),
-        mt.poisson(), per_material[m]));
+        "  material %zu   %s: %s, %zu nodes", m, mt.name.c_str(), mt.describe().c_str(),
+        per_material[m]));
   }
   for (std::size_t k = 0; k < scene.sources.size(); ++k) {
     const auto& src = scene.sources[k];

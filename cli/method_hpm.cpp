@@ -74,6 +74,7 @@ void apply_initial_wave(const Scene& scene, const Discretisation& disc,
     throw InputError(at + "the analytic wave needs one homogeneous material; the scene has " +
                      std::to_string(scene.materials.size()));
   const solver::Material& m = scene.materials[0];
+  if (m.grid) throw InputError(at + "the analytic wave needs a homogeneous material, not a gridded one");
   if (!(m.vs > 0.0)) throw InputError(at + "needs a solid (vs > 0)");
   const geometry::Domain& d = disc.domain;
   const double ext = postproc::initial_wave_extent(w, m.vp, m.vs), h = scene.spacing;
@@ -178,10 +179,8 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   for (std::size_t m = 0; m < scene.materials.size(); ++m) {
     const auto& mt = scene.materials[m];
     s.banner.push_back(strprintf(
-        "  material %zu   %s: vp %s m/s, vs %s m/s, rho %s kg/m^3 (Poisson %.3f, E %.4g Pa), %zu "
-        "particles",
-        m, mt.name.c_str(), num(mt.vp).c_str(), num(mt.vs).c_str(), num(mt.rho).c_str(),
-        mt.poisson(), mt.young(),
+        "  material %zu   %s: %s%s, %zu particles", m, mt.name.c_str(), mt.describe().c_str(),
+        mt.grid ? "" : strprintf(", E %.4g Pa", mt.young()).c_str(),
         m < disc.fill.per_material.size() ? disc.fill.per_material[m] : std::size_t{0}));
   }
   if (scene.hpm.artificial_force_per_material.empty()) {

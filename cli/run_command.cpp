@@ -328,11 +328,12 @@ int run_command(const RunOptions& options) {
       continue;
     const auto& mt = scene.materials[m];
     ++n_present;
-    vs_min = std::min(vs_min, mt.vs > 0 ? mt.vs : mt.vp);
-    vp_min = std::min(vp_min, mt.vp);
-    vs_max = std::max(vs_max, mt.vs);
+    const solver::MaterialGrid* g = mt.grid.get();  // gridded: the ranges over its nodes
+    vs_min = std::min(vs_min, mt.vs > 0 ? mt.vs : (g ? g->vp_min : mt.vp));
+    vp_min = std::min(vp_min, g ? g->vp_min : mt.vp);
+    vs_max = std::max(vs_max, g ? g->vs_max : mt.vs);
     vp_max = std::max(vp_max, mt.vp);
-    rho_min = std::min(rho_min, mt.rho);
+    rho_min = std::min(rho_min, g ? g->rho_min : mt.rho);
     rho_max = std::max(rho_max, mt.rho);
   }
   const double h = method.spacing;

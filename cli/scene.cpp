@@ -450,28 +450,61 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     TableReader r(ctx, *materials[k], p, "[[material]] " + std::to_string(k));
     solver::Material m;
     m.name = r.string("name").value_or(strprintf("material%zu", k));
-    m.vp = r.required_number("vp", "P-wave speed in m/s");
-    m.vs = r.required_number("vs", "S-wave speed in m/s");
-    m.rho = r.required_number("rho", "density in kg/m^3");
+    if (const auto grid_file = r.string("grid")) {
+      // A gridded material: vp, vs, rho from the model file; the fields hold its bounds.
+      for (const char* key : {"vp", "vs", "rho"})
+        if (r.has(key))
+          r.fail(key, std::string(key) + " is given with grid: a gridded material takes vp, vs "
+                      "and rho from its file; remove one of them");
+      const std::filesystem::path fp(*grid_file);
+      const std::string resolved =
+          (fp.is_absolute() ? fp : std::filesystem::path(path).parent_path() / fp).lexically_normal().string();
+      if (!std::filesystem::is_regular_file(resolved))
+        r.fail("grid", "'" + resolved + "' does not exist (relative paths are relative to the "
+                       "scene file's folder)");
+      try {
+        auto grid = std::make_shared<solver::MaterialGrid>(solver::read_material_grid(resolved));
+        m.vp = grid->vp_max;
+        m.vs = grid->vs_min;
+        m.rho = grid->rho_max;
+        m.grid = std::move(grid);
+      } catch (const InputError& e) {
+        r.fail("grid", e.what());
+      }
+    } else {
+      m.vp = r.required_number("vp", "P-wave speed in m/s (or grid = a gridded model file)");
+      m.vs = r.required_number("vs", "S-wave speed in m/s");
+      m.rho = r.required_number("rho", "density in kg/m^3");
+    }
     const std::optional<double> e_hat = r.number("artificial_force");
     if (e_hat && !(*e_hat >= 0.0 && *e_hat <= 10.0))
       r.fail("artificial_force", "E_hat / E of this material must lie in [0, 10]; the paper's best "
                                  "is 0.5");
     material_e_hat.push_back(e_hat);
     r.finish();
-    // Key by key, so that the message points at the offending value.
-    if (!(m.vp > 0.0)) r.fail("vp", "vp = " + num(m.vp) + " m/s; the P-wave speed must be > 0");
-    if (m.vp > kMaxSpeed)
-      r.fail("vp", "vp = " + num(m.vp) + " m/s is above " + num(kMaxSpeed) + " m/s; check the units");
-    if (!(m.rho > 0.0)) r.fail("rho", "rho = " + num(m.rho) + " kg/m^3; the density must be > 0");
-    if (m.rho < kMinDensity || m.rho > kMaxDensity)
-      r.fail("rho", "rho = " + num(m.rho) + " kg/m^3 lies outside [" + num(kMinDensity) + ", " +
-                        num(kMaxDensity) + "] kg/m^3; check the units");
-    if (m.vs < 0.0) r.fail("vs", "vs = " + num(m.vs) + " m/s; the S-wave speed must be >= 0");
-    if (m.vs >= m.vp)
-      r.fail("vs", "vs = " + num(m.vs) + " m/s is not below vp = " + num(m.vp) +
-                       " m/s; an elastic solid needs vs < vp (check that the two are not swapped)");
-    solver::validate_material(m, ctx.where(p, materials[k]) + ": " + p + " '" + m.name + "'");
+    if (m.grid && (m.grid->vp_max > kMaxSpeed || m.grid->rho_min < kMinDensity ||
+                   m.grid->rho_max > kMaxDensity))
+      r.fail("grid", strprintf("the model has vp up to %s m/s and rho in [%s, %s] kg/m^3; "
+                               "expected vp <= %s m/s and rho in [%s, %s] kg/m^3: check the units",
+                               num(m.grid->vp_max).c_str(), num(m.grid->rho_min).c_str(),
+                               num(m.grid->rho_max).c_str(), num(kMaxSpeed).c_str(),
+                               num(kMinDensity).c_str(), num(kMaxDensity).c_str()));
+    // Key by key, so that the message points at the offending value (a grid's rows are
+    // checked by its reader).
+    if (!m.grid) {
+      if (!(m.vp > 0.0)) r.fail("vp", "vp = " + num(m.vp) + " m/s; the P-wave speed must be > 0");
+      if (m.vp > kMaxSpeed)
+        r.fail("vp", "vp = " + num(m.vp) + " m/s is above " + num(kMaxSpeed) + " m/s; check the units");
+      if (!(m.rho > 0.0)) r.fail("rho", "rho = " + num(m.rho) + " kg/m^3; the density must be > 0");
+      if (m.rho < kMinDensity || m.rho > kMaxDensity)
+        r.fail("rho", "rho = " + num(m.rho) + " kg/m^3 lies outside [" + num(kMinDensity) + ", " +
+                          num(kMaxDensity) + "] kg/m^3; check the units");
+      if (m.vs < 0.0) r.fail("vs", "vs = " + num(m.vs) + " m/s; the S-wave speed must be >= 0");
+      if (m.vs >= m.vp)
+        r.fail("vs", "vs = " + num(m.vs) + " m/s is not below vp = " + num(m.vp) +
+                         " m/s; an elastic solid needs vs < vp (check that the two are not swapped)");
+      solver::validate_material(m, ctx.where(p, materials[k]) + ": " + p + " '" + m.name + "'");
+    }
     for (const solver::Material& other : scene.materials)
       if (other.name == m.name)
         ctx.fail(p + ".name", materials[k], "material name '" + m.name + "' is used twice");

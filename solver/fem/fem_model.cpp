@@ -98,10 +98,11 @@ double max_eigenvalue(const ElementMatrices& e) {
 }
 
 /// Material and quantised corner offsets relative to corner 0: the identity of an element
-/// matrix up to translation.
+/// matrix up to translation. Offsets 6..8 hold the bits of a gridded material's local vp, vs,
+/// rho (0 otherwise), so only elements with equal local properties share a matrix.
 struct ShapeKey {
   std::int32_t material;
-  std::array<std::int64_t, 6> offset;
+  std::array<std::int64_t, 9> offset;
   bool operator==(const ShapeKey& o) const {
     return material == o.material && offset == o.offset;
   }
@@ -193,16 +194,23 @@ FemModel::FemModel(const mesher::QuadMesh& mesh, const std::vector<Material>& ma
       ex[a] = x[i];
       ey[a] = y[i];
     }
+    // A gridded material: its values at the element's centroid, constant over the element.
+    const Material mat = materials[static_cast<std::size_t>(material[e])].at(
+        0.25 * (ex[0] + ex[1] + ex[2] + ex[3]), 0.25 * (ey[0] + ey[1] + ey[2] + ey[3]));
     ShapeKey key{material[e], {}};
     for (std::size_t a = 1; a < 4; ++a) {
       key.offset[2 * (a - 1)] = std::llround((ex[a] - ex[0]) / quantum);
       key.offset[2 * (a - 1) + 1] = std::llround((ey[a] - ey[0]) / quantum);
     }
+    if (materials[static_cast<std::size_t>(material[e])].grid) {
+      std::memcpy(&key.offset[6], &mat.vp, sizeof(double));
+      std::memcpy(&key.offset[7], &mat.vs, sizeof(double));
+      std::memcpy(&key.offset[8], &mat.rho, sizeof(double));
+    }
     const auto found = unique.find(key);
     if (found != unique.end()) {
       element_matrix[e] = found->second;
     } else {
-      const Material& mat = materials[static_cast<std::size_t>(material[e])];
       const ElementMatrices m = element_matrices(ex, ey, mat);
       if (!(m.det_min > 0.0))
         throw InputError(strprintf(

@@ -107,7 +107,7 @@ HpmModel::HpmModel(const particles::ParticleSet& ps, const std::vector<Material>
     if (m >= materials.size())
       throw InputError(strprintf("particle %zu refers to material %zu, but only %zu exist", i, m,
                                  materials.size()));
-    const Material& mat = materials[m];
+    const Material mat = materials[m].at(ps.x[i], ps.y[i]);  // local values if gridded
     const double v = ps.volume[i];
     inv_mass[i] = 1.0 / (mat.rho * v);
     vol_lambda[i] = v * mat.lambda();
