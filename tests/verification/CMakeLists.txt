@@ -33,6 +33,10 @@ add_test(NAME verification.two_layers_three_methods COMMAND test_verification
          --gtest_filter=LayerVerification.*)
 set_tests_properties(verification.two_layers_three_methods PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 900)
+add_test(NAME verification.gridded_gradient_three_methods COMMAND test_verification
+         --gtest_filter=GriddedVerification.*)
+set_tests_properties(verification.gridded_gradient_three_methods PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
+                     RUN_SERIAL TRUE TIMEOUT 900)
 
 # The reference solvers against the exact solutions (full space: orders of convergence; Lamb).
 function(hpmseis_reference_verification name source)

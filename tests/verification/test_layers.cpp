@@ -12,6 +12,8 @@
 #include <string>
 
 #include "core/format.hpp"
+#include "core/vec2.hpp"
+#include "postproc/green2d.hpp"
 #include "postproc/misfit.hpp"
 #include "tests/support/scene_run.hpp"
 
@@ -122,5 +124,117 @@ TEST(LayerVerification, HpmAgreesWithFdmAndFemOnTwoLayersIncludingTheHeadWave) {
     std::printf("upper %s, head-wave window: HPM-FDM misfit %.2f %%\n", vy ? "vy" : "vx",
                 100 * f.relative_l2);
     EXPECT_LE(f.relative_l2, 0.10) << (vy ? "vy" : "vx");
+  }
+}
+
+// A gridded model (bilinear from an "x y vp vs rho" file): a constant velocity gradient,
+// vp = 2000 + 1.0 x - 3.5 y m/s (x, y in m), vs = vp / sqrt 3, rho = 1800 - 0.5 y kg/m^3,
+// on a 10 m grid (the linear field is interpolated exactly). Exact for a constant gradient
+// g = |grad v|: the first-arrival time between points where the speeds are v1 and v2 is
+// T = acosh(1 + g^2 r^2 / (2 v1 v2)) / g (circular rays). Each method's P arrival, projected on
+// the source-receiver direction, is cross-correlated with the exact homogeneous-medium pulse
+// of speed r / T; its time shift measures the timing error against the exact travel time.
+// The three methods are also compared whole-trace, as for the two layers.
+namespace {
+
+constexpr double kGradF0 = 20.0, kGradT0 = 0.06, kGradDuration = 0.3;
+constexpr double kGx = 1.0, kGy = -3.5;  // grad vp, 1/s
+double grad_vp(double x, double y) { return 2000.0 + kGx * x + kGy * y; }
+
+std::vector<Trace> run_gradient(const std::string& method) {
+  std::string rows = "# x y vp vs rho: a linear gradient\n";
+  for (int j = 0; j <= 80; ++j)
+    for (int i = 0; i <= 80; ++i) {
+      const double x = 10.0 * i, y = -10.0 * j, vp = grad_vp(x, y);
+      rows += strprintf("%g %g %.10g %.10g %.10g\n", x, y, vp, vp / std::sqrt(3.0), 1800.0 - 0.5 * y);
+    }
+  const std::string grid = hpmseis::testing::write_temp_file("gradient", "gradient.txt", rows);
+  const std::string text = strprintf(R"(
+[domain]
+type = "box"
+xmin = 0.0
+xmax = 800.0
+ymin = -800.0
+ymax = 0.0
+[[material]]
+name = "gradient"
+grid = "%s"
+[particles]
+spacing = 1.0
+[fdm]
+order = 4
+[time]
+duration = %g
+[[source]]
+position = [400.0, -700.0]
+direction = [0.0, 1.0]
+amplitude = 1.0e6
+f0 = %g
+t0 = %g
+[[receiver]]
+name = "above"
+position = [400.0, -150.0]
+[[receiver]]
+name = "oblique"
+position = [700.0, -400.0]
+)",
+                                     grid.c_str(), kGradDuration, kGradF0, kGradT0);
+  return hpmseis::testing::run_scene_text(method, "gradient", text);
+}
+
+}  // namespace
+
+TEST(GriddedVerification, GradientModelArrivesAtTheExactTravelTimeInAllThreeMethods) {
+  const std::vector<Trace> hpm = run_gradient("hpm"), fdm = run_gradient("fdm"), fem = run_gradient("fem");
+  const Vec2 src{400.0, -700.0};
+  const Vec2 rec[2] = {{400.0, -150.0}, {700.0, -400.0}};
+  const char* names[2] = {"above", "oblique"};
+  const double g = std::hypot(kGx, kGy);
+  for (std::size_t r = 0; r < 2; ++r) {
+    const Vec2 d = rec[r] - src;
+    const double dist = norm(d), v1 = grad_vp(src.x, src.y), v2 = grad_vp(rec[r].x, rec[r].y);
+    const double t_exact = std::acosh(1.0 + g * g * dist * dist / (2.0 * v1 * v2)) / g;
+    const double v_eff = dist / t_exact;
+    // The exact pulse of a homogeneous medium with speed v_eff (arrival at t_exact).
+    Trace ref;
+    for (std::size_t k = 0; k < hpm[r].t.size(); ++k) ref.t.push_back(hpm[r].t[k]);
+    const postproc::ExactSeismogram e = postproc::full_space_line_force(
+        {v_eff, v_eff / std::sqrt(3.0), 1800.0}, {src, {0.0, 1.0}, 1.0e6, kGradF0, kGradT0},
+        rec[r], ref.t);
+    const Vec2 dir = (1.0 / dist) * d;
+    auto radial = [&](const Trace& a) {
+      Trace p;
+      p.t = a.t;
+      for (std::size_t k = 0; k < a.t.size(); ++k) p.vx.push_back(dir.x * a.vx[k] + dir.y * a.vy[k]);
+      return p;
+    };
+    for (std::size_t k = 0; k < ref.t.size(); ++k) ref.vx.push_back(dir.x * e.vx[k] + dir.y * e.vy[k]);
+    const double t1 = kGradT0 + t_exact - 0.75 / kGradF0, t2 = kGradT0 + t_exact + 0.75 / kGradF0;
+    std::printf("%s: r = %.1f m, v = %.0f..%.0f m/s, exact P travel time %.5f s (straight at the "
+                "source speed %.5f s, at the receiver speed %.5f s)\n",
+                names[r], dist, v1, v2, t_exact, dist / v1, dist / v2);
+    const char* method_names[3] = {"HPM", "FDM", "FEM"};
+    const Trace* traces[3] = {&hpm[r], &fdm[r], &fem[r]};
+    for (int m = 0; m < 3; ++m) {
+      const Trace along = radial(*traces[m]);
+      const postproc::WaveformFit f =
+          postproc::compare_waveforms({&along.t, &along.vx}, {&ref.t, &ref.vx}, t1, t2, 0.01);
+      std::printf("  %s: P arrival shift %+.2f ms against the exact travel time, amplitude ratio "
+                  "%.3f, misfit after shift %.2f %%\n",
+                  method_names[m], 1e3 * f.time_shift, f.amplitude_ratio, 100 * f.relative_l2_shifted);
+      // Measured -0.40..+0.04 ms (HPM +0.01 / -0.32 ms); the travel time straight at the source
+      // or receiver speed is 7-44 ms off.
+      EXPECT_LT(std::fabs(f.time_shift), 1.0e-3) << names[r] << " " << method_names[m];
+    }
+    for (bool vy : {false, true}) {
+      const double hf = fit(hpm[r], fdm[r], vy, 0.0, kGradDuration).relative_l2;
+      const double he = fit(hpm[r], fem[r], vy, 0.0, kGradDuration).relative_l2;
+      const double fe = fit(fdm[r], fem[r], vy, 0.0, kGradDuration).relative_l2;
+      std::printf("  %s: HPM-FDM %.2f %%, HPM-FEM %.2f %%, FDM-FEM %.2f %%\n", vy ? "vy" : "vx",
+                  100 * hf, 100 * he, 100 * fe);
+      // Measured 0.22-0.58 % (FDM), 0.38-0.78 % (FEM); the references differ by 0.21-0.74 %.
+      EXPECT_LE(hf, 0.03) << names[r] << (vy ? " vy" : " vx");
+      EXPECT_LE(he, 0.03) << names[r] << (vy ? " vy" : " vx");
+    }
   }
 }
