@@ -183,7 +183,11 @@ Material Material::at(double x, double y) const {
     m.vs = vs;
     m.rho = rho;
   } else {
-    grid->interpolate(x, y, m.vp, m.vs, m.rho);
+    try {
+      grid->interpolate(x, y, m.vp, m.vs, m.rho);
+    } catch (const InputError& e) {
+      throw InputError("material '" + name + "': " + e.what());
+    }
   }
   return m;
 }

@@ -154,6 +154,18 @@ cli_test(sponge_width_twice ${EXPECT} 2 "boundary.width_wavelengths: give the sp
 cli_test(material_artificial_force sh -c "rm -rf ${WORK}/mat_ehat && ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --out ${WORK}/mat_ehat -q --set time.duration=0.005 --set material.1.artificial_force=1.0 && grep -q 'E_hat per material: rock 0.5 E, sediment 1 E' ${WORK}/mat_ehat/run.log")
 cli_test(material_artificial_force_range ${EXPECT} 2 "material.1.artificial_force: E_hat / E of this material must lie in .0, 10."
          -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --set material.1.artificial_force=-1)
+# Gridded models ([[material]] grid): one error for a grid that misses part of the domain, in
+# every method, and for vp given with a grid.
+foreach(method hpm fdm fem)
+  cli_test(grid_not_covering_domain_${method} ${EXPECT} 2 "material 'basin_and_bedrock': .*basin_model.txt: the gridded model covers x in .0, 1600. m and y in .-600, 0. m, but its material is needed at .1[0-9.]+, -[0-9.]+. m. extend the grid"
+           --absent ${WORK}/grid_cover_${method} -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gridded/basin.toml --method ${method} --out ${WORK}/grid_cover_${method} --set domain.xmax=1700 --set fem.element_size=4)
+endforeach()
+cli_test(grid_with_vp ${EXPECT} 2 "material.0.vp: vp is given with grid"
+         -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gridded/basin.toml --set material.0.vp=3000)
+cli_test(grid_file_missing ${EXPECT} 2 "material.0.grid: '.*nope.txt' does not exist"
+         -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gridded/basin.toml --set material.0.grid=nope.txt)
+cli_test(grid_exact_refuses ${EXPECT} 2 "material.0.grid: the exact solution is for a homogeneous medium"
+         -- ${HPMSEIS} exact ${PROJECT_SOURCE_DIR}/samples/gridded/basin.toml --out ${WORK}/grid_exact)
 cli_test(unknown_surface_mode ${EXPECT} 2 "particles.surface: 'smooth': use \"staircase\" .*\"fitted\" .*\"conforming\""
          --absent ${WORK}/p_surf -- ${HPMSEIS} particlize ${SCENES}/profile.toml --out ${WORK}/p_surf --set particles.surface=smooth)
 cli_test(receiver_not_above_surface ${EXPECT} 2 "receiver.0.position: on_surface = true, but no free surface lies above x = 500 m"
@@ -217,7 +229,8 @@ set_tests_properties(cli.three_methods_one_layout PROPERTIES LABELS cli ENVIRONM
 # (two_layers: the unstructured gmsh mesh at 2 m, the 1 m one takes 30 s to build.)
 foreach(case "fdm;paper_fig2;samples/paper_fig2.toml;1" "fdm;fullspace_small;samples/fullspace_small.toml;1"
              "fem;paper_fig7;samples/paper_fig7/paper_fig7.toml;1" "fem;two_layers;samples/gmsh/two_layers.toml;2"
-             "fem;jacksboro_crossmtn;samples/terrain/jacksboro_crossmtn.toml;10")
+             "fem;jacksboro_crossmtn;samples/terrain/jacksboro_crossmtn.toml;10"
+             "fdm;basin;samples/gridded/basin.toml;1" "fem;basin;samples/gridded/basin.toml;4")
   list(GET case 0 method)
   list(GET case 1 stem)
   list(GET case 2 file)
