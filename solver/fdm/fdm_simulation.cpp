@@ -81,17 +81,23 @@ FdmSimulation::FdmSimulation(const FdmModel& model, std::vector<PointSource> sou
 
   // Medium on the staggered grid.
   const int nxn = nx_ + 1;
-  // The material at each normal node (x0 + i h, y0 + j h): local values of gridded ones.
-  std::vector<Material> node_material(static_cast<std::size_t>(nxn) * static_cast<std::size_t>(ny_ + 1));
-  for (int j = 0; j <= ny_; ++j)
-    for (int i = 0; i <= nx_; ++i) {
-      const std::size_t k = static_cast<std::size_t>(i) + static_cast<std::size_t>(nxn) * static_cast<std::size_t>(j);
-      node_material[k] = model_.materials[static_cast<std::size_t>(model_.material[k])].at(
-          g.x0 + i * h_, g.y0 + j * h_);
-    }
+  // The material at each normal node (x0 + i h, y0 + j h); with a gridded material, the local
+  // values at every node (set-up only).
+  bool gridded = false;
+  for (const Material& m : model_.materials) gridded = gridded || m.grid;
+  std::vector<Material> node_material;
+  if (gridded) {
+    node_material.resize(static_cast<std::size_t>(nxn) * static_cast<std::size_t>(ny_ + 1));
+    for (int j = 0; j <= ny_; ++j)
+      for (int i = 0; i <= nx_; ++i) {
+        const std::size_t k = static_cast<std::size_t>(i) + static_cast<std::size_t>(nxn) * static_cast<std::size_t>(j);
+        node_material[k] = model_.materials[static_cast<std::size_t>(model_.material[k])].at(
+            g.x0 + i * h_, g.y0 + j * h_);
+      }
+  }
   auto mat = [&](int i, int j) -> const Material& {
-    return node_material[static_cast<std::size_t>(i) +
-                         static_cast<std::size_t>(nxn) * static_cast<std::size_t>(j)];
+    const std::size_t k = static_cast<std::size_t>(i) + static_cast<std::size_t>(nxn) * static_cast<std::size_t>(j);
+    return gridded ? node_material[k] : model_.materials[static_cast<std::size_t>(model_.material[k])];
   };
   double vp_max = 0.0;
   lam_.resize(nx_ + 1, ny_ + 1);
