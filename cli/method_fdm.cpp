@@ -96,9 +96,18 @@ MethodSetup setup_fdm(const Scene& scene, Discretisation& disc) {
     if (side == "top") sides.top = true;
   }
   const solver::SpongeProfile profile = sponge_profile(scene, d, h, s.spacing_key);
+  // C-PML: the sponge's width, the fastest P speed and the lowest source frequency.
+  solver::fdm::CpmlProfile cpml;
+  if (scene.fdm_cpml && profile.width > 0.0) {
+    double vp_max = 0.0, f0_min = INFINITY;
+    for (const auto& m : scene.materials) vp_max = std::max(vp_max, m.vp);
+    for (const auto& src : scene.sources) f0_min = std::min(f0_min, src.wavelet.f0);
+    cpml = solver::fdm::CpmlProfile::for_layer(profile.width, vp_max, f0_min);
+  }
   auto sim = with_time_keys(scene, [&] {
-    return std::make_unique<solver::fdm::FdmSimulation>(*model, disc.sources, disc.receivers,
-                                                        scene.time, sides, profile);
+    return std::make_unique<solver::fdm::FdmSimulation>(
+        *model, disc.sources, disc.receivers, scene.time, sides,
+        cpml.enabled() ? solver::SpongeProfile{} : profile, cpml);
   });
   s.wall.emplace_back("set_up", seconds_since(t0));
   s.n_points = nxn * nyn;
@@ -128,15 +137,23 @@ MethodSetup setup_fdm(const Scene& scene, Discretisation& disc) {
   if (sides.any()) {
     const auto& g = model->grid;
     const double n_velocity = static_cast<double>(g.nx) * (g.ny + 1.0) + (g.nx + 1.0) * g.ny;
-    const double share = static_cast<double>(sim->sponge_nodes()) / n_velocity;
-    s.banner.push_back(strprintf(
-        "  sponge       %s m wide along the absorbing sides, gamma_max %.4g 1/s (quadratic ramp, "
-        "v <- v exp(-gamma dt)); %zu velocity nodes (%.1f %%)",
-        num(profile.width).c_str(), profile.gamma_max, sim->sponge_nodes(), 100.0 * share));
+    const std::size_t n_layer = cpml.enabled() ? sim->cpml_nodes() : sim->sponge_nodes();
+    const double share = static_cast<double>(n_layer) / n_velocity;
+    if (cpml.enabled())
+      s.banner.push_back(strprintf(
+          "  C-PML        %s m wide along the absorbing sides (Komatitsch & Martin 2007, kappa 1): "
+          "d0 %.4g 1/s (quadratic, R = 1e-4), alpha_max %.4g 1/s (pi f0); %zu velocity nodes "
+          "(%.1f %%)",
+          num(cpml.width).c_str(), cpml.d0, cpml.alpha_max, n_layer, 100.0 * share));
+    else
+      s.banner.push_back(strprintf(
+          "  sponge       %s m wide along the absorbing sides, gamma_max %.4g 1/s (quadratic ramp, "
+          "v <- v exp(-gamma dt)); %zu velocity nodes (%.1f %%)",
+          num(profile.width).c_str(), profile.gamma_max, n_layer, 100.0 * share));
     if (share > 0.5)
       s.warnings.push_back(strprintf(
-          "the sponge covers %.0f %% of the velocity nodes; the model is small for a %s m "
-          "sponge (narrow boundary.width or enlarge the model)",
+          "the absorbing layer covers %.0f %% of the velocity nodes; the model is small for a "
+          "%s m layer (narrow boundary.width or enlarge the model)",
           100.0 * share, num(profile.width).c_str()));
     // Distance of a point to the nearest absorbing side: inside the width it is damped.
     auto damped = [&](Vec2 p) {

@@ -502,8 +502,12 @@ int run_command(const RunOptions& options) {
     std::fprintf(stderr, "hpmseis: error: %s\n", failure.c_str());
     return 3;
   }
-  log.line(strprintf("energy         balance error %.3g (max |H - H0 - W_sources + D_sponge| / max H)",
-                     result.energy_balance_error));
+  if (std::isnan(result.energy_balance_error))
+    log.line("energy         balance not checked: the C-PML's absorption is not counted (the "
+             "blow-up guard checks H <= 2 (H0 + W_sources)); summary energy_drift = null");
+  else
+    log.line(strprintf("energy         balance error %.3g (max |H - H0 - W_sources + D_sponge| / max H)",
+                       result.energy_balance_error));
   log.line("done           outputs in " + dir.string() + " (run.log, summary.json, energy.csv" +
            (scene.receivers.empty() ? std::string() : ", seismograms/") +
            (snapshot_every ? ", snapshots/" + method.series + ".pvd" : std::string()) + ")");

@@ -599,6 +599,12 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     }
     scene.fdm_spacing = r.number("spacing").value_or(scene.spacing);
     if (!(scene.fdm_spacing > 0.0)) r.fail("spacing", "must be > 0 m (default: particles.spacing)");
+    if (const auto absorber = r.string("absorber")) {
+      if (*absorber != "sponge" && *absorber != "cpml")
+        r.fail("absorber", "'" + *absorber + "': use \"sponge\" (the graded damping all three "
+                           "methods share, default) or \"cpml\" (a convolutional PML)");
+      scene.fdm_cpml = *absorber == "cpml";
+    }
     r.finish();
   }
   scene.fem_element_size = scene.spacing;

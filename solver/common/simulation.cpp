@@ -92,7 +92,8 @@ RunResult Simulation::run(Observer& observer) {
   const std::size_t progress_every = std::max<std::size_t>(1, n_steps / 200);
   const EnergyRecord e0 = energy();
   const double h0 = e0.total();
-  double max_error = 0.0, max_scale = std::max(h0, 0.0);
+  double max_error = 0.0, max_scale = std::max(h0, 0.0), max_work = 0.0;
+  bool balance_exact = true;
   std::size_t n_snapshot = 0;
 
   auto observe = [&](auto&& f) {
@@ -149,11 +150,17 @@ RunResult Simulation::run(Observer& observer) {
       max_scale = std::max(max_scale, scale);
       const double err = std::fabs(e.balance() - h0);
       max_error = std::max(max_error, err);
+      balance_exact = balance_exact && e.balance_exact;
+      max_work = std::max(max_work, std::fabs(e.source_work));
       result.max_energy = std::max(result.max_energy, h);
       observe([&] { observer.energy(e); });
       // The balance H - H0 - W + D is exact up to the integrator's O(dt^2) error, a few 1e-3
       // of the largest energy so far; an unstable mode makes it grow to the size of H itself.
-      if (!std::isfinite(h) || (max_scale > 0.0 && err > 0.5 * max_scale))
+      // With an absorber whose loss is not counted (C-PML), the energy can only stay below
+      // what the sources put in: H <= H0 + W up to the O(dt^2) oscillation.
+      const bool grew = e.balance_exact ? max_scale > 0.0 && err > 0.5 * max_scale
+                                        : h > 2.0 * (h0 + max_work) && h > 0.0;
+      if (!std::isfinite(h) || grew)
         throw RuntimeFailure(strprintf(
             "blow-up at t = %s s (step %zu): the energy %s J/m is not explained by the work of "
             "the sources (%s J/m). %s",
@@ -166,7 +173,8 @@ RunResult Simulation::run(Observer& observer) {
   }
   result.steps_done = step_;
   result.end_time = time();
-  result.energy_balance_error = max_scale > 0.0 ? max_error / max_scale : 0.0;
+  result.energy_balance_error =
+      !balance_exact ? NAN : max_scale > 0.0 ? max_error / max_scale : 0.0;
   result.seconds_compute = seconds_since(t_start) - result.seconds_observer;
   return result;
 }

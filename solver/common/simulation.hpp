@@ -90,6 +90,9 @@ struct EnergyRecord {
   double kinetic = 0.0, elastic = 0.0, artificial = 0.0;  ///< J per m thickness
   double source_work = 0.0;  ///< work done by the sources since t = 0
   double sponge_loss = 0.0;  ///< energy taken out by the absorbing layer since t = 0
+  /// false when an absorber takes energy that is not counted (the FDM C-PML): balance() is
+  /// then not a conservation check.
+  bool balance_exact = true;
   double total() const { return kinetic + elastic + artificial; }
   /// H - W + D: constant (H0) up to the integrator's O(dt^2) error.
   double balance() const { return total() - source_work + sponge_loss; }
@@ -158,7 +161,7 @@ class Observer {
 struct RunResult {
   std::size_t steps_done = 0;
   double end_time = 0.0;
-  double energy_balance_error = 0.0;  ///< max |H - H0 - W + D| / max(H, |W|) over the checks
+  double energy_balance_error = 0.0;  ///< max |H - H0 - W + D| / max(H, |W|) over the checks; NaN when not exact (C-PML)
   double max_energy = 0.0;
   double seconds_compute = 0.0, seconds_observer = 0.0;
 };

@@ -40,6 +40,11 @@ int weights_1d(double s, int n, int order, int* k0, double w[4]) {
 
 }  // namespace
 
+CpmlProfile CpmlProfile::for_layer(double width, double vp, double f0) {
+  constexpr double kReflection = 1e-4;  // R of the quadratic profile at normal incidence
+  return {width, 3.0 * vp * std::log(1.0 / kReflection) / (2.0 * width), M_PI * f0};
+}
+
 void FdmSimulation::Array2::resize(int nx_, int ny_) {
   nx = nx_;
   ny = ny_;
@@ -49,16 +54,21 @@ void FdmSimulation::Array2::resize(int nx_, int ny_) {
 
 FdmSimulation::FdmSimulation(const FdmModel& model, std::vector<PointSource> sources,
                              std::vector<Receiver> receivers, const TimeSettings& time,
-                             AbsorbingSides absorbing, SpongeProfile sponge)
+                             AbsorbingSides absorbing, SpongeProfile sponge, CpmlProfile cpml)
     : Simulation(time, std::move(receivers), "grid"), model_(model),
-      sources_(std::move(sources)), absorbing_(absorbing), sponge_(sponge) {
+      sources_(std::move(sources)), absorbing_(absorbing), sponge_(sponge), cpml_(cpml) {
+  if (!absorbing_.any()) cpml_ = {};
+  if (cpml_.enabled() && (!(cpml_.d0 >= 0.0) || !(cpml_.alpha_max >= 0.0) ||
+                          !std::isfinite(cpml_.width) || !std::isfinite(cpml_.d0)))
+    throw InputError("FDM C-PML: width = " + num(cpml_.width) + " m, d0 = " + num(cpml_.d0) +
+                     " 1/s: the layer needs a finite width and non-negative damping");
   flush_subnormals_to_zero();
   validate(model_);
   const Grid& g = model_.grid;
   nx_ = g.nx;
   ny_ = g.ny;
   h_ = g.h;
-  if (absorbing_.any() && (!(sponge_.width > 0.0) || !(sponge_.gamma_max >= 0.0) ||
+  if (absorbing_.any() && !cpml_.enabled() && (!(sponge_.width > 0.0) || !(sponge_.gamma_max >= 0.0) ||
                            !std::isfinite(sponge_.width) || !std::isfinite(sponge_.gamma_max)))
     throw InputError("FDM sponge: width = " + num(sponge_.width) + " m and gamma_max = " +
                      num(sponge_.gamma_max) +
@@ -154,7 +164,47 @@ FdmSimulation::FdmSimulation(const FdmModel& model, std::vector<PointSource> sou
   fy_vx_.assign(static_cast<std::size_t>(ny_ + 1), 1.0);
   fx_vy_.assign(static_cast<std::size_t>(nx_ + 1), 1.0);
   fy_vy_.assign(static_cast<std::size_t>(ny_), 1.0);
-  if (absorbing_.any()) {
+  if (cpml_.enabled()) {
+    // C-PML coefficients at distance `dist` from the nearest absorbing side (depth L - dist).
+    auto coefficients = [&](double dist, double& a, double& b) {
+      a = 0.0;
+      b = 1.0;
+      if (!(dist < cpml_.width)) return;
+      const double depth = (cpml_.width - std::max(dist, 0.0)) / cpml_.width;
+      const double d = cpml_.d0 * depth * depth;
+      const double alpha = cpml_.alpha_max * (1.0 - depth);
+      b = std::exp(-(d + alpha) * dt);
+      a = d + alpha > 0.0 ? d * (b - 1.0) / (d + alpha) : 0.0;
+    };
+    auto fill = [&](int n, double offset, double origin, bool is_x, std::vector<double>& a,
+                    std::vector<double>& b) {
+      a.assign(static_cast<std::size_t>(n), 0.0);
+      b.assign(static_cast<std::size_t>(n), 1.0);
+      for (int k = 0; k < n; ++k) {
+        const double pos = origin + (k + offset) * h_;
+        coefficients(is_x ? dist_x(pos) : dist_y(pos), a[static_cast<std::size_t>(k)],
+                     b[static_cast<std::size_t>(k)]);
+      }
+    };
+    fill(nx_ + 1, 0.0, g.x0, true, pax_i_, pbx_i_);
+    fill(nx_, 0.5, g.x0, true, pax_h_, pbx_h_);
+    fill(ny_ + 1, 0.0, g.y0, false, pay_i_, pby_i_);
+    fill(ny_, 0.5, g.y0, false, pay_h_, pby_h_);
+    psi_vx_x_.resize(nx_ + 1, ny_ + 1);
+    psi_vy_y_.resize(nx_ + 1, ny_ + 1);
+    psi_vx_y_.resize(nx_, ny_);
+    psi_vy_x_.resize(nx_, ny_);
+    psi_sxx_x_.resize(nx_, ny_ + 1);
+    psi_sxy_y_.resize(nx_, ny_ + 1);
+    psi_sxy_x_.resize(nx_ + 1, ny_);
+    psi_syy_y_.resize(nx_ + 1, ny_);
+    for (int j = 0; j <= ny_; ++j)
+      for (int i = 0; i < nx_; ++i)
+        if (std::min(dist_x(g.x0 + (i + 0.5) * h_), dist_y(g.y0 + j * h_)) < cpml_.width) ++cpml_nodes_;
+    for (int j = 0; j < ny_; ++j)
+      for (int i = 0; i <= nx_; ++i)
+        if (std::min(dist_x(g.x0 + i * h_), dist_y(g.y0 + (j + 0.5) * h_)) < cpml_.width) ++cpml_nodes_;
+  } else if (absorbing_.any()) {
     for (int i = 0; i < nx_; ++i) fx_vx_[i] = factor(dist_x(g.x0 + (i + 0.5) * h_));
     for (int j = 0; j <= ny_; ++j) fy_vx_[j] = factor(dist_y(g.y0 + j * h_));
     for (int i = 0; i <= nx_; ++i) fx_vy_[i] = factor(dist_x(g.x0 + i * h_));
@@ -381,7 +431,9 @@ double FdmSimulation::source_power(double t, const double* vx, const double* vy)
 
 void FdmSimulation::set_initial_velocity(const std::function<Vec2(Vec2)>& v) {
   const Grid& g = model_.grid;
-  for (Array2* a : {&sxx_, &syy_, &sxy_, &vx_, &vy_, &vsx_, &vsy_, &ux_, &uy_})
+  for (Array2* a : {&sxx_, &syy_, &sxy_, &vx_, &vy_, &vsx_, &vsy_, &ux_, &uy_, &psi_vx_x_,
+                    &psi_vy_y_, &psi_vx_y_, &psi_vy_x_, &psi_sxx_x_, &psi_sxy_y_, &psi_sxy_x_,
+                    &psi_syy_y_})
     std::fill(a->data.begin(), a->data.end(), 0.0);
   for (int j = 0; j <= ny_; ++j)
     for (int i = 0; i < nx_; ++i) vx_(i, j) = v({g.x0 + (i + 0.5) * h_, g.y0 + j * h_}).x;
@@ -462,12 +514,17 @@ void FdmSimulation::fill_stress_images() {
   }
 }
 
-template <int O>
+template <int O, bool kPml>
 void FdmSimulation::update_stress() {
   constexpr double c1 = O == 4 ? 9.0 / 8.0 : 1.0;
   constexpr double c2 = O == 4 ? -1.0 / 24.0 : 0.0;
   const double k = info_.dt / h_;
   const int nx = nx_, ny = ny_;
+  // C-PML: a derivative D becomes D + psi with psi <- b psi + a D (a = 0, b = 1 outside).
+  auto pml = [](double& psi, double a, double b, double d) {
+    psi = b * psi + a * d;
+    return d + psi;
+  };
 #pragma omp for schedule(static) nowait
   for (int j = 0; j <= ny; ++j) {
     double* sxx = sxx_.row(j);
@@ -475,10 +532,15 @@ void FdmSimulation::update_stress() {
     const double* lam = lam_.row(j);
     const double* l2m = l2m_.row(j);
     const double* vx = vx_.row(j);
+    double* px = kPml ? psi_vx_x_.row(j) : nullptr;
+    double* py = kPml ? psi_vy_y_.row(j) : nullptr;
+    const double ay = kPml ? pay_i_[static_cast<std::size_t>(j)] : 0.0;
+    const double by = kPml ? pby_i_[static_cast<std::size_t>(j)] : 1.0;
     if (j == 0 || j == ny) {
       // Boundary line: syy = 0, sxx' = (lambda + 2 mu - lambda^2 / (lambda + 2 mu)) dvx/dx.
       for (int i = 1; i < nx; ++i) {
-        const double dvx = c1 * (vx[i] - vx[i - 1]) + c2 * (vx[i + 1] - vx[i - 2]);
+        double dvx = c1 * (vx[i] - vx[i - 1]) + c2 * (vx[i + 1] - vx[i - 2]);
+        if constexpr (kPml) dvx = pml(px[i], pax_i_[static_cast<std::size_t>(i)], pbx_i_[static_cast<std::size_t>(i)], dvx);
         sxx[i] += k * (l2m[i] - lam[i] * lam[i] / l2m[i]) * dvx;
       }
       continue;
@@ -488,15 +550,27 @@ void FdmSimulation::update_stress() {
     const double* vyp1 = vy_.row(j + 1);
     const double* vym2 = vy_.row(j - 2);
     for (int i : {0, nx}) {
-      const double dvy = c1 * (vy0[i] - vym1[i]) + c2 * (vyp1[i] - vym2[i]);
+      double dvy = c1 * (vy0[i] - vym1[i]) + c2 * (vyp1[i] - vym2[i]);
+      if constexpr (kPml) dvy = pml(py[i], ay, by, dvy);
       syy[i] += k * (l2m[i] - lam[i] * lam[i] / l2m[i]) * dvy;
     }
+    if constexpr (kPml) {
+      const double* ax = pax_i_.data();
+      const double* bx = pbx_i_.data();
+      for (int i = 1; i < nx; ++i) {
+        const double dvx = pml(px[i], ax[i], bx[i], c1 * (vx[i] - vx[i - 1]) + c2 * (vx[i + 1] - vx[i - 2]));
+        const double dvy = pml(py[i], ay, by, c1 * (vy0[i] - vym1[i]) + c2 * (vyp1[i] - vym2[i]));
+        sxx[i] += k * (l2m[i] * dvx + lam[i] * dvy);
+        syy[i] += k * (lam[i] * dvx + l2m[i] * dvy);
+      }
+    } else {
 #pragma omp simd
-    for (int i = 1; i < nx; ++i) {
-      const double dvx = c1 * (vx[i] - vx[i - 1]) + c2 * (vx[i + 1] - vx[i - 2]);
-      const double dvy = c1 * (vy0[i] - vym1[i]) + c2 * (vyp1[i] - vym2[i]);
-      sxx[i] += k * (l2m[i] * dvx + lam[i] * dvy);
-      syy[i] += k * (lam[i] * dvx + l2m[i] * dvy);
+      for (int i = 1; i < nx; ++i) {
+        const double dvx = c1 * (vx[i] - vx[i - 1]) + c2 * (vx[i + 1] - vx[i - 2]);
+        const double dvy = c1 * (vy0[i] - vym1[i]) + c2 * (vyp1[i] - vym2[i]);
+        sxx[i] += k * (l2m[i] * dvx + lam[i] * dvy);
+        syy[i] += k * (lam[i] * dvx + l2m[i] * dvy);
+      }
     }
   }
 #pragma omp for schedule(static)
@@ -508,11 +582,24 @@ void FdmSimulation::update_stress() {
     const double* vxp2 = vx_.row(j + 2);
     const double* vxm1 = vx_.row(j - 1);
     const double* vy = vy_.row(j);
+    if constexpr (kPml) {
+      double* py = psi_vx_y_.row(j);
+      double* px = psi_vy_x_.row(j);
+      const double ay = pay_h_[static_cast<std::size_t>(j)], by = pby_h_[static_cast<std::size_t>(j)];
+      const double* ax = pax_h_.data();
+      const double* bx = pbx_h_.data();
+      for (int i = 0; i < nx; ++i) {
+        const double dvx = pml(py[i], ay, by, c1 * (vxp1[i] - vx0[i]) + c2 * (vxp2[i] - vxm1[i]));
+        const double dvy = pml(px[i], ax[i], bx[i], c1 * (vy[i + 1] - vy[i]) + c2 * (vy[i + 2] - vy[i - 1]));
+        sxy[i] += k * mu[i] * (dvx + dvy);
+      }
+    } else {
 #pragma omp simd
-    for (int i = 0; i < nx; ++i) {
-      const double dvx = c1 * (vxp1[i] - vx0[i]) + c2 * (vxp2[i] - vxm1[i]);
-      const double dvy = c1 * (vy[i + 1] - vy[i]) + c2 * (vy[i + 2] - vy[i - 1]);
-      sxy[i] += k * mu[i] * (dvx + dvy);
+      for (int i = 0; i < nx; ++i) {
+        const double dvx = c1 * (vxp1[i] - vx0[i]) + c2 * (vxp2[i] - vxm1[i]);
+        const double dvy = c1 * (vy[i + 1] - vy[i]) + c2 * (vy[i + 2] - vy[i - 1]);
+        sxy[i] += k * mu[i] * (dvx + dvy);
+      }
     }
   }
 }
@@ -557,7 +644,7 @@ void FdmSimulation::update_velocity(double* loss_x, double* loss_y, double* work
   const int tid = omp_get_thread_num();
   double* acc = thread_acc_[static_cast<std::size_t>(tid)].data();
   double* inj = thread_inject_[static_cast<std::size_t>(tid)].data();
-  const bool x_sponge = absorbing_.left || absorbing_.right;
+  const bool x_sponge = (absorbing_.left || absorbing_.right) && !cpml_.enabled();
 
   auto finish = [&](int n, const GridSources& gs, int j, const double* fx, double fy,
                     const double* m, double* v, double* loss, double* work) {
@@ -584,19 +671,19 @@ void FdmSimulation::update_velocity(double* loss_x, double* loss_y, double* work
 
 #pragma omp for schedule(static) nowait
   for (int j = 0; j <= ny; ++j) {
-    accel_row_vx<O>(j, acc);
+    accel_rows<O>(true, j, acc, true);
     finish(nx, src_x_, j, fx_vx_.data(), fy_vx_[static_cast<std::size_t>(j)], mvx_.row(j),
            vx_.row(j), &loss_x[j], &work_x[j]);
   }
 #pragma omp for schedule(static)
   for (int j = 0; j < ny; ++j) {
-    accel_row_vy<O>(j, acc);
+    accel_rows<O>(false, j, acc, true);
     finish(nx + 1, src_y_, j, fx_vy_.data(), fy_vy_[static_cast<std::size_t>(j)], mvy_.row(j),
            vy_.row(j), &loss_y[j], &work_y[j]);
   }
 }
 
-template <int O>
+template <int O, FdmSimulation::Pml P>
 void FdmSimulation::accel_row_vx(int j, double* acc) const {
   constexpr double c1 = O == 4 ? 9.0 / 8.0 : 1.0;
   constexpr double c2 = O == 4 ? -1.0 / 24.0 : 0.0;
@@ -608,15 +695,31 @@ void FdmSimulation::accel_row_vx(int j, double* acc) const {
   const double* sm2 = sxy_.row(j - 2);
   const double* b = bx_.row(j);
   const int nx = nx_;
+  if constexpr (P == Pml::none) {
 #pragma omp simd
-  for (int i = 0; i < nx; ++i) {
-    const double div = c1 * (sxx[i + 1] - sxx[i]) + c2 * (sxx[i + 2] - sxx[i - 1]) +
-                       c1 * (s0[i] - sm1[i]) + c2 * (sp1[i] - sm2[i]);
-    acc[i] = b[i] * inv_h * div;
+    for (int i = 0; i < nx; ++i) {
+      const double div = c1 * (sxx[i + 1] - sxx[i]) + c2 * (sxx[i + 2] - sxx[i - 1]) +
+                         c1 * (s0[i] - sm1[i]) + c2 * (sp1[i] - sm2[i]);
+      acc[i] = b[i] * inv_h * div;
+    }
+  } else {
+    // vx nodes: x half-integer, y integer.
+    double* px = psi_sxx_x_.row(j);
+    double* py = psi_sxy_y_.row(j);
+    const double ay = pay_i_[static_cast<std::size_t>(j)], by = pby_i_[static_cast<std::size_t>(j)];
+    for (int i = 0; i < nx; ++i) {
+      const double dx = c1 * (sxx[i + 1] - sxx[i]) + c2 * (sxx[i + 2] - sxx[i - 1]);
+      const double dy = c1 * (s0[i] - sm1[i]) + c2 * (sp1[i] - sm2[i]);
+      if constexpr (P == Pml::update) {
+        px[i] = pbx_h_[static_cast<std::size_t>(i)] * px[i] + pax_h_[static_cast<std::size_t>(i)] * dx;
+        py[i] = by * py[i] + ay * dy;
+      }
+      acc[i] = b[i] * inv_h * (dx + px[i] + dy + py[i]);
+    }
   }
 }
 
-template <int O>
+template <int O, FdmSimulation::Pml P>
 void FdmSimulation::accel_row_vy(int j, double* acc) const {
   constexpr double c1 = O == 4 ? 9.0 / 8.0 : 1.0;
   constexpr double c2 = O == 4 ? -1.0 / 24.0 : 0.0;
@@ -628,11 +731,41 @@ void FdmSimulation::accel_row_vy(int j, double* acc) const {
   const double* sm1 = syy_.row(j - 1);
   const double* b = by_.row(j);
   const int nx = nx_;
+  if constexpr (P == Pml::none) {
 #pragma omp simd
-  for (int i = 0; i <= nx; ++i) {
-    const double div = c1 * (sxy[i] - sxy[i - 1]) + c2 * (sxy[i + 1] - sxy[i - 2]) +
-                       c1 * (sp1[i] - s0[i]) + c2 * (sp2[i] - sm1[i]);
-    acc[i] = b[i] * inv_h * div;
+    for (int i = 0; i <= nx; ++i) {
+      const double div = c1 * (sxy[i] - sxy[i - 1]) + c2 * (sxy[i + 1] - sxy[i - 2]) +
+                         c1 * (sp1[i] - s0[i]) + c2 * (sp2[i] - sm1[i]);
+      acc[i] = b[i] * inv_h * div;
+    }
+  } else {
+    // vy nodes: x integer, y half-integer.
+    double* px = psi_sxy_x_.row(j);
+    double* py = psi_syy_y_.row(j);
+    const double ay = pay_h_[static_cast<std::size_t>(j)], by = pby_h_[static_cast<std::size_t>(j)];
+    for (int i = 0; i <= nx; ++i) {
+      const double dx = c1 * (sxy[i] - sxy[i - 1]) + c2 * (sxy[i + 1] - sxy[i - 2]);
+      const double dy = c1 * (sp1[i] - s0[i]) + c2 * (sp2[i] - sm1[i]);
+      if constexpr (P == Pml::update) {
+        px[i] = pbx_i_[static_cast<std::size_t>(i)] * px[i] + pax_i_[static_cast<std::size_t>(i)] * dx;
+        py[i] = by * py[i] + ay * dy;
+      }
+      acc[i] = b[i] * inv_h * (dx + px[i] + dy + py[i]);
+    }
+  }
+}
+
+template <int O>
+void FdmSimulation::accel_rows(bool vx_grid, int j, double* acc, bool update_psi) const {
+  if (!cpml_.enabled()) {
+    if (vx_grid) accel_row_vx<O, Pml::none>(j, acc);
+    else accel_row_vy<O, Pml::none>(j, acc);
+  } else if (update_psi) {
+    if (vx_grid) accel_row_vx<O, Pml::update>(j, acc);
+    else accel_row_vy<O, Pml::update>(j, acc);
+  } else {
+    if (vx_grid) accel_row_vx<O, Pml::read>(j, acc);
+    else accel_row_vy<O, Pml::read>(j, acc);
   }
 }
 
@@ -652,12 +785,14 @@ double FdmSimulation::sync_node(bool x, int i, int j) const {
   if (x) {
     const double div = c1 * (sxx_(i + 1, j) - sxx_(i, j)) + c2 * (sxx_(i + 2, j) - sxx_(i - 1, j)) +
                        c1 * (sxy_(i, j) - sxy_(i, j - 1)) + c2 * (sxy_(i, j + 1) - sxy_(i, j - 2));
-    const double a = bx_(i, j) * inv_h * div;
+    const double psi = cpml_.enabled() ? psi_sxx_x_(i, j) + psi_sxy_y_(i, j) : 0.0;
+    const double a = bx_(i, j) * inv_h * (div + psi);
     return vx_(i, j) - half_dt * a - half_dt * source_acc(src_x_, i, j);
   }
   const double div = c1 * (sxy_(i, j) - sxy_(i - 1, j)) + c2 * (sxy_(i + 1, j) - sxy_(i - 2, j)) +
                      c1 * (syy_(i, j + 1) - syy_(i, j)) + c2 * (syy_(i, j + 2) - syy_(i, j - 1));
-  const double a = by_(i, j) * inv_h * div;
+  const double psi = cpml_.enabled() ? psi_sxy_x_(i, j) + psi_syy_y_(i, j) : 0.0;
+  const double a = by_(i, j) * inv_h * (div + psi);
   return vy_(i, j) - half_dt * a - half_dt * source_acc(src_y_, i, j);
 }
 
@@ -688,9 +823,9 @@ void FdmSimulation::update_synchronised() const {
 #pragma omp for schedule(static) nowait
     for (int j = 0; j <= ny; ++j) {
       if (fourth)
-        accel_row_vx<4>(j, acc);
+        accel_rows<4>(true, j, acc, false);
       else
-        accel_row_vx<2>(j, acc);
+        accel_rows<2>(true, j, acc, false);
       for (std::size_t e = src_x_.row_begin[static_cast<std::size_t>(j)];
            e < src_x_.row_begin[static_cast<std::size_t>(j) + 1]; ++e)
         acc[src_x_.entries[e].i] += src_x_.entries[e].acc;
@@ -701,9 +836,9 @@ void FdmSimulation::update_synchronised() const {
 #pragma omp for schedule(static)
     for (int j = 0; j < ny; ++j) {
       if (fourth)
-        accel_row_vy<4>(j, acc);
+        accel_rows<4>(false, j, acc, false);
       else
-        accel_row_vy<2>(j, acc);
+        accel_rows<2>(false, j, acc, false);
       for (std::size_t e = src_y_.row_begin[static_cast<std::size_t>(j)];
            e < src_y_.row_begin[static_cast<std::size_t>(j) + 1]; ++e)
         acc[src_y_.entries[e].i] += src_y_.entries[e].acc;
@@ -750,16 +885,31 @@ void FdmSimulation::step() {
 #pragma omp for schedule(static) nowait
       for (std::size_t k = 0; k < uy_.data.size(); ++k) uy_.data[k] += dt * vy_.data[k];
     }
-    if (fourth)
-      update_stress<4>();
-    else
-      update_stress<2>();
+    if (cpml_.enabled()) {
+      if (fourth)
+        update_stress<4, true>();
+      else
+        update_stress<2, true>();
+    } else if (fourth) {
+      update_stress<4, false>();
+    } else {
+      update_stress<2, false>();
+    }
 #pragma omp single
     fill_stress_images();
     if (fourth)
       update_velocity<4>(lx, ly, wx, wy);
     else
       update_velocity<2>(lx, ly, wx, wy);
+  }
+  // The C-PML's outer edge is rigid (v = 0 on the boundary lines of its sides), as in
+  // Komatitsch & Martin (2007): with the stress-imaged free edge inside the layer a slowly
+  // growing mode appeared (energy from 1e-12 of its peak back to blow-up within 1.2 s).
+  if (cpml_.enabled()) {
+    if (absorbing_.bottom) for (int i = 0; i < nx_; ++i) vx_(i, 0) = 0.0;
+    if (absorbing_.top) for (int i = 0; i < nx_; ++i) vx_(i, ny_) = 0.0;
+    if (absorbing_.left) for (int j = 0; j < ny_; ++j) vy_(0, j) = 0.0;
+    if (absorbing_.right) for (int j = 0; j < ny_; ++j) vy_(nx_, j) = 0.0;
   }
   fill_velocity_ghosts();
   double loss = 0.0, work = 0.0;
@@ -811,6 +961,7 @@ EnergyRecord FdmSimulation::energy() {
   e.time = time();
   e.source_work = source_work_;
   e.sponge_loss = sponge_loss_;
+  e.balance_exact = !cpml_.enabled();
   const int nx = nx_, ny = ny_;
   const double h2 = h_ * h_;
   double* kin_x = rows_a_.data();
@@ -960,7 +1111,8 @@ FieldView FdmSimulation::fields() const {
 std::size_t FdmSimulation::memory_bytes() const {
   std::size_t b = 0;
   for (const Array2* a : std::initializer_list<const Array2*>{&sxx_, &syy_, &sxy_, &vx_, &vy_, &vsx_, &vsy_, &lam_, &l2m_, &mu_xy_,
-                          &bx_, &by_, &mvx_, &mvy_, &ux_, &uy_})
+                          &bx_, &by_, &mvx_, &mvy_, &ux_, &uy_, &psi_vx_x_, &psi_vy_y_, &psi_vx_y_, &psi_vy_x_,
+                          &psi_sxx_x_, &psi_sxy_y_, &psi_sxy_x_, &psi_syy_y_})
     b += a->data.capacity() * sizeof(double);
   for (const auto* v : {&view_vx_, &view_vy_, &view_ux_, &view_uy_, &view_div_, &view_curl_})
     b += v->capacity() * sizeof(double);

@@ -71,6 +71,23 @@
 
 namespace hpmseis::solver::fdm {
 
+/// Convolutional PML (Komatitsch & Martin 2007, Geophysics 72(5) SM155; kappa = 1) on the
+/// absorbing sides, in place of the sponge. Within the layer every spatial derivative d/dx_k
+/// of the velocity-stress system becomes d/dx_k + psi_k, with the memory variable
+///   psi^n = b psi^{n-1} + a (d/dx_k)^n,  b = exp(-(d + alpha) dt),  a = d (b - 1) / (d + alpha),
+/// d(s) = d0 (s/L)^2 at depth s into a layer of width L, d0 = 3 vp ln(1/R) / (2 L) (R = 1e-4),
+/// and the frequency shift alpha = alpha_max (1 - s/L), alpha_max = pi f0 (the CFS term that
+/// absorbs grazing and low-frequency waves). Eight memory arrays, non-zero only in the layer.
+/// The layer's outer edge is rigid (v = 0 on its boundary lines): a free edge there was unstable.
+/// The energy it takes is not counted: EnergyRecord::balance_exact is false.
+struct CpmlProfile {
+  double width = 0.0;      ///< L (m); 0 = no C-PML
+  double d0 = 0.0;         ///< 1/s
+  double alpha_max = 0.0;  ///< 1/s
+  bool enabled() const { return width > 0.0; }
+  static CpmlProfile for_layer(double width, double vp, double f0);
+};
+
 /// A point's coupling to the nodes of one staggered velocity grid (up to 4 x 4 nodes).
 struct GridCoupling {
   static constexpr int kMaxNodes = 16;
@@ -96,7 +113,8 @@ class FdmSimulation final : public Simulation {
   /// outlive the simulation.
   FdmSimulation(const FdmModel& model, std::vector<PointSource> sources,
                 std::vector<Receiver> receivers, const TimeSettings& time,
-                AbsorbingSides absorbing = {}, SpongeProfile sponge = {});
+                AbsorbingSides absorbing = {}, SpongeProfile sponge = {},
+                CpmlProfile cpml = {});
 
   void step() override;
   EnergyRecord energy() override;
@@ -111,6 +129,8 @@ class FdmSimulation final : public Simulation {
   const Grid& grid() const { return model_.grid; }
   /// Number of velocity nodes damped by the sponge.
   std::size_t sponge_nodes() const;
+  /// Number of velocity nodes inside the C-PML (0 without it).
+  std::size_t cpml_nodes() const { return cpml_nodes_; }
 
   /// Restarts at t = 0 from rest (u = 0, sigma = 0) with the velocity field v(x, y) sampled at
   /// the velocity nodes (free-vibration tests); the work and sponge counters restart at 0.
@@ -158,15 +178,20 @@ class FdmSimulation final : public Simulation {
   void set_source_values(double t);
   /// sum over force sources of F(t) . v(x_src) with the given vx, vy arrays.
   double source_power(double t, const double* vx, const double* vy) const;
-  template <int O>
+  template <int O, bool kPml>
   void update_stress();
   template <int O>
   void update_velocity(double* loss_rows_x, double* loss_rows_y, double* work_rows_x,
                        double* work_rows_y);
-  template <int O>
+  /// C-PML use of the accelerations: none, update the memory variables (once per step, in the
+  /// velocity update), or read them (synchronised velocities for outputs).
+  enum class Pml { none, update, read };
+  template <int O, Pml P>
   void accel_row_vx(int j, double* acc) const;  ///< b D^T sigma on row j of the vx grid
-  template <int O>
+  template <int O, Pml P>
   void accel_row_vy(int j, double* acc) const;
+  template <int O>
+  void accel_rows(bool vx_grid, int j, double* acc, bool update_psi) const;
   double source_acc(const GridSources& gs, int i, int j) const;
   template <int O>
   double sync_node(bool x, int i, int j) const;
@@ -189,6 +214,16 @@ class FdmSimulation final : public Simulation {
   std::vector<PointGridCoupling> source_coupling_, receiver_coupling_;
   AbsorbingSides absorbing_;
   SpongeProfile sponge_;
+  CpmlProfile cpml_;
+  // C-PML coefficients per grid position (a = 0, b = 1 outside the layer): x at integer
+  // (normal-node) and half-integer (vx-node) positions, y likewise.
+  std::vector<double> pax_i_, pbx_i_, pax_h_, pbx_h_, pay_i_, pby_i_, pay_h_, pby_h_;
+  // C-PML memory variables psi of each derivative, named field_direction; the velocity
+  // update's acceleration pass (a const member, also used read-only for outputs) updates the
+  // stress-derivative ones.
+  Array2 psi_vx_x_, psi_vy_y_, psi_vx_y_, psi_vy_x_;
+  mutable Array2 psi_sxx_x_, psi_sxy_y_, psi_sxy_x_, psi_syy_y_;
+  std::size_t cpml_nodes_ = 0;
 
   int nx_ = 0, ny_ = 0;
   double h_ = 0.0;

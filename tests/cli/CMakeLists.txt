@@ -166,6 +166,11 @@ cli_test(grid_file_missing ${EXPECT} 2 "material.0.grid: '.*nope.txt' does not e
          -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gridded/basin.toml --set material.0.grid=nope.txt)
 cli_test(grid_exact_refuses ${EXPECT} 2 "material.0.grid: the exact solution is for a homogeneous medium"
          -- ${HPMSEIS} exact ${PROJECT_SOURCE_DIR}/samples/gridded/basin.toml --out ${WORK}/grid_exact)
+# FDM C-PML: one error for an unknown absorber; a run says what it absorbs with and that the
+# energy balance is not checked.
+cli_test(fdm_unknown_absorber ${EXPECT} 2 "fdm.absorber: 'pml': use \"sponge\" .* or \"cpml\""
+         -- ${HPMSEIS} run ${SCENES}/small.toml --method fdm --set fdm.absorber=pml)
+cli_test(fdm_cpml_run sh -c "rm -rf ${WORK}/fdm_cpml && ${HPMSEIS} run ${SCENES}/small.toml --method fdm --out ${WORK}/fdm_cpml -q --set fdm.absorber=cpml --set 'boundary.absorbing=[\"left\", \"right\", \"bottom\"]' --set boundary.width=30 && grep -q 'C-PML        30 m wide' ${WORK}/fdm_cpml/run.log && grep -q 'balance not checked: the C-PML' ${WORK}/fdm_cpml/run.log && grep -q '\"energy_drift\": null' ${WORK}/fdm_cpml/summary.json")
 cli_test(unknown_surface_mode ${EXPECT} 2 "particles.surface: 'smooth': use \"staircase\" .*\"fitted\" .*\"conforming\""
          --absent ${WORK}/p_surf -- ${HPMSEIS} particlize ${SCENES}/profile.toml --out ${WORK}/p_surf --set particles.surface=smooth)
 cli_test(receiver_not_above_surface ${EXPECT} 2 "receiver.0.position: on_surface = true, but no free surface lies above x = 500 m"
