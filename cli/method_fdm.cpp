@@ -60,8 +60,9 @@ MethodSetup setup_fdm(const Scene& scene, Discretisation& disc) {
   const auto nxn = static_cast<std::size_t>(model->grid.nx) + 1;
   const auto nyn = static_cast<std::size_t>(model->grid.ny) + 1;
   const double n_nodes = static_cast<double>(nxn) * static_cast<double>(nyn);
-  // sxx, syy, sxy, vx, vy, ux, uy, buoyancies and moduli: about 14 doubles per node.
-  const double need = n_nodes * 14.0 * sizeof(double);
+  // sxx, syy, sxy, vx, vy, ux, uy, buoyancies and moduli: about 14 doubles per node; the
+  // C-PML's memory variables 8 more.
+  const double need = n_nodes * (scene.fdm_cpml ? 22.0 : 14.0) * sizeof(double);
   const double avail = available_memory_bytes();
   if (avail > 0.0 && need > 0.9 * avail)
     throw InputError(strprintf(
