@@ -143,7 +143,7 @@ MethodSetup setup_fdm(const Scene& scene, Discretisation& disc) {
     if (cpml.enabled())
       s.banner.push_back(strprintf(
           "  C-PML        %s m wide along the absorbing sides (Komatitsch & Martin 2007, kappa 1): "
-          "d0 %.4g 1/s (quadratic, R = 1e-4), alpha_max %.4g 1/s (pi f0); %zu velocity nodes "
+          "d0 %.4g 1/s (quadratic, R = 1e-6), alpha_max %.4g 1/s (pi f0); %zu velocity nodes "
           "(%.1f %%)",
           num(cpml.width).c_str(), cpml.d0, cpml.alpha_max, n_layer, 100.0 * share));
     else

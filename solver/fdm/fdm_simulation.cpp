@@ -41,7 +41,7 @@ int weights_1d(double s, int n, int order, int* k0, double w[4]) {
 }  // namespace
 
 CpmlProfile CpmlProfile::for_layer(double width, double vp, double f0) {
-  constexpr double kReflection = 1e-4;  // R of the quadratic profile at normal incidence
+  constexpr double kReflection = 1e-6;  // R of the quadratic profile at normal incidence
   return {width, 3.0 * vp * std::log(1.0 / kReflection) / (2.0 * width), M_PI * f0};
 }
 

@@ -75,7 +75,7 @@ namespace hpmseis::solver::fdm {
 /// absorbing sides, in place of the sponge. Within the layer every spatial derivative d/dx_k
 /// of the velocity-stress system becomes d/dx_k + psi_k, with the memory variable
 ///   psi^n = b psi^{n-1} + a (d/dx_k)^n,  b = exp(-(d + alpha) dt),  a = d (b - 1) / (d + alpha),
-/// d(s) = d0 (s/L)^2 at depth s into a layer of width L, d0 = 3 vp ln(1/R) / (2 L) (R = 1e-4),
+/// d(s) = d0 (s/L)^2 at depth s into a layer of width L, d0 = 3 vp ln(1/R) / (2 L) (R = 1e-6),
 /// and the frequency shift alpha = alpha_max (1 - s/L), alpha_max = pi f0 (the CFS term that
 /// absorbs grazing and low-frequency waves). Eight memory arrays, non-zero only in the layer.
 /// The layer's outer edge is rigid (v = 0 on its boundary lines): a free edge there was unstable.

@@ -29,13 +29,14 @@ class CollectTraces : public solver::Observer {
   std::vector<VelocityTrace> traces;
 };
 
-/// Runs `scene_text` (saved as <scratch>/<name>/scene.toml) with method "hpm", "fdm" or "fem";
-/// returns the receivers' traces and, if asked, the parsed scene.
+/// Runs `scene_text` (saved as <scratch>/<name>/scene.toml, with --set style `sets`) with
+/// method "hpm", "fdm" or "fem"; returns the receivers' traces and, if asked, the parsed scene.
 inline std::vector<VelocityTrace> run_scene_text(const std::string& method, const std::string& name,
                                                  const std::string& scene_text,
-                                                 app::Scene* parsed = nullptr) {
+                                                 app::Scene* parsed = nullptr,
+                                                 const std::vector<std::string>& sets = {}) {
   const std::string path = write_temp_file(name + "_" + method, "scene.toml", scene_text);
-  const app::Scene scene = app::load_scene(path, {});
+  const app::Scene scene = app::load_scene(path, sets);
   app::Discretisation disc = app::place_points(scene);
   app::MethodSetup setup = method == "hpm"   ? app::setup_hpm(scene, disc)
                            : method == "fem" ? app::setup_fem(scene, disc)

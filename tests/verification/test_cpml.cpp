@@ -1,6 +1,6 @@
-// The FDM's convolutional PML against its sponge: the same box sides, sources and receivers as
-// test_sponge.cpp (normal and 45-degree incidence, a 50 Hz force, a layer one dominant P
-// wavelength wide), the reflection measured against a run in a box twice as wide.
+// The FDM's convolutional PML against its sponge, on the scenes of test_sponge.cpp (normal and
+// 45-degree incidence, a 50 Hz force, a layer one dominant P wavelength wide; the reflection
+// measured against a run in a box twice as wide), and a long run with free-surface corners.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,35 +9,12 @@
 #include <string>
 
 #include "tests/support/scene_run.hpp"
+#include "tests/verification/absorber_scenes.hpp"
 
 using namespace hpmseis;
 using hpmseis::testing::VelocityTrace;
 
 namespace {
-
-std::string scene(double xmax, double ymin, const std::string& absorbing, const std::string& absorber,
-                  double duration, const std::string& source, const std::string& receivers) {
-  return R"(
-[domain]
-type = "box"
-xmin = 0.0
-xmax = )" + std::to_string(xmax) + R"(
-ymin = )" + std::to_string(ymin) + R"(
-ymax = 0.0
-[boundary]
-absorbing = )" + absorbing + R"(
-[[material]]
-vp = 4000.0
-vs = 2310.0
-rho = 2700.0
-[particles]
-spacing = 1.0
-[fdm]
-order = 4
-absorber = ")" + absorber + R"("
-[time]
-duration = )" + std::to_string(duration) + "\n" + source + receivers;
-}
 
 /// max |a - b| over the run / the incident peak of b (before `incident_end` s), per receiver.
 std::vector<double> reflection(const std::vector<VelocityTrace>& a, const std::vector<VelocityTrace>& b,
@@ -54,76 +31,54 @@ std::vector<double> reflection(const std::vector<VelocityTrace>& a, const std::v
   return out;
 }
 
-const char* kSourceNormal = R"(
-[[source]]
-position = [300.0, -100.0]
-direction = [1.0, 0.0]
-amplitude = 1.0e6
-f0 = 50.0
-)";
-const char* kReceiversNormal = R"(
-[[receiver]]
-name = "R"
-position = [500.0, -100.0]
-[[receiver]]
-name = "R45"
-position = [500.0, -50.0]
-)";
-const char* kSource45 = R"(
-[[source]]
-position = [570.0, -500.0]
-direction = [0.7071067811865476, 0.7071067811865476]
-amplitude = 1.0e6
-f0 = 50.0
-)";
-const char* kReceiver45 = R"(
-[[receiver]]
-name = "R45"
-position = [570.0, -200.0]
-)";
+/// The FDM-4 traces of `scene` with the right side absorbing by `absorber` ("" = a box twice
+/// as wide with free sides, the reference).
+std::vector<VelocityTrace> run_fdm(const char* scene, const std::string& name, const std::string& absorber) {
+  std::vector<std::string> sets = {"fdm.order=4"};
+  if (absorber.empty()) {
+    sets.push_back("domain.xmax=1600");
+  } else {
+    sets.push_back("boundary.absorbing=[\"right\"]");
+    sets.push_back("fdm.absorber=\"" + absorber + "\"");
+  }
+  return hpmseis::testing::run_scene_text("fdm", name, scene, nullptr, sets);
+}
 
 }  // namespace
 
 TEST(Cpml, FdmCpmlOfOneWavelengthReflectsBelowOnePercentAtNormalAnd45Degrees) {
-  using hpmseis::testing::run_scene_text;
+  using hpmseis::testing::kScene;
+  using hpmseis::testing::kScene45;
   // Normal incidence: an 800 m x 200 m box, the right side absorbing (layer 720-800 m).
-  const auto ref = run_scene_text("fdm", "cpml_ref", scene(1600, -200, "[]", "sponge", 0.45, kSourceNormal, kReceiversNormal));
-  const auto cpml = run_scene_text("fdm", "cpml_n", scene(800, -200, "[\"right\"]", "cpml", 0.45, kSourceNormal, kReceiversNormal));
-  const auto sponge = run_scene_text("fdm", "sponge_n", scene(800, -200, "[\"right\"]", "sponge", 0.45, kSourceNormal, kReceiversNormal));
-  const auto r_cpml = reflection(cpml, ref, 0.16), r_sponge = reflection(sponge, ref, 0.16);
+  const auto ref = run_fdm(kScene, "cpml_ref", "");
+  const auto r_cpml = reflection(run_fdm(kScene, "cpml_n", "cpml"), ref, 0.16);
+  const auto r_sponge = reflection(run_fdm(kScene, "sponge_n", "sponge"), ref, 0.16);
   for (std::size_t r = 0; r < r_cpml.size(); ++r) {
     std::printf("normal, receiver %zu: reflected / incident peak %.5f (C-PML), %.5f (sponge)\n", r,
                 r_cpml[r], r_sponge[r]);
+    // Measured 0.003 / 0.002 % (sponge 2.34 / 2.62 %).
     EXPECT_LT(r_cpml[r], 0.01);
     EXPECT_LT(r_cpml[r], 0.5 * r_sponge[r]);
   }
   // 45 degrees: a 700 m deep box, the reflection off the right side's layer (inner edge 720 m).
-  const auto ref45 = run_scene_text("fdm", "cpml_ref45", scene(1600, -700, "[]", "sponge", 0.3, kSource45, kReceiver45));
-  const auto cpml45 = run_scene_text("fdm", "cpml_45", scene(800, -700, "[\"right\"]", "cpml", 0.3, kSource45, kReceiver45));
-  const auto sponge45 = run_scene_text("fdm", "sponge_45", scene(800, -700, "[\"right\"]", "sponge", 0.3, kSource45, kReceiver45));
-  const double c45 = reflection(cpml45, ref45, 0.2)[0], s45 = reflection(sponge45, ref45, 0.2)[0];
+  const auto ref45 = run_fdm(kScene45, "cpml_ref45", "");
+  const double c45 = reflection(run_fdm(kScene45, "cpml_45", "cpml"), ref45, 0.2)[0];
+  const double s45 = reflection(run_fdm(kScene45, "sponge_45", "sponge"), ref45, 0.2)[0];
   std::printf("45 degrees: reflected / incident peak %.5f (C-PML), %.5f (sponge)\n", c45, s45);
+  // Measured 0.010 % (sponge 4.89 %).
   EXPECT_LT(c45, 0.01);
   EXPECT_LT(c45, 0.5 * s45);
 }
 
 TEST(Cpml, LongRunWithFreeSurfaceCornersStaysStable) {
-  // A vertical force on the free top of an 800 m x 400 m box, C-PML on the other three sides,
-  // 5 s (about 20000 steps at h = 2 m): everything leaves through the layer and the energy must
-  // stay down. (With a free outer edge of the layer it grew back to blow-up within 1.2 s.)
-  const std::string text = scene(800, -400, "[\"left\", \"right\", \"bottom\"]", "cpml", 5.0, R"(
-[[source]]
-position = [400.0, -0.5]
-direction = [0.0, -1.0]
-amplitude = 1.0e6
-f0 = 50.0
-)", R"(
-[[receiver]]
-name = "surface"
-position = [520.0, 0.0]
-)");
-  const std::string path = hpmseis::testing::write_temp_file("cpml_long", "scene.toml", text);
-  const app::Scene s = app::load_scene(path, {"particles.spacing=2", "output.energy_interval=0.01"});
+  // The sponge tests' corner scene (a vertical force on the free top of an 800 m x 400 m box,
+  // the other three sides absorbing) with the C-PML, 5 s (about 20000 steps at h = 2 m):
+  // everything leaves through the layer and the energy must stay down. (With a free outer edge
+  // of the layer it grew back to blow-up within 1.2 s.)
+  const std::string path =
+      hpmseis::testing::write_temp_file("cpml_long", "scene.toml", hpmseis::testing::kSceneCorner);
+  const app::Scene s = app::load_scene(path, {"fdm.absorber=\"cpml\"", "time.duration=5",
+                                              "particles.spacing=2", "output.energy_interval=0.01"});
   app::Discretisation disc = app::place_points(s);
   app::MethodSetup setup = app::setup_fdm(s, disc);
   struct Energies : solver::Observer {
@@ -141,7 +96,7 @@ position = [520.0, 0.0]
   }
   std::printf("C-PML long run: energy at 1 s %.3e of its peak, largest after 1 s %.3e, at 5 s %.3e\n",
               at_1s / peak, late_max / peak, observer.records.back().total() / peak);
-  // Measured 1.6e-12 at 1 s and 5.9e-13 at 5 s.
+  // Measured 1.5e-12 at 1 s and 6.0e-13 at 5 s.
   EXPECT_LT(late_max, 1e-9 * peak);
   EXPECT_GT(observer.records.back().time, 4.99);
 }
