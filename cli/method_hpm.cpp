@@ -144,10 +144,33 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   s.model = model;
   s.wall.emplace_back("neighbours_and_model", seconds_since(t0));
   t0 = clock_type::now();
-  const solver::Sponge sponge = make_sponge(scene, disc);
+  solver::Sponge sponge = make_sponge(scene, disc);
+  solver::HpmPmlProfile pml;
+  if (scene.hpm_cpml && !sponge.node.empty()) {
+    if (scene.domain_type != "box")
+      throw InputError(scene.where("hpm.absorber") + ": hpm.absorber = \"cpml\" is implemented "
+                       "for box domains only; use the sponge");
+    double vp_max = 0.0, f0_min = INFINITY;
+    for (const auto& mt : scene.materials) vp_max = std::max(vp_max, mt.vp);
+    for (const auto& src : scene.sources) f0_min = std::min(f0_min, src.wavelet.f0);
+    pml.width = sponge.width;
+    pml.d0 = 3.0 * vp_max * std::log(1e6) / (2.0 * pml.width);
+    pml.alpha_max = M_PI * f0_min;
+    for (const auto& side : scene.box.absorbing_sides) {
+      pml.left = pml.left || side == "left";
+      pml.right = pml.right || side == "right";
+      pml.bottom = pml.bottom || side == "bottom";
+      pml.top = pml.top || side == "top";
+    }
+    pml.xmin = disc.domain.xmin;
+    pml.xmax = disc.domain.xmax;
+    pml.ymin = disc.domain.ymin;
+    pml.ymax = disc.domain.ymax;
+    sponge = solver::Sponge{};
+  }
   auto sim = with_time_keys(scene, [&] {
     return std::make_unique<solver::HpmSimulation>(*model, disc.sources, disc.receivers,
-                                                   scene.time, sponge);
+                                                   scene.time, sponge, pml);
   });
   s.wall.emplace_back("stability_estimate", seconds_since(t0));
   if (scene.initial_wave) apply_initial_wave(scene, disc, *model, *sim, s);
@@ -210,6 +233,19 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
                                  sim->source_couplings()[k].particles.size()));
   }
   describe_sponge(sim->sponge(), p.size(), "particles", s);
+  if (pml.enabled()) {
+    s.banner.push_back(strprintf(
+        "  C-PML        %s m wide along the absorbing sides (experimental particle PML, hpm.md 8: "
+        "the MLS gradient and the force stretched as in the FDM C-PML; d0 %.4g 1/s, alpha_max "
+        "%.4g 1/s, rigid outer edge); %zu particles (%.1f %%), no active region",
+        num(pml.width).c_str(), pml.d0, pml.alpha_max, sim->pml_particles(),
+        100.0 * static_cast<double>(sim->pml_particles()) / static_cast<double>(p.size())));
+    s.summary["cpml"] = postproc::Json::object();
+    s.summary["cpml"]["width"] = pml.width;
+    s.summary["cpml"]["d0"] = pml.d0;
+    s.summary["cpml"]["alpha_max"] = pml.alpha_max;
+    s.summary["cpml"]["n_particles"] = sim->pml_particles();
+  }
   if (!sim->sponge().node.empty()) {
     // The sponge damps whatever it covers: say so when that is a source or a receiver.
     std::vector<char> in(p.size(), 0);

@@ -577,6 +577,12 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       scene.hpm.active_region_margin = *margin;
     }
     scene.hpm.weight = parse_weight(r);
+    if (const auto absorber = r.string("absorber")) {
+      if (*absorber != "sponge" && *absorber != "cpml")
+        r.fail("absorber", "'" + *absorber + "': use \"sponge\" (default) or \"cpml\" "
+                           "(experimental convolutional PML, box domains, small strain)");
+      scene.hpm_cpml = *absorber == "cpml";
+    }
     r.finish();
   }
 

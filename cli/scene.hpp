@@ -39,6 +39,7 @@ struct Scene {
   solver::HpmParameters hpm;
   int fdm_order = 4;              ///< [fdm] order: 2 or 4
   bool fdm_cpml = false;          ///< [fdm] absorber = "cpml" (default "sponge")
+  bool hpm_cpml = false;          ///< [hpm] absorber = "cpml" (experimental; default "sponge")
   double fdm_spacing = 0.0;       ///< [fdm] spacing (m); default particles.spacing
   double fem_element_size = 0.0;  ///< [fem] element_size (m); default particles.spacing
   solver::TimeSettings time;  ///< duration, dt, safety (steps intervals filled by the app)

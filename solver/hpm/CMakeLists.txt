@@ -7,6 +7,7 @@ add_library(hpmseis_hpm
   stability.cpp
   point_coupling.cpp
   active_region.cpp
+  hpm_pml.cpp
   hpm_simulation.cpp)
 target_link_libraries(hpmseis_hpm PUBLIC hpmseis_solver_common hpmseis_particlizer hpmseis_core
                       OpenMP::OpenMP_CXX PRIVATE hpmseis_warnings)

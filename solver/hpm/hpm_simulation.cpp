@@ -12,7 +12,7 @@ namespace hpmseis::solver {
 
 HpmSimulation::HpmSimulation(const HpmModel& model, std::vector<PointSource> sources,
                              std::vector<Receiver> receivers, const TimeSettings& time,
-                             Sponge sponge)
+                             Sponge sponge, HpmPmlProfile pml)
     : Simulation(time, std::move(receivers), "particle set"), model_(model),
       sources_(std::move(sources)), sponge_(std::move(sponge)) {
   flush_subnormals_to_zero();  // the calling thread (sources, receivers, serial parts)
@@ -38,6 +38,7 @@ HpmSimulation::HpmSimulation(const HpmModel& model, std::vector<PointSource> sou
   // Time step from the stability limit of this particle set.
   info_ = choose_time_step(time, estimate_stability(model_), max_p_velocity(model_),
                            model_.spacing(), what_);
+  if (pml.enabled()) pml_.emplace(model_, pml, info_.dt);
   sponge_factor_.resize(sponge_.gamma.size());
   for (std::size_t k = 0; k < sponge_.gamma.size(); ++k)
     sponge_factor_[k] = std::exp(-sponge_.gamma[k] * info_.dt);
@@ -59,7 +60,7 @@ void HpmSimulation::reset_active_region() {
   active_.reset();
   updated_particle_steps_ = 0.0;
   all_active_from_.reset();
-  if (!model_.parameters().active_region) return;
+  if (!model_.parameters().active_region || pml_) return;  // the C-PML updates every particle
   std::vector<std::size_t> seeds;
   for (const PointCoupling& c : source_coupling_)
     seeds.insert(seeds.end(), c.particles.begin(), c.particles.end());
@@ -94,7 +95,8 @@ std::optional<double> HpmSimulation::updated_fraction() const {
 
 std::size_t HpmSimulation::memory_bytes() const {
   return 6 * sizeof(double) * ux_.size() + scratch_.memory_bytes() +
-         (sizeof(std::int32_t) + 2 * sizeof(double)) * sponge_.node.size();
+         (sizeof(std::int32_t) + 2 * sizeof(double)) * sponge_.node.size() +
+         (pml_ ? pml_->memory_bytes() : 0);
 }
 
 void HpmSimulation::set_initial_velocity(const std::vector<double>& vx,
@@ -115,6 +117,7 @@ void HpmSimulation::set_initial_state(const std::vector<double>& ux, const std::
   step_ = 0;
   source_work_ = 0.0;
   sponge_loss_ = 0.0;
+  if (pml_) pml_->reset();
   compute_acceleration(0.0);
   reset_active_region();
 }
@@ -183,6 +186,7 @@ void HpmSimulation::step() {
       }
     }
   }
+  if (pml_) pml_->clamp_edge(ux, uy, vx, vy);
   source_work_ += 0.5 * half_dt * (p_before + source_power(t_open));
   ++step_;
   const double t = time();
@@ -191,6 +195,7 @@ void HpmSimulation::step() {
   internal_acceleration(model_, ux, uy, ax_.data(), ay_.data(), vx, vy, half_dt, scratch_,
                         Strain::model, active);
   apply_sources(t, true);
+  if (pml_) pml_->correct(ux, uy, ax_.data(), ay_.data(), vx, vy, half_dt);
   source_work_ += 0.5 * half_dt * (p_half + source_power(t));
   if (!sponge_.node.empty()) apply_sponge();
   if (active_) {
@@ -227,6 +232,7 @@ EnergyRecord HpmSimulation::energy() {
   e.artificial = se.artificial;
   e.source_work = source_work_;
   e.sponge_loss = sponge_loss_;
+  e.balance_exact = !pml_;
   return e;
 }
 

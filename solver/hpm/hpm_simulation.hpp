@@ -13,6 +13,7 @@
 #include "solver/hpm/active_region.hpp"
 #include "solver/hpm/hpm_kernel.hpp"
 #include "solver/hpm/hpm_model.hpp"
+#include "solver/hpm/hpm_pml.hpp"
 #include "solver/hpm/point_coupling.hpp"
 #include "solver/hpm/stability.hpp"
 #include "solver/common/point_sources.hpp"
@@ -26,7 +27,9 @@ class HpmSimulation final : public Simulation {
   /// Throws InputError for a user dt above the stability limit or points outside the solid.
   HpmSimulation(const HpmModel& model, std::vector<PointSource> sources,
                 std::vector<Receiver> receivers, const TimeSettings& time,
-                Sponge sponge = Sponge{});
+                Sponge sponge = Sponge{}, HpmPmlProfile pml = {});
+  /// Particles inside the C-PML (0 without it).
+  std::size_t pml_particles() const { return pml_ ? pml_->n_layer() : 0; }
 
   const std::vector<PointCoupling>& receiver_couplings() const { return receiver_coupling_; }
   const std::vector<PointCoupling>& source_couplings() const { return source_coupling_; }
@@ -70,6 +73,7 @@ class HpmSimulation final : public Simulation {
   mutable std::vector<double> div_, curl_;  ///< snapshots with the P/S split
   HpmScratch scratch_;
   double source_work_ = 0.0, sponge_loss_ = 0.0;
+  std::optional<HpmPml> pml_;              ///< the C-PML, if asked (no sponge then)
   std::optional<ActiveRegion> active_;     ///< null: update every particle every step
   double updated_particle_steps_ = 0.0;
   std::optional<double> all_active_from_;

@@ -31,17 +31,21 @@ std::vector<double> reflection(const std::vector<VelocityTrace>& a, const std::v
   return out;
 }
 
-/// The FDM-4 traces of `scene` with the right side absorbing by `absorber` ("" = a box twice
-/// as wide with free sides, the reference).
-std::vector<VelocityTrace> run_fdm(const char* scene, const std::string& name, const std::string& absorber) {
+/// The traces of `scene` by `method` ("fdm": 4th order) with the right side absorbing by
+/// `absorber` ("" = a box twice as wide with free sides, the reference).
+std::vector<VelocityTrace> run_with(const std::string& method, const char* scene,
+                                    const std::string& name, const std::string& absorber) {
   std::vector<std::string> sets = {"fdm.order=4"};
   if (absorber.empty()) {
     sets.push_back("domain.xmax=1600");
   } else {
     sets.push_back("boundary.absorbing=[\"right\"]");
-    sets.push_back("fdm.absorber=\"" + absorber + "\"");
+    sets.push_back(method + ".absorber=\"" + absorber + "\"");
   }
-  return hpmseis::testing::run_scene_text("fdm", name, scene, nullptr, sets);
+  return hpmseis::testing::run_scene_text(method, name, scene, nullptr, sets);
+}
+std::vector<VelocityTrace> run_fdm(const char* scene, const std::string& name, const std::string& absorber) {
+  return run_with("fdm", scene, name, absorber);
 }
 
 }  // namespace
@@ -99,4 +103,48 @@ TEST(Cpml, LongRunWithFreeSurfaceCornersStaysStable) {
   // Measured 1.5e-12 at 1 s and 6.0e-13 at 5 s.
   EXPECT_LT(late_max, 1e-9 * peak);
   EXPECT_GT(observer.records.back().time, 4.99);
+}
+
+TEST(Cpml, HpmCpmlOfOneWavelengthReflectsBelowOnePercentAtNormalAnd45Degrees) {
+  using hpmseis::testing::kScene;
+  using hpmseis::testing::kScene45;
+  // The experimental particle PML (solver/hpm/hpm_pml.hpp) on the sponge tests' scenes; the
+  // sponge's figures are in test_sponge.cpp (2.34 / 2.61 / 4.85 %).
+  const auto ref = run_with("hpm", kScene, "hpml_ref", "");
+  const auto r_pml = reflection(run_with("hpm", kScene, "hpml_n", "cpml"), ref, 0.16);
+  for (std::size_t r = 0; r < r_pml.size(); ++r) {
+    std::printf("HPM normal, receiver %zu: reflected / incident peak %.5f (C-PML)\n", r, r_pml[r]);
+    EXPECT_LT(r_pml[r], 0.002);  // measured 0.0062 / 0.0085 %
+  }
+  const auto ref45 = run_with("hpm", kScene45, "hpml_ref45", "");
+  const double c45 = reflection(run_with("hpm", kScene45, "hpml_45", "cpml"), ref45, 0.2)[0];
+  std::printf("HPM 45 degrees: reflected / incident peak %.5f (C-PML)\n", c45);
+  EXPECT_LT(c45, 0.002);  // measured 0.0046 %
+}
+
+TEST(Cpml, HpmLongRunWithFreeSurfaceCornersDecays) {
+  // The corner scene with the particle PML, 3 s at h = 2 m (about 12000 steps).
+  const std::string path =
+      hpmseis::testing::write_temp_file("hpml_long", "scene.toml", hpmseis::testing::kSceneCorner);
+  const app::Scene s = app::load_scene(path, {"hpm.absorber=\"cpml\"", "time.duration=3",
+                                              "particles.spacing=2", "output.energy_interval=0.01"});
+  app::Discretisation disc = app::place_points(s);
+  app::MethodSetup setup = app::setup_hpm(s, disc);
+  struct Energies : solver::Observer {
+    std::vector<solver::EnergyRecord> records;
+    void samples(double, const std::vector<solver::ReceiverSample>&) override {}
+    void energy(const solver::EnergyRecord& e) override { records.push_back(e); }
+  } observer;
+  setup.sim->run(observer);
+  double peak = 0.0, late_max = 0.0;
+  for (const auto& e : observer.records) {
+    peak = std::max(peak, e.total());
+    if (e.time > 1.5) late_max = std::max(late_max, e.total());
+    EXPECT_FALSE(e.balance_exact);
+  }
+  std::printf("HPM C-PML long run: largest energy after 1.5 s %.3e of its peak, at 3 s %.3e\n",
+              late_max / peak, observer.records.back().total() / peak);
+  // Measured 4.0e-8 after 1.5 s and 6.0e-9 at 3 s; a 10 s run decays to 2.9e-11.
+  EXPECT_LT(late_max, 1e-6 * peak);
+  EXPECT_GT(observer.records.back().time, 2.99);
 }
