@@ -147,16 +147,19 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   solver::Sponge sponge = make_sponge(scene, disc);
   solver::HpmPmlProfile pml;
   if (scene.hpm_cpml && !sponge.node.empty()) {
-    if (scene.domain_type != "box")
-      throw InputError(scene.where("hpm.absorber") + ": hpm.absorber = \"cpml\" is implemented "
-                       "for box domains only; use the sponge");
+    if (scene.domain_type == "gmsh")
+      throw InputError(scene.where("hpm.absorber") + ": hpm.absorber = \"cpml\" needs straight "
+                       "absorbing sides along x and y (box and profile domains); a gmsh model's "
+                       "absorbing curves get the sponge (remove hpm.absorber)");
     double vp_max = 0.0, f0_min = INFINITY;
     for (const auto& mt : scene.materials) vp_max = std::max(vp_max, mt.vp);
     for (const auto& src : scene.sources) f0_min = std::min(f0_min, src.wavelet.f0);
     pml.width = sponge.width;
     pml.d0 = 3.0 * vp_max * std::log(1e6) / (2.0 * pml.width);
     pml.alpha_max = M_PI * f0_min;
-    for (const auto& side : scene.box.absorbing_sides) {
+    const std::vector<std::string>& sides =
+        scene.domain_type == "box" ? scene.box.absorbing_sides : scene.profile.absorbing;
+    for (const auto& side : sides) {
       pml.left = pml.left || side == "left";
       pml.right = pml.right || side == "right";
       pml.bottom = pml.bottom || side == "bottom";

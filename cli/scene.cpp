@@ -580,7 +580,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     if (const auto absorber = r.string("absorber")) {
       if (*absorber != "sponge" && *absorber != "cpml")
         r.fail("absorber", "'" + *absorber + "': use \"sponge\" (default) or \"cpml\" "
-                           "(experimental convolutional PML, box domains, small strain)");
+                           "(experimental convolutional PML; box and profile domains, small strain)");
       scene.hpm_cpml = *absorber == "cpml";
     }
     r.finish();

@@ -155,8 +155,8 @@ void HpmPml::correct(const double* ux, const double* uy, double* ax, double* ay,
     stress(ht, s_pml_[0][k], s_pml_[1][k], s_pml_[2][k]);
   }
   // Force parts f_j,a^(c) = sum_i V sigma_i,ac (delta_ij sum_k g_ik,c - g_ij,c) over the
-  // stresses of Q, gathered per receiving particle j of P (neighbourhoods are symmetric:
-  // the i with j in N(i) are the neighbours of j, and g_ij is found in i's list).
+  // stresses of Q, gathered per receiving particle j of P from the precomputed pairs
+  // (neighbourhoods are symmetric: the i with j in N(i) are the neighbours of j).
 #pragma omp parallel for schedule(static)
   for (std::size_t kj = 0; kj < nq; ++kj) {
     if (!in_p_[kj]) continue;

@@ -8,7 +8,8 @@
 // correction f_pml - f_plain is added to the kernel's acceleration (artificial force
 // unchanged), for the particles of the layer and their neighbours; outside, nothing changes.
 // Small strain only; the layer's outer edge is rigid (v = u = 0 at the particles within h of
-// an absorbing side). Box and profile domains (the layer along x = xmin, xmax, y = ymin, ymax).
+// an absorbing side). Box and profile domains (the layer along x = xmin, xmax, y = ymin, ymax;
+// a profile's free surface is its top).
 #include <cstddef>
 #include <cstdint>
 #include <vector>
