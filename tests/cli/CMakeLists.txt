@@ -171,6 +171,12 @@ cli_test(grid_exact_refuses ${EXPECT} 2 "material.0.grid: the exact solution is 
 cli_test(fdm_unknown_absorber ${EXPECT} 2 "fdm.absorber: 'pml': use \"sponge\" .* or \"cpml\""
          -- ${HPMSEIS} run ${SCENES}/small.toml --method fdm --set fdm.absorber=pml)
 cli_test(fdm_cpml_run sh -c "rm -rf ${WORK}/fdm_cpml && ${HPMSEIS} run ${SCENES}/small.toml --method fdm --out ${WORK}/fdm_cpml -q --set fdm.absorber=cpml --set 'boundary.absorbing=[\"left\", \"right\", \"bottom\"]' --set boundary.width=30 && grep -q 'C-PML        30 m wide' ${WORK}/fdm_cpml/run.log && grep -q 'balance not checked: the C-PML' ${WORK}/fdm_cpml/run.log && grep -q '\"energy_drift\": null' ${WORK}/fdm_cpml/summary.json")
+# HPM C-PML (experimental): one error for a gmsh model, the banner of a run.
+cli_test(hpm_cpml_refuses_gmsh ${EXPECT} 2 "hpm.absorber = \"cpml\" needs straight absorbing sides"
+         -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --set hpm.absorber=cpml)
+cli_test(hpm_unknown_absorber ${EXPECT} 2 "hpm.absorber: 'pml': use \"sponge\" .default. or \"cpml\""
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set hpm.absorber=pml)
+cli_test(hpm_cpml_run sh -c "rm -rf ${WORK}/hpm_cpml && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/hpm_cpml -q --set hpm.absorber=cpml --set 'boundary.absorbing=[\"left\", \"right\", \"bottom\"]' --set boundary.width=30 && grep -q 'C-PML        30 m wide' ${WORK}/hpm_cpml/run.log && grep -q 'balance not checked: the C-PML' ${WORK}/hpm_cpml/run.log")
 cli_test(unknown_surface_mode ${EXPECT} 2 "particles.surface: 'smooth': use \"staircase\" .*\"fitted\" .*\"conforming\""
          --absent ${WORK}/p_surf -- ${HPMSEIS} particlize ${SCENES}/profile.toml --out ${WORK}/p_surf --set particles.surface=smooth)
 cli_test(receiver_not_above_surface ${EXPECT} 2 "receiver.0.position: on_surface = true, but no free surface lies above x = 500 m"
