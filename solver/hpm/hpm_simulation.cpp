@@ -88,7 +88,7 @@ void HpmSimulation::reset_active_region() {
 }
 
 std::optional<double> HpmSimulation::updated_fraction() const {
-  if (!model_.parameters().active_region) return std::nullopt;
+  if (!model_.parameters().active_region || pml_) return std::nullopt;
   const double all = static_cast<double>(step_) * static_cast<double>(ux_.size());
   return all > 0.0 ? updated_particle_steps_ / all : 1.0;
 }
