@@ -165,18 +165,27 @@ MethodSetup setup_fdm(const Scene& scene, Discretisation& disc) {
       if (sides.top) dist = std::min(dist, g.ymax() - p.y);
       return profile.gamma(dist) > 0.0;
     };
+    const char* layer = cpml.enabled() ? "C-PML" : "sponge";
     for (std::size_t k = 0; k < disc.sources.size(); ++k)
       if (damped(disc.sources[k].position))
-        s.warnings.push_back(strprintf("source %zu lies inside the sponge: its waves are damped "
-                                       "at birth; narrow boundary.width or move the source", k));
+        s.warnings.push_back(strprintf("source %zu lies inside the %s: its waves are damped "
+                                       "at birth; narrow boundary.width or move the source", k, layer));
     for (const auto& r : disc.receivers)
       if (damped(r.position))
-        s.warnings.push_back("receiver '" + r.name + "' lies inside the sponge: its seismogram "
-                             "is damped");
-    s.summary["sponge"] = postproc::Json::object();
-    s.summary["sponge"]["width"] = profile.width;
-    s.summary["sponge"]["gamma_max"] = profile.gamma_max;
-    s.summary["sponge"]["n_velocity_nodes"] = sim->sponge_nodes();
+        s.warnings.push_back("receiver '" + r.name + "' lies inside the " + layer +
+                             ": its seismogram is damped");
+    if (cpml.enabled()) {
+      s.summary["cpml"] = postproc::Json::object();
+      s.summary["cpml"]["width"] = cpml.width;
+      s.summary["cpml"]["d0"] = cpml.d0;
+      s.summary["cpml"]["alpha_max"] = cpml.alpha_max;
+      s.summary["cpml"]["n_velocity_nodes"] = sim->cpml_nodes();
+    } else {
+      s.summary["sponge"] = postproc::Json::object();
+      s.summary["sponge"]["width"] = profile.width;
+      s.summary["sponge"]["gamma_max"] = profile.gamma_max;
+      s.summary["sponge"]["n_velocity_nodes"] = sim->sponge_nodes();
+    }
   }
   s.summary["n_grid_nodes"] = nxn * nyn;
   s.summary["fdm"] = postproc::Json::object();

@@ -146,6 +146,7 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   t0 = clock_type::now();
   solver::Sponge sponge = make_sponge(scene, disc);
   solver::HpmPmlProfile pml;
+  std::vector<std::int32_t> layer_nodes;  // the C-PML's particles (for the warnings below)
   if (scene.hpm_cpml && !sponge.node.empty()) {
     if (scene.domain_type == "gmsh")
       throw InputError(scene.where("hpm.absorber") + ": hpm.absorber = \"cpml\" needs straight "
@@ -154,6 +155,10 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
     double vp_max = 0.0, f0_min = INFINITY;
     for (const auto& mt : scene.materials) vp_max = std::max(vp_max, mt.vp);
     for (const auto& src : scene.sources) f0_min = std::min(f0_min, src.wavelet.f0);
+    if (scene.initial_wave) f0_min = std::min(f0_min, scene.initial_wave->f0);
+    if (!std::isfinite(f0_min))
+      throw InputError(scene.where("hpm.absorber") + ": hpm.absorber = \"cpml\": no source or "
+                       "initial wave gives the frequency for the PML's alpha = pi f0");
     pml.width = sponge.width;
     pml.d0 = 3.0 * vp_max * std::log(1e6) / (2.0 * pml.width);
     pml.alpha_max = M_PI * f0_min;
@@ -169,6 +174,7 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
     pml.xmax = disc.domain.xmax;
     pml.ymin = disc.domain.ymin;
     pml.ymax = disc.domain.ymax;
+    layer_nodes = sponge.node;
     sponge = solver::Sponge{};
   }
   auto sim = with_time_keys(scene, [&] {
@@ -249,18 +255,20 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
     s.summary["cpml"]["alpha_max"] = pml.alpha_max;
     s.summary["cpml"]["n_particles"] = sim->pml_particles();
   }
-  if (!sim->sponge().node.empty()) {
-    // The sponge damps whatever it covers: say so when that is a source or a receiver.
+  const std::vector<std::int32_t>& layer = pml.enabled() ? layer_nodes : sim->sponge().node;
+  if (!layer.empty()) {
+    // The layer damps whatever it covers: say so when that is a source or a receiver.
+    const char* what = pml.enabled() ? "C-PML" : "sponge";
     std::vector<char> in(p.size(), 0);
-    for (std::int32_t i : sim->sponge().node) in[static_cast<std::size_t>(i)] = 1;
+    for (std::int32_t i : layer) in[static_cast<std::size_t>(i)] = 1;
     for (std::size_t k = 0; k < sim->source_couplings().size(); ++k)
       if (in[sim->source_couplings()[k].nearest])
-        s.warnings.push_back(strprintf("source %zu lies inside the sponge: its waves are damped "
-                                       "at birth; narrow boundary.width or move the source", k));
+        s.warnings.push_back(strprintf("source %zu lies inside the %s: its waves are damped "
+                                       "at birth; narrow boundary.width or move the source", k, what));
     for (std::size_t r = 0; r < sim->receiver_couplings().size(); ++r)
       if (in[sim->receiver_couplings()[r].nearest])
-        s.warnings.push_back(strprintf("receiver '%s' lies inside the sponge: its seismogram is "
-                                       "damped", disc.receivers[r].name.c_str()));
+        s.warnings.push_back(strprintf("receiver '%s' lies inside the %s: its seismogram is "
+                                       "damped", disc.receivers[r].name.c_str(), what));
   }
   if (scene.materials[0].vs == 0.0)
     s.warnings.push_back("vs = 0 (a fluid): E = 0, so the artificial force (a ratio of E) is zero "

@@ -123,7 +123,8 @@ solver::Sponge make_sponge(const Scene& scene, const Discretisation& disc) {
 void check_source_resolution(const Scene& scene, double spacing, const std::string& spacing_key,
                              const std::string& points) {
   double v_min = INFINITY;
-  for (const auto& m : scene.materials) v_min = std::min(v_min, m.vs > 0 ? m.vs : m.vp);
+  for (const auto& m : scene.materials)  // gridded: the grid's smallest speeds
+    v_min = std::min(v_min, m.vs > 0 ? m.vs : (m.grid ? m.grid->vp_min : m.vp));
   for (std::size_t k = 0; k < scene.sources.size(); ++k) {
     const auto& w = scene.sources[k].wavelet;
     const double lambda_min = v_min / w.max_frequency();

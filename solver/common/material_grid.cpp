@@ -112,6 +112,12 @@ MaterialGrid read_material_grid(const std::string& path) {
   if (static_cast<double>(n) > 1e8)
     throw InputError(strprintf("%s: a %d x %d grid is too large (more than 1e8 nodes)",
                                path.c_str(), g.nx, g.ny));
+  if (rows.size() < n)  // before allocating the grid (which node is missing: below)
+    if (static_cast<double>(n) > 4.0 * static_cast<double>(rows.size()) + 1e6)
+      throw InputError(strprintf("%s: %zu rows span a %d x %d grid (x from %s m by %s m, y from %s "
+                                 "m by %s m); give every node of a regular grid once",
+                                 path.c_str(), rows.size(), g.nx, g.ny, num(g.x0).c_str(),
+                                 num(g.dx).c_str(), num(g.y0).c_str(), num(g.dy).c_str()));
   g.vp.assign(n, NAN);
   g.vs.assign(n, NAN);
   g.rho.assign(n, NAN);

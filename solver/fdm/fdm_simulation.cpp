@@ -95,35 +95,39 @@ FdmSimulation::FdmSimulation(const FdmModel& model, std::vector<PointSource> sou
   // values at every node (set-up only).
   bool gridded = false;
   for (const Material& m : model_.materials) gridded = gridded || m.grid;
-  std::vector<Material> node_material;
+  struct NodeMedium {
+    double lambda, mu, rho, vp;  // Pa, Pa, kg/m^3, m/s
+  };
+  auto medium_of = [](const Material& m) { return NodeMedium{m.lambda(), m.mu(), m.rho, m.vp}; };
+  std::vector<NodeMedium> node_medium;  // 32 bytes per node, only with a gridded material
   if (gridded) {
-    node_material.resize(static_cast<std::size_t>(nxn) * static_cast<std::size_t>(ny_ + 1));
+    node_medium.resize(static_cast<std::size_t>(nxn) * static_cast<std::size_t>(ny_ + 1));
     for (int j = 0; j <= ny_; ++j)
       for (int i = 0; i <= nx_; ++i) {
         const std::size_t k = static_cast<std::size_t>(i) + static_cast<std::size_t>(nxn) * static_cast<std::size_t>(j);
-        node_material[k] = model_.materials[static_cast<std::size_t>(model_.material[k])].at(
-            g.x0 + i * h_, g.y0 + j * h_);
+        node_medium[k] = medium_of(model_.materials[static_cast<std::size_t>(model_.material[k])].at(
+            g.x0 + i * h_, g.y0 + j * h_));
       }
   }
-  auto mat = [&](int i, int j) -> const Material& {
+  auto mat = [&](int i, int j) -> NodeMedium {
     const std::size_t k = static_cast<std::size_t>(i) + static_cast<std::size_t>(nxn) * static_cast<std::size_t>(j);
-    return gridded ? node_material[k] : model_.materials[static_cast<std::size_t>(model_.material[k])];
+    return gridded ? node_medium[k] : medium_of(model_.materials[static_cast<std::size_t>(model_.material[k])]);
   };
   double vp_max = 0.0;
   lam_.resize(nx_ + 1, ny_ + 1);
   l2m_.resize(nx_ + 1, ny_ + 1);
   for (int j = 0; j <= ny_; ++j)
     for (int i = 0; i <= nx_; ++i) {
-      const Material& m = mat(i, j);
-      lam_(i, j) = m.lambda();
-      l2m_(i, j) = m.lambda() + 2.0 * m.mu();
+      const NodeMedium m = mat(i, j);
+      lam_(i, j) = m.lambda;
+      l2m_(i, j) = m.lambda + 2.0 * m.mu;
       vp_max = std::max(vp_max, m.vp);
     }
   mu_xy_.resize(nx_, ny_);
   for (int j = 0; j < ny_; ++j)
     for (int i = 0; i < nx_; ++i) {
-      const double m[4] = {mat(i, j).mu(), mat(i + 1, j).mu(), mat(i, j + 1).mu(),
-                           mat(i + 1, j + 1).mu()};
+      const double m[4] = {mat(i, j).mu, mat(i + 1, j).mu, mat(i, j + 1).mu,
+                           mat(i + 1, j + 1).mu};
       const bool any_zero = m[0] == 0.0 || m[1] == 0.0 || m[2] == 0.0 || m[3] == 0.0;
       mu_xy_(i, j) =
           any_zero ? 0.0 : 4.0 / (1.0 / m[0] + 1.0 / m[1] + 1.0 / m[2] + 1.0 / m[3]);
@@ -902,9 +906,10 @@ void FdmSimulation::step() {
     else
       update_velocity<2>(lx, ly, wx, wy);
   }
-  // The C-PML's outer edge is rigid (v = 0 on the boundary lines of its sides), as in
-  // Komatitsch & Martin (2007): with the stress-imaged free edge inside the layer a slowly
-  // growing mode appeared (energy from 1e-12 of its peak back to blow-up within 1.2 s).
+  // The C-PML's outer edge: the velocity nodes on the boundary lines of its sides (the
+  // tangential component; the normal stress stays imaged to 0) are held at 0. With the fully
+  // free (stress-imaged) edge a slowly growing mode appeared (energy from 1e-12 of its peak
+  // back to blow-up within 1.2 s); Komatitsch & Martin (2007) use a rigid edge.
   if (cpml_.enabled()) {
     if (absorbing_.bottom) for (int i = 0; i < nx_; ++i) vx_(i, 0) = 0.0;
     if (absorbing_.top) for (int i = 0; i < nx_; ++i) vx_(i, ny_) = 0.0;

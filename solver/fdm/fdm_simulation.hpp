@@ -78,7 +78,8 @@ namespace hpmseis::solver::fdm {
 /// d(s) = d0 (s/L)^2 at depth s into a layer of width L, d0 = 3 vp ln(1/R) / (2 L) (R = 1e-6),
 /// and the frequency shift alpha = alpha_max (1 - s/L), alpha_max = pi f0 (the CFS term that
 /// absorbs grazing and low-frequency waves). Eight memory arrays, non-zero only in the layer.
-/// The layer's outer edge is rigid (v = 0 on its boundary lines): a free edge there was unstable.
+/// At the layer's outer edge the velocity nodes on the boundary lines (the tangential component)
+/// are held at 0, while the normal stress stays imaged to 0: a free edge there was unstable.
 /// The energy it takes is not counted: EnergyRecord::balance_exact is false.
 struct CpmlProfile {
   double width = 0.0;      ///< L (m); 0 = no C-PML

@@ -99,8 +99,7 @@ HpmPml::HpmPml(const HpmModel& m, const HpmPmlProfile& p, double dt) : model_(m)
   }
   for (auto* v : {&psi_h_[0], &psi_h_[1], &psi_h_[2], &psi_h_[3], &psi_f_[0], &psi_f_[1],
                   &psi_f_[2], &psi_f_[3], &s_plain_[0], &s_plain_[1], &s_plain_[2], &s_pml_[0],
-                  &s_pml_[1], &s_pml_[2], &f_plain_[0], &f_plain_[1], &f_plain_[2], &f_plain_[3],
-                  &f_pml_[0], &f_pml_[1], &f_pml_[2], &f_pml_[3]})
+                  &s_pml_[1], &s_pml_[2]})
     v->assign(nq, 0.0);
 }
 
@@ -111,7 +110,8 @@ void HpmPml::reset() {
 }
 
 std::size_t HpmPml::memory_bytes() const {
-  return q_.size() * (sizeof(std::int32_t) + 1 + 34 * sizeof(double) + 2 * sizeof(std::int64_t)) +
+  // Per q: index, flag, 4 coefficients, 8 memory variables, 6 stresses, 2 CSR offsets.
+  return q_.size() * (sizeof(std::int32_t) + 1 + 18 * sizeof(double) + 2 * sizeof(std::int64_t)) +
          (grad_j_.size() + force_k_.size()) * (sizeof(std::int32_t) + 2 * sizeof(double)) +
          local_.size() * sizeof(std::int32_t) + edge_.size() * sizeof(std::int32_t);
 }

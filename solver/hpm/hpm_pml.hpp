@@ -7,8 +7,8 @@
 // the force's part f_j,a^(c) (its terms with g_c) gains the same filter at particle j. The
 // correction f_pml - f_plain is added to the kernel's acceleration (artificial force
 // unchanged), for the particles of the layer and their neighbours; outside, nothing changes.
-// Small strain only; the layer's outer edge is rigid (v = u = 0 at the particles within h of
-// an absorbing side). Box and profile domains (the layer along x = xmin, xmax, y = ymin, ymax;
+// Small strain only; the layer's outer edge is rigid (v = u = 0 at the particles within 3/4 h
+// of an absorbing side: the outermost lattice row). Box and profile domains (the layer along x = xmin, xmax, y = ymin, ymax;
 // a profile's free surface is its top).
 #include <cstddef>
 #include <cstdint>
@@ -49,7 +49,6 @@ class HpmPml {
   std::vector<double> psi_h_[4];     ///< per q: memory of H_xx, H_xy, H_yx, H_yy
   std::vector<double> psi_f_[4];     ///< per q: memory of f_x^(x), f_x^(y), f_y^(x), f_y^(y)
   std::vector<double> s_plain_[3], s_pml_[3];  ///< per q: V sigma (xx, yy, xy)
-  std::vector<double> f_plain_[4], f_pml_[4];  ///< per q: the force parts
   std::vector<std::int32_t> edge_;   ///< rigid outer edge particles
   // Precomputed pairs (CSR over q): the gradient's neighbours j of each q with g_qj, and for
   // each q in P the stresses it gathers: (local index k, weight x, weight y), its own with

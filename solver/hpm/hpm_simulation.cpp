@@ -126,6 +126,7 @@ void HpmSimulation::compute_acceleration(double t) {
   // Every particle (set-up only): the active region starts from the result.
   internal_acceleration(model_, ux_.data(), uy_.data(), ax_.data(), ay_.data(), nullptr, nullptr,
                         0.0, scratch_);
+  if (pml_) pml_->correct(ux_.data(), uy_.data(), ax_.data(), ay_.data(), nullptr, nullptr, 0.0);
   apply_sources(t, false);
 }
 
