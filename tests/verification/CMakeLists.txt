@@ -33,9 +33,9 @@ add_test(NAME verification.two_layers_three_methods COMMAND test_verification
          --gtest_filter=LayerVerification.*)
 set_tests_properties(verification.two_layers_three_methods PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 900)
-add_test(NAME verification.fdm_cpml_reflection COMMAND test_verification
+add_test(NAME verification.cpml_fdm_hpm COMMAND test_verification
          --gtest_filter=Cpml.*)
-set_tests_properties(verification.fdm_cpml_reflection PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
+set_tests_properties(verification.cpml_fdm_hpm PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 600)
 add_test(NAME verification.gridded_gradient_three_methods COMMAND test_verification
          --gtest_filter=GriddedVerification.*)
