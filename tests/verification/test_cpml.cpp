@@ -48,6 +48,25 @@ std::vector<VelocityTrace> run_fdm(const char* scene, const std::string& name, c
   return run_with("fdm", scene, name, absorber);
 }
 
+/// The energy records (every 0.01 s) of the sponge tests' corner scene run by `method` with its
+/// C-PML, h = 2 m, for `duration` s.
+std::vector<solver::EnergyRecord> corner_energies(const std::string& method, double duration) {
+  const std::string path = hpmseis::testing::write_temp_file(method + "_cpml_long", "scene.toml",
+                                                             hpmseis::testing::kSceneCorner);
+  const app::Scene s = app::load_scene(
+      path, {method + ".absorber=\"cpml\"", "time.duration=" + std::to_string(duration),
+             "particles.spacing=2", "output.energy_interval=0.01"});
+  app::Discretisation disc = app::place_points(s);
+  app::MethodSetup setup = method == "fdm" ? app::setup_fdm(s, disc) : app::setup_hpm(s, disc);
+  struct Energies : solver::Observer {
+    std::vector<solver::EnergyRecord> records;
+    void samples(double, const std::vector<solver::ReceiverSample>&) override {}
+    void energy(const solver::EnergyRecord& e) override { records.push_back(e); }
+  } observer;
+  setup.sim->run(observer);
+  return observer.records;
+}
+
 }  // namespace
 
 TEST(Cpml, FdmCpmlOfOneWavelengthReflectsBelowOnePercentAtNormalAnd45Degrees) {
@@ -79,30 +98,19 @@ TEST(Cpml, LongRunWithFreeSurfaceCornersStaysStable) {
   // the other three sides absorbing) with the C-PML, 5 s (about 20000 steps at h = 2 m):
   // everything leaves through the layer and the energy must stay down. (With a free outer edge
   // of the layer it grew back to blow-up within 1.2 s.)
-  const std::string path =
-      hpmseis::testing::write_temp_file("cpml_long", "scene.toml", hpmseis::testing::kSceneCorner);
-  const app::Scene s = app::load_scene(path, {"fdm.absorber=\"cpml\"", "time.duration=5",
-                                              "particles.spacing=2", "output.energy_interval=0.01"});
-  app::Discretisation disc = app::place_points(s);
-  app::MethodSetup setup = app::setup_fdm(s, disc);
-  struct Energies : solver::Observer {
-    std::vector<solver::EnergyRecord> records;
-    void samples(double, const std::vector<solver::ReceiverSample>&) override {}
-    void energy(const solver::EnergyRecord& e) override { records.push_back(e); }
-  } observer;
-  setup.sim->run(observer);
+  const std::vector<solver::EnergyRecord> records = corner_energies("fdm", 5.0);
   double peak = 0.0, late_max = 0.0, at_1s = 0.0;
-  for (const auto& e : observer.records) {
+  for (const auto& e : records) {
     peak = std::max(peak, e.total());
     if (e.time <= 1.0) at_1s = e.total();
     if (e.time > 1.0) late_max = std::max(late_max, e.total());
     EXPECT_FALSE(e.balance_exact);
   }
   std::printf("C-PML long run: energy at 1 s %.3e of its peak, largest after 1 s %.3e, at 5 s %.3e\n",
-              at_1s / peak, late_max / peak, observer.records.back().total() / peak);
+              at_1s / peak, late_max / peak, records.back().total() / peak);
   // Measured 1.5e-12 at 1 s and 6.0e-13 at 5 s.
   EXPECT_LT(late_max, 1e-9 * peak);
-  EXPECT_GT(observer.records.back().time, 4.99);
+  EXPECT_GT(records.back().time, 4.99);
 }
 
 TEST(Cpml, HpmCpmlOfOneWavelengthReflectsBelowOnePercentAtNormalAnd45Degrees) {
@@ -124,27 +132,16 @@ TEST(Cpml, HpmCpmlOfOneWavelengthReflectsBelowOnePercentAtNormalAnd45Degrees) {
 
 TEST(Cpml, HpmLongRunWithFreeSurfaceCornersDecays) {
   // The corner scene with the particle PML, 3 s at h = 2 m (about 12000 steps).
-  const std::string path =
-      hpmseis::testing::write_temp_file("hpml_long", "scene.toml", hpmseis::testing::kSceneCorner);
-  const app::Scene s = app::load_scene(path, {"hpm.absorber=\"cpml\"", "time.duration=3",
-                                              "particles.spacing=2", "output.energy_interval=0.01"});
-  app::Discretisation disc = app::place_points(s);
-  app::MethodSetup setup = app::setup_hpm(s, disc);
-  struct Energies : solver::Observer {
-    std::vector<solver::EnergyRecord> records;
-    void samples(double, const std::vector<solver::ReceiverSample>&) override {}
-    void energy(const solver::EnergyRecord& e) override { records.push_back(e); }
-  } observer;
-  setup.sim->run(observer);
+  const std::vector<solver::EnergyRecord> records = corner_energies("hpm", 3.0);
   double peak = 0.0, late_max = 0.0;
-  for (const auto& e : observer.records) {
+  for (const auto& e : records) {
     peak = std::max(peak, e.total());
     if (e.time > 1.5) late_max = std::max(late_max, e.total());
     EXPECT_FALSE(e.balance_exact);
   }
   std::printf("HPM C-PML long run: largest energy after 1.5 s %.3e of its peak, at 3 s %.3e\n",
-              late_max / peak, observer.records.back().total() / peak);
+              late_max / peak, records.back().total() / peak);
   // Measured 4.0e-8 after 1.5 s and 6.0e-9 at 3 s; a 10 s run decays to 2.9e-11.
   EXPECT_LT(late_max, 1e-6 * peak);
-  EXPECT_GT(observer.records.back().time, 2.99);
+  EXPECT_GT(records.back().time, 2.99);
 }
