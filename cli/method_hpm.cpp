@@ -13,6 +13,9 @@
 namespace hpmseis::app {
 namespace {
 
+/// Below this share of a regular block's dt limit the banner warns about the feature.
+constexpr double kFeatureWarnShare = 0.85;
+
 postproc::Json vec_json(double x, double y) {
   postproc::Json a = postproc::Json::array();
   a.push_back(x);
@@ -123,6 +126,47 @@ void apply_initial_wave(const Scene& scene, const Discretisation& disc,
   s.banner.push_back("  initial wave " + what);
   s.summary["initial_wave"] = postproc::Json::object();
   s.summary["initial_wave"]["description"] = what;
+}
+
+/// Banner: how the stability limit compares with the regular lattice's, and where the
+/// fastest mode lives when a feature lowers it (docs/stability.md, Guards).
+void describe_limiting_mode(const solver::HpmSimulation& sim, const solver::HpmModel& model,
+                            MethodSetup& s) {
+  const auto& lm = sim.limiting_mode();
+  const double limit = sim.time_step().stability.dt_limit;
+  if (lm.particles.empty() || !std::isfinite(lm.block_dt_limit) || !(lm.block_dt_limit > 0.0))
+    return;
+  const double share = limit / lm.block_dt_limit;
+  const std::size_t i = lm.particles.front();
+  std::string list;
+  postproc::Json where = postproc::Json::array();
+  for (std::size_t k = 0; k < lm.particles.size() && k < 3; ++k) {
+    list += (k ? ", " : "") + std::to_string(lm.particles[k]);
+    where.push_back(lm.particles[k]);
+  }
+  s.summary["hpm"]["block_dt_limit"] = lm.block_dt_limit;
+  s.summary["hpm"]["lattice_dt_limit"] = lm.lattice_dt_limit;
+  s.summary["hpm"]["dt_limit_share_of_block"] = share;
+  s.summary["hpm"]["limiting_particles"] = where;
+  s.summary["hpm"]["limiting_position"] = vec_json(model.ref_x[i], model.ref_y[i]);
+  s.summary["hpm"]["limiting_mode_share"] = lm.share;
+  const std::string bulk =
+      std::isfinite(lm.lattice_dt_limit)
+          ? strprintf("; the interior lattice alone allows %s s", num(lm.lattice_dt_limit).c_str())
+          : std::string();
+  if (share < kFeatureWarnShare)
+    s.warnings.push_back(strprintf(
+        "the stable dt is %.0f %% of a regular particle block's (%s s: flat surfaces and "
+        "right-angle corners), limited at particles %s near (%s, %s) m: %s; smoothing that "
+        "feature raises dt (docs/stability.md, Guards)",
+        100.0 * share, num(lm.block_dt_limit).c_str(), list.c_str(), num(model.ref_x[i]).c_str(),
+        num(model.ref_y[i]).c_str(), sim.describe_place(i).c_str()));
+  else
+    s.banner.push_back(strprintf(
+        "  dt limit     %.0f %% of a regular particle block's %s s (flat surfaces and right-angle "
+        "corners%s); fastest mode near (%s, %s) m, no feature lowers dt much",
+        100.0 * share, num(lm.block_dt_limit).c_str(), bulk.c_str(), num(model.ref_x[i]).c_str(),
+        num(model.ref_y[i]).c_str()));
 }
 
 }  // namespace
@@ -281,6 +325,7 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   s.summary["hpm"]["artificial_force"] = scene.hpm.artificial_force_ratio;
   s.summary["hpm"]["nonlinear"] = scene.hpm.nonlinear;
   s.summary["hpm"]["active_region"] = scene.hpm.active_region;
+  describe_limiting_mode(*sim, *model, s);
 #ifdef HPMSEIS_MIXED_PRECISION
   s.summary["hpm"]["precision"] = "mixed (M_i in single precision)";
   s.banner.push_back("  precision    mixed: M_i stored in single precision between the passes "
@@ -315,6 +360,23 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
     sj["n_particles"] = sim->source_couplings()[k].particles.size();
     s.source_fields.push_back(sj);
   }
+  const solver::HpmSimulation* run = sim.get();
+  s.finish = [run](postproc::Json& summary) {
+    // The non-affine guard's record (docs/stability.md, Guards).
+    postproc::Json g = postproc::Json::object();
+    g["nonaffine_fraction_max"] = run->max_nonaffine_fraction();
+    g["nonaffine_fraction_max_time"] = run->max_nonaffine_time();
+    g["nonaffine_fraction_final"] = run->nonaffine_fraction();
+    g["nonaffine_warn_threshold"] = solver::HpmSimulation::kNonaffineWarn;
+    g["nonaffine_fail_threshold"] = solver::HpmSimulation::kNonaffineFail;
+    g["nonaffine_warned"] = run->nonaffine_warned();
+    summary["hpm"]["guards"] = g;
+    return std::vector<std::string>{strprintf(
+        "non-affine     E_na / max H largest %.3g at t = %s s, %.3g at the end (warns above %.2g; "
+        "docs/stability.md)",
+        run->max_nonaffine_fraction(), num(run->max_nonaffine_time()).c_str(),
+        run->nonaffine_fraction(), solver::HpmSimulation::kNonaffineWarn)};
+  };
   s.sim = std::move(sim);
   return s;
 }

@@ -4,6 +4,7 @@
 // named. run_command.cpp does the rest (outputs, time loop, timings) the same way for all.
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -40,6 +41,9 @@ struct MethodSetup {
   std::vector<std::pair<std::string, double>> wall;  ///< set-up phases (s), in order
   double model_memory = 0.0;       ///< bytes held outside the simulation (model, particles)
   std::string skip_note;           ///< how the solver skips points at rest (run.log), if it does
+  /// After the time loop (also after a failure): adds the method's run diagnostics to
+  /// summary.json and returns lines for run.log (e.g. HPM's non-affine guard).
+  std::function<std::vector<std::string>(postproc::Json& summary)> finish;
 };
 
 /// Builds the method's discretisation and simulation for the placed sources and receivers.

@@ -152,6 +152,19 @@ class RunOutput : public solver::Observer {
     (void)f;
 #endif
   }
+  void warning(double t, const std::string& text) override {
+    log_.line(strprintf("  warning      t = %s s: %s", num(t).c_str(), text.c_str()));
+    postproc::Json w = postproc::Json::object();
+    w["time"] = t;
+    w["text"] = text;
+    warnings_.push_back(w);
+  }
+  /// The guards' warnings during the run (summary.json "run_warnings").
+  postproc::Json warnings() const {
+    postproc::Json a = postproc::Json::array();
+    for (const auto& w : warnings_) a.push_back(w);
+    return a;
+  }
   void progress(const solver::ProgressInfo& p) override {
     flush();
     const auto now = clock_type::now();
@@ -195,6 +208,7 @@ class RunOutput : public solver::Observer {
 
  private:
   RunLog& log_;
+  std::vector<postproc::Json> warnings_;
   Scene::SnapshotFields fields_;
   std::vector<postproc::SeismogramCsvWriter> csv_;
   // SU / SAC: every sample kept until close(), per component (vx, vy, ux, uy) and receiver.
@@ -483,6 +497,9 @@ int run_command(const RunOptions& options) {
   summary["energy_drift"] = result.energy_balance_error;
   summary["max_energy"] = result.max_energy;
   summary["snapshots"] = output.snapshot_count();
+  summary["run_warnings"] = output.warnings();
+  std::vector<std::string> finish_lines;
+  if (method.finish) finish_lines = method.finish(summary);
   summary["status"] = failure.empty() ? "completed" : "failed";
   if (!failure.empty()) summary["error"] = failure;
   write_file_atomically(summary_path, summary.dump());
@@ -496,6 +513,7 @@ int run_command(const RunOptions& options) {
     log.line(strprintf("active region  %.1f %% of the %s-steps computed (%s)", 100.0 * *updated,
                        method.points.substr(0, method.points.size() - 1).c_str(),
                        method.skip_note.c_str()));
+  for (const auto& line : finish_lines) log.line(line);
   if (!failure.empty()) {
     log.line("FAILED         " + failure);
     log.line("outputs up to t = " + num(sim.time()) + " s are in " + dir.string());

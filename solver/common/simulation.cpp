@@ -85,6 +85,71 @@ void Simulation::set_output_intervals(int sample_every, int snapshot_every,
   output_settings_changed();
 }
 
+InstabilityLocation Simulation::locate_instability() const {
+  // The point with the largest |v| (non-finite counts as the largest).
+  const FieldView f = fields();
+  InstabilityLocation loc;
+  if (f.n == 0 || !f.vx || !f.vy) return loc;
+  std::size_t best = 0, n_bad = 0;
+  double best_v2 = -1.0;
+  for (std::size_t i = 0; i < f.n; ++i) {
+    double v2 = f.vx[i] * f.vx[i] + f.vy[i] * f.vy[i];
+    if (!std::isfinite(v2)) {
+      ++n_bad;
+      v2 = INFINITY;
+    }
+    if (v2 > best_v2) {
+      best_v2 = v2;
+      best = i;
+    }
+  }
+  double x, y;
+  std::string point;
+  if (f.layout == FieldView::Layout::grid) {
+    const int i = static_cast<int>(best % static_cast<std::size_t>(f.nx));
+    const int j = static_cast<int>(best / static_cast<std::size_t>(f.nx));
+    x = f.x0 + i * f.h;
+    y = f.y0 + j * f.h;
+    point = strprintf("grid node (%d, %d) of %d x %d", i, j, f.nx, f.ny);
+  } else {
+    x = f.ref_x[best];
+    y = f.ref_y[best];
+    point = strprintf("%s %zu", f.layout == FieldView::Layout::quads ? "mesh node" : "point", best);
+  }
+  loc.where = strprintf("The largest velocity (%s m/s) is at %s, (%s, %s) m",
+                        std::isfinite(best_v2) ? num(std::sqrt(best_v2)).c_str() : "non-finite",
+                        point.c_str(), num(x).c_str(), num(y).c_str());
+  if (n_bad > 0) loc.where += strprintf("; %zu of the %zu points are non-finite", n_bad, f.n);
+  return loc;
+}
+
+std::string Simulation::blow_up_advice() const {
+  InstabilityLocation loc;
+  try {
+    loc = locate_instability();
+  } catch (const std::exception&) {  // a report must not hide the blow-up
+  }
+  std::string out = loc.where.empty() ? std::string() : loc.where + ". ";
+  const double limit = info_.stability.dt_limit, ratio = info_.dt / limit;
+  if (info_.user_dt && info_.dt > limit)
+    return out + strprintf("The time step %s s from the scene is above the stability limit %s s "
+                           "of this %s (Courant %.3g, %.2f of the limit): reduce time.dt to at "
+                           "most %s s or remove it to use the default",
+                           num(info_.dt).c_str(), num(limit).c_str(), what_.c_str(),
+                           info_.courant, ratio, num(limit).c_str());
+  if (!loc.advice.empty()) out += loc.advice + ". ";
+  if (info_.user_dt)
+    return out + strprintf("The time step %s s from the scene (Courant %.3g, %.2f of the "
+                           "estimated limit %s s) proved unstable for this %s: reduce time.dt "
+                           "(e.g. to %s s) or remove it to use the default",
+                           num(info_.dt).c_str(), info_.courant, ratio, num(limit).c_str(),
+                           what_.c_str(), num(0.5 * info_.dt).c_str());
+  return out + strprintf("The default time step %s s (Courant %.3g, %.2f of the estimated "
+                         "limit) proved unstable, so the stability estimate failed for this %s: "
+                         "set time.safety = 0.5 to work around it, and please report the scene",
+                         num(info_.dt).c_str(), info_.courant, ratio, what_.c_str());
+}
+
 RunResult Simulation::run(Observer& observer) {
   using clock = std::chrono::steady_clock;
   RunResult result;
@@ -101,25 +166,13 @@ RunResult Simulation::run(Observer& observer) {
     f();
     result.seconds_observer += seconds_since(t0);
   };
-  // What to do about a blow-up depends on who chose dt.
-  const std::string advice =
-      info_.user_dt
-          ? strprintf("The time step %s s (Courant %.3g; stability limit %s s) is unstable for "
-                      "this %s: reduce time.dt or remove it to use the default",
-                      num(info_.dt).c_str(), info_.courant, num(info_.stability.dt_limit).c_str(),
-                      what_.c_str())
-          : strprintf("The default time step %s s (Courant %.3g, %.2f of the estimated limit) "
-                      "proved unstable, so the stability estimate failed for this %s: "
-                      "set time.safety = 0.5 to work around it, and please report the scene",
-                      num(info_.dt).c_str(), info_.courant, info_.dt / info_.stability.dt_limit,
-                      what_.c_str());
   auto check_samples = [&](const std::vector<ReceiverSample>& s) {
     for (std::size_t r = 0; r < s.size(); ++r)
       if (!std::isfinite(s[r].vx) || !std::isfinite(s[r].vy) || !std::isfinite(s[r].ux) ||
           !std::isfinite(s[r].uy))
         throw RuntimeFailure(strprintf(
             "blow-up at t = %s s (step %zu): receiver '%s' recorded a non-finite value. %s",
-            num(time()).c_str(), step_, receivers_[r].name.c_str(), advice.c_str()));
+            num(time()).c_str(), step_, receivers_[r].name.c_str(), blow_up_advice().c_str()));
   };
 
   observe([&] {
@@ -165,7 +218,9 @@ RunResult Simulation::run(Observer& observer) {
             "blow-up at t = %s s (step %zu): the energy %s J/m is not explained by the work of "
             "the sources (%s J/m). %s",
             num(time()).c_str(), step_, num(h).c_str(), num(e.source_work).c_str(),
-            advice.c_str()));
+            blow_up_advice().c_str()));
+      const std::string warning = check_guards(e);
+      if (!warning.empty()) observe([&] { observer.warning(time(), warning); });
     }
     if (snap) observe([&] { observer.snapshot(n_snapshot++, fields()); });
     if (step_ % progress_every == 0 || step_ == n_steps)

@@ -156,6 +156,16 @@ class Observer {
   virtual void snapshot(std::size_t /*index*/, const FieldView& /*fields*/) {}
   virtual void energy(const EnergyRecord& /*e*/) {}
   virtual void progress(const ProgressInfo& /*p*/) {}
+  /// A guard's warning during the run (Simulation::check_guards), once per kind.
+  virtual void warning(double /*t*/, const std::string& /*text*/) {}
+};
+
+/// Where a blow-up sits (Simulation::locate_instability), for its message.
+struct InstabilityLocation {
+  std::string where;      ///< e.g. "the largest velocities are at particles 12, 13 near (3, -1) m"
+  std::string advice;     ///< advice that fits the place; empty: the time-step advice alone
+  bool feature = false;   ///< at a corner or thin feature (few neighbours): smoothing it helps
+  bool absorber = false;  ///< inside the absorbing layer
 };
 
 struct RunResult {
@@ -201,6 +211,14 @@ class Simulation {
   /// (HPM's active region); empty when it updates every point every step.
   virtual std::optional<double> updated_fraction() const { return std::nullopt; }
 
+  /// Where the largest motion is now, for blow-up messages. The default finds the point with
+  /// the largest |v| in fields(); a solver may say more (neighbours, surfaces, absorbers).
+  virtual InstabilityLocation locate_instability() const;
+  /// Called after every energy check with its record: a solver's own guards (HPM: growth of
+  /// non-affine, particle-scale motion). Returns a warning to log (empty: none) or throws
+  /// RuntimeFailure.
+  virtual std::string check_guards(const EnergyRecord& /*e*/) { return {}; }
+
   std::size_t steps_done() const { return step_; }
   double time() const { return static_cast<double>(step_) * info_.dt; }
 
@@ -209,6 +227,9 @@ class Simulation {
   Simulation(const TimeSettings& settings, std::vector<Receiver> receivers, std::string what);
   /// Called by set_output_intervals: a solver with snapshot-only arrays sizes them here.
   virtual void output_settings_changed() {}
+  /// The end of a blow-up message: where (locate_instability) and what to do about it, which
+  /// depends on who chose dt and on the place.
+  std::string blow_up_advice() const;
 
   TimeSettings settings_;
   TimeStepInfo info_;

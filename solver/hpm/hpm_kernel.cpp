@@ -339,7 +339,8 @@ bool use_nonlinear(const HpmModel& m, Strain strain) {
   return strain == Strain::model && m.parameters().nonlinear;
 }
 
-/// Per-particle potential energy densities (V W and the artificial quadratic form).
+/// Per-particle V W and the non-affine residual q_i = sum_j w_ij |u_ij - H_i r0_ij|^2 (the
+/// artificial energy density is C_i q_i / 2).
 template <bool Nonlinear, typename Nb>
 HPM_INLINE void energy_at(std::ptrdiff_t i, const Nb& nb, const HpmModel& m, const double* ux,
                           const double* uy, double& e_el, double& e_art) {
@@ -357,7 +358,7 @@ HPM_INLINE void energy_at(std::ptrdiff_t i, const Nb& nb, const HpmModel& m, con
     const double ry = (uy[j] - uyi) - (g.yx * wrx + g.yy * wry) / w;
     q += w * (rx * rx + ry * ry);
   });
-  e_art = 0.5 * m.art_coeff[static_cast<std::size_t>(i)] * q;
+  e_art = q;
 }
 
 /// energy_at for an interior particle, written out so the loop over particles vectorises.
@@ -389,7 +390,7 @@ HPM_INLINE void stencil_energy_at(std::ptrdiff_t i, const RunOffsets& o, const S
   add(o.nw, -1, 1, st.w2);
   add(o.se, 1, -1, st.w2);
   add(o.sw, -1, -1, st.w2);
-  e_art = 0.5 * m.art_coeff[static_cast<std::size_t>(i)] * q;
+  e_art = q;
 }
 
 template <bool Nonlinear>
@@ -471,7 +472,8 @@ void displacement_gradient(const HpmModel& m, const std::vector<double>& ux,
 }
 
 StrainEnergy strain_energy(const HpmModel& m, const double* ux, const double* uy,
-                           HpmScratch& s, Strain strain) {
+                           HpmScratch& s, Strain strain, const double* nonaffine_weight,
+                           std::vector<double>* residual) {
   if (s.mxx.size() != m.size()) s.resize(m.size());
 #ifdef HPMSEIS_MIXED_PRECISION
   s.e_el.resize(m.size());
@@ -487,8 +489,13 @@ StrainEnergy strain_energy(const HpmModel& m, const double* ux, const double* uy
   else
     energy_pass<false>(m, ux, uy, e_el, e_art);
   StrainEnergy e;
+  const double* c = m.art_coeff.data();
   e.elastic = deterministic_sum(m.size(), [&](std::size_t i) { return e_el[i]; });
-  e.artificial = deterministic_sum(m.size(), [&](std::size_t i) { return e_art[i]; });
+  e.artificial = deterministic_sum(m.size(), [&](std::size_t i) { return 0.5 * c[i] * e_art[i]; });
+  if (nonaffine_weight)
+    e.nonaffine =
+        deterministic_sum(m.size(), [&](std::size_t i) { return nonaffine_weight[i] * e_art[i]; });
+  if (residual) residual->assign(e_art, e_art + m.size());
   return e;
 }
 

@@ -81,11 +81,16 @@ void displacement_gradient(const HpmModel& model, const std::vector<double>& ux,
 
 struct StrainEnergy {
   double elastic = 0.0;     ///< sum_i V_i W(F_i) (J per m thickness)
-  double artificial = 0.0;  ///< sum_i (C_i/2) sum_j w_ij |u_ij - H_i r0_ij|^2
+  double artificial = 0.0;  ///< sum_i (C_i/2) q_i, q_i = sum_j w_ij |u_ij - H_i r0_ij|^2
+  double nonaffine = 0.0;   ///< sum_i g_i q_i for the weights g given to strain_energy (else 0)
 };
-/// Potential energies of displacement u (deterministic sums).
+/// Potential energies of displacement u (deterministic sums). With `nonaffine_weight` (one
+/// per particle) also sum_i g_i q_i of the non-affine residuals q_i (the part of the
+/// neighbours' motion the MLS fit H_i cannot express); `residual` (optional) receives q_i.
 StrainEnergy strain_energy(const HpmModel& model, const double* ux, const double* uy,
-                           HpmScratch& scratch, Strain strain = Strain::model);
+                           HpmScratch& scratch, Strain strain = Strain::model,
+                           const double* nonaffine_weight = nullptr,
+                           std::vector<double>* residual = nullptr);
 /// sum_i m_i |v_i|^2 / 2.
 double kinetic_energy(const HpmModel& model, const double* vx, const double* vy);
 

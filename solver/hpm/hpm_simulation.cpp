@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -35,9 +36,47 @@ HpmSimulation::HpmSimulation(const HpmModel& model, std::vector<PointSource> sou
   for (const Receiver& r : receivers_)
     receiver_coupling_.push_back(couple_point(model_, r.position, "receiver '" + r.name + "'"));
 
-  // Time step from the stability limit of this particle set.
-  info_ = choose_time_step(time, estimate_stability(model_), max_p_velocity(model_),
-                           model_.spacing(), what_);
+  // Time step from the stability limit of this particle set; where its fastest mode lives.
+  std::vector<double> mode;
+  info_ = choose_time_step(time, estimate_stability(model_, 400, 1e-5, &mode),
+                           max_p_velocity(model_), model_.spacing(), what_);
+  limiting_mode_.particles = top_particles(mode, 5);
+  {
+    const double all = deterministic_sum(mode.size(), [&](std::size_t i) { return mode[i]; });
+    double top = 0.0;
+    for (std::size_t i : limiting_mode_.particles) top += mode[i];
+    limiting_mode_.share = all > 0.0 ? top / all : 0.0;
+    const bool any = !limiting_mode_.particles.empty();
+    const std::size_t i = any ? limiting_mode_.particles.front() : 0;
+    limiting_mode_.lattice_dt_limit = any ? 2.0 / lattice_omega_max(model_, i) : NAN;
+    limiting_mode_.block_dt_limit = any ? 2.0 / block_omega_max(model_, i) : NAN;
+  }
+  // The non-affine guard's weights g_i = V_i (lambda + 2 mu)_i / (2 tr A_i).
+  nonaffine_weight_.resize(model_.size());
+  for (std::size_t i = 0; i < model_.size(); ++i) {
+    double tr_a = 0.0;
+    model_.for_each_neighbour(i, [&](std::size_t, double, double, double wrx, double wry,
+                                     double w) {
+      if (w > 0.0) tr_a += (wrx * wrx + wry * wry) / w;
+    });
+    nonaffine_weight_[i] =
+        tr_a > 0.0 ? 0.5 * (model_.vol_lambda[i] + 2.0 * model_.vol_mu[i]) / tr_a : 0.0;
+  }
+  // A point source's near field is particle-scale by nature: the guard leaves it out.
+  const double r_mask = kNonaffineSourceMask * model_.spacing();
+  for (const PointSource& src : sources_)
+    for (std::size_t i = 0; i < model_.size(); ++i)
+      if (std::hypot(model_.ref_x[i] - src.position.x, model_.ref_y[i] - src.position.y) < r_mask)
+        nonaffine_weight_[i] = 0.0;
+  in_absorber_.assign(model_.size(), 0);
+  for (std::int32_t i : sponge_.node) in_absorber_[static_cast<std::size_t>(i)] = 1;
+  if (pml.enabled())
+    for (std::size_t i = 0; i < model_.size(); ++i) {
+      const double x = model_.ref_x[i], y = model_.ref_y[i], w = pml.width;
+      if ((pml.left && x < pml.xmin + w) || (pml.right && x > pml.xmax - w) ||
+          (pml.bottom && y < pml.ymin + w) || (pml.top && y > pml.ymax - w))
+        in_absorber_[i] = 1;
+    }
   if (pml.enabled()) pml_.emplace(model_, pml, info_.dt);
   sponge_factor_.resize(sponge_.gamma.size());
   for (std::size_t k = 0; k < sponge_.gamma.size(); ++k)
@@ -94,7 +133,7 @@ std::optional<double> HpmSimulation::updated_fraction() const {
 }
 
 std::size_t HpmSimulation::memory_bytes() const {
-  return 6 * sizeof(double) * ux_.size() + scratch_.memory_bytes() +
+  return 7 * sizeof(double) * ux_.size() + in_absorber_.size() + scratch_.memory_bytes() +
          (sizeof(std::int32_t) + 2 * sizeof(double)) * sponge_.node.size() +
          (pml_ ? pml_->memory_bytes() : 0);
 }
@@ -117,6 +156,9 @@ void HpmSimulation::set_initial_state(const std::vector<double>& ux, const std::
   step_ = 0;
   source_work_ = 0.0;
   sponge_loss_ = 0.0;
+  last_nonaffine_ = last_fraction_ = max_fraction_ = max_fraction_time_ = max_energy_ = 0.0;
+  warned_ = false;
+  growing_checks_ = 0;
   if (pml_) pml_->reset();
   compute_acceleration(0.0);
   reset_active_region();
@@ -228,9 +270,11 @@ EnergyRecord HpmSimulation::energy() {
   EnergyRecord e;
   e.time = time();
   e.kinetic = kinetic_energy(model_, vx_.data(), vy_.data());
-  const StrainEnergy se = strain_energy(model_, ux_.data(), uy_.data(), scratch_);
+  const StrainEnergy se = strain_energy(model_, ux_.data(), uy_.data(), scratch_, Strain::model,
+                                        nonaffine_weight_.data());
   e.elastic = se.elastic;
   e.artificial = se.artificial;
+  last_nonaffine_ = se.nonaffine;
   e.source_work = source_work_;
   e.sponge_loss = sponge_loss_;
   e.balance_exact = !pml_;
@@ -277,6 +321,134 @@ void HpmSimulation::velocity_div_curl() const {
     div_[i] = g.xx + g.yy;
     curl_[i] = g.yx - g.xy;
   }
+}
+
+// ---------------------------------------------------------------------------------------
+// Guards (docs/stability.md, Guards).
+
+std::size_t HpmSimulation::neighbour_count(std::size_t i) const {
+  std::size_t n = 0;
+  model_.for_each_neighbour(i, [&](std::size_t, double, double, double, double, double) { ++n; });
+  return n;
+}
+
+std::string HpmSimulation::describe_place(std::size_t i) const {
+  const std::size_t nb = neighbour_count(i), full = model_.max_neighbours;
+  std::string place;
+  if (2 * nb <= full)
+    place = strprintf("a corner, peak or thin feature (%zu neighbours; interior particles have %zu)",
+                      nb, full);
+  else if (nb < full)
+    place = strprintf("on a surface or model edge (%zu neighbours; interior particles have %zu)",
+                      nb, full);
+  else
+    place = strprintf("in the interior (%zu neighbours)", nb);
+  if (in_absorber_[i]) place += pml_ ? ", inside the C-PML" : ", inside the sponge";
+  return place;
+}
+
+std::vector<std::size_t> HpmSimulation::top_particles(const std::vector<double>& score,
+                                                      std::size_t count) const {
+  std::vector<std::size_t> idx(score.size());
+  std::iota(idx.begin(), idx.end(), std::size_t{0});
+  auto key = [&](std::size_t i) { return std::isfinite(score[i]) ? score[i] : INFINITY; };
+  count = std::min(count, idx.size());
+  std::partial_sort(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(count), idx.end(),
+                    [&](std::size_t a, std::size_t b) {
+                      const double ka = key(a), kb = key(b);
+                      return ka > kb || (ka == kb && a < b);
+                    });
+  idx.resize(count);
+  return idx;
+}
+
+std::string HpmSimulation::describe_particles(const std::vector<std::size_t>& top) const {
+  if (top.empty()) return {};
+  std::string list;
+  for (std::size_t k = 0; k < top.size(); ++k) list += (k ? ", " : "") + std::to_string(top[k]);
+  const std::size_t i = top.front();
+  double spread = 0.0;
+  for (std::size_t j : top)
+    spread = std::max(spread, std::hypot(model_.ref_x[j] - model_.ref_x[i],
+                                         model_.ref_y[j] - model_.ref_y[i]));
+  return strprintf("particles %s near (%s, %s) m (within %s m), %s", list.c_str(),
+                   num(model_.ref_x[i]).c_str(), num(model_.ref_y[i]).c_str(),
+                   num(spread).c_str(), describe_place(i).c_str());
+}
+
+InstabilityLocation HpmSimulation::locate_instability() const {
+  InstabilityLocation loc;
+  std::vector<double> v2(vx_.size());
+  std::size_t n_bad = 0;
+  for (std::size_t i = 0; i < v2.size(); ++i) {
+    v2[i] = vx_[i] * vx_[i] + vy_[i] * vy_[i];
+    if (!std::isfinite(v2[i])) ++n_bad;
+  }
+  const std::vector<std::size_t> top = top_particles(v2, 3);
+  if (top.empty()) return loc;
+  const std::size_t i = top.front();
+  loc.where = strprintf("The largest velocities (%s m/s) are at %s",
+                        std::isfinite(v2[i]) ? num(std::sqrt(v2[i])).c_str() : "non-finite",
+                        describe_particles(top).c_str());
+  if (n_bad > 0) loc.where += strprintf("; %zu of the %zu particles are non-finite", n_bad, v2.size());
+  loc.absorber = in_absorber_[i] != 0;
+  loc.feature = 2 * neighbour_count(i) <= model_.max_neighbours;
+  if (loc.absorber)
+    loc.advice = pml_ ? "It started inside the C-PML (experimental): use the sponge instead "
+                        "(remove hpm.absorber) or widen boundary.width"
+                      : "It started inside the sponge: widen boundary.width (a gentler ramp)";
+  else if (loc.feature)
+    loc.advice = "It started at a feature with few neighbours: smooth the feature (a peak, "
+                 "ridge or corner one or two particles wide), or raise hpm.artificial_force if "
+                 "particle-scale oscillations grow there";
+  return loc;
+}
+
+std::string HpmSimulation::check_guards(const EnergyRecord& e) {
+  // The fraction of the energy in non-affine (particle-scale) motion. Waves carry a small,
+  // roughly steady share; a zero-energy (hourglass) mode makes it grow without bound.
+  // Relative to the largest energy so far (as the blow-up guard): the share of a wave that has
+  // left through the absorber or the residual particle-scale motion that stays behind at a
+  // staircase surface or a material contrast must not look like growth.
+  const double h = e.total();
+  if (!(h > 0.0) || !std::isfinite(h) || !std::isfinite(last_nonaffine_)) return {};
+  max_energy_ = std::max(max_energy_, h);
+  const double f = last_nonaffine_ / max_energy_;
+  growing_checks_ = f > last_fraction_ ? growing_checks_ + 1 : 0;
+  last_fraction_ = f;
+  if (f > max_fraction_) {
+    max_fraction_ = f;
+    max_fraction_time_ = time();
+  }
+  if (f <= kNonaffineWarn) return {};
+  auto report = [&] {
+    std::vector<double> q;
+    strain_energy(model_, ux_.data(), uy_.data(), scratch_, Strain::model, nullptr, &q);
+    for (std::size_t i = 0; i < q.size(); ++i) q[i] *= nonaffine_weight_[i];
+    const std::vector<std::size_t> top = top_particles(q, 3);
+    const HpmParameters& p = model_.parameters();
+    std::string fix;
+    if (!p.artificial_force_per_material.empty())
+      fix = "raise the artificial force of that material ([[material]] artificial_force, E_hat/E)";
+    else if (p.artificial_force_ratio == 0.0)
+      fix = "set hpm.artificial_force = 0.5 (the default; 0 leaves these modes undamped)";
+    else
+      fix = strprintf("raise hpm.artificial_force (E_hat/E, now %s)", num(p.artificial_force_ratio).c_str());
+    const bool feature = !top.empty() && 2 * neighbour_count(top.front()) <= model_.max_neighbours;
+    return strprintf("non-affine (particle-scale, zero-energy) motion holds %.3g of the energy "
+                     "(E_na / max H; resolved waves stay below %.2g, docs/stability.md), largest "
+                     "at %s. To fix: %s%s, or reduce time.dt",
+                     f, kNonaffineWarn, describe_particles(top).c_str(),
+                     feature ? "smooth the feature there, " : "", fix.c_str());
+  };
+  // With time.allow_unstable (stability studies) the guard only warns.
+  if (f > kNonaffineFail && growing_checks_ >= kNonaffineGrowingChecks && !settings_.allow_unstable)
+    throw RuntimeFailure(strprintf("non-affine growth at t = %s s (step %zu): %s",
+                                   num(time()).c_str(), step_, report().c_str()));
+  if (warned_) return {};
+  warned_ = true;
+  fraction_at_warning_ = f;
+  return report();
 }
 
 }  // namespace hpmseis::solver

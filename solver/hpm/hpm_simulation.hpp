@@ -52,6 +52,37 @@ class HpmSimulation final : public Simulation {
   /// Time (s) from which every particle is updated (the active region covers the model), if so.
   std::optional<double> all_active_from() const { return all_active_from_; }
 
+  /// Where the fastest mode of the start-up stability estimate lives (docs/stability.md, Guards).
+  struct LimitingMode {
+    std::vector<std::size_t> particles;  ///< the largest-amplitude particles, largest first
+    double share = 0.0;            ///< share of the mode's energy on `particles`
+    double lattice_dt_limit = 0.0; ///< 2 / omega_max of the infinite lattice of that material (NaN: none)
+    double block_dt_limit = 0.0;   ///< the same for a free block (flat surfaces, right-angle corners)
+  };
+  const LimitingMode& limiting_mode() const { return limiting_mode_; }
+  /// Neighbours of particle i, and a phrase for the place ("a corner, peak or thin feature
+  /// with 3 neighbours", ...).
+  std::size_t neighbour_count(std::size_t i) const;
+  std::string describe_place(std::size_t i) const;
+
+  /// The non-affine guard (docs/stability.md, Guards): E_na / max H (H: kinetic + elastic +
+  /// artificial energy, its largest value over the checks so far) at the last energy check and
+  /// the largest so far. E_na = sum_i g_i q_i, g_i = V_i (lambda + 2 mu)_i / (2 tr A_i), q_i
+  /// the MLS residual: the energy an artificial force of modulus lambda + 2 mu would store.
+  double nonaffine_fraction() const { return last_fraction_; }
+  double max_nonaffine_fraction() const { return max_fraction_; }
+  double max_nonaffine_time() const { return max_fraction_time_; }
+  bool nonaffine_warned() const { return warned_; }
+  /// Fractions at which the guard warns (once) and fails (when it has grown over the last
+  /// kNonaffineGrowingChecks energy checks; never with time.allow_unstable).
+  static constexpr double kNonaffineWarn = 0.3, kNonaffineFail = 1.0;
+  static constexpr int kNonaffineGrowingChecks = 5;
+  /// Particles closer than this many spacings to a point source are left out of E_na.
+  static constexpr double kNonaffineSourceMask = 5.0;
+
+  InstabilityLocation locate_instability() const override;
+  std::string check_guards(const EnergyRecord& e) override;
+
  private:
   void compute_acceleration(double t);  ///< a^{n}, and the closing half kick of v
   void apply_sources(double t, bool kick);
@@ -77,6 +108,19 @@ class HpmSimulation final : public Simulation {
   std::optional<ActiveRegion> active_;     ///< null: update every particle every step
   double updated_particle_steps_ = 0.0;
   std::optional<double> all_active_from_;
+
+  // Guards.
+  /// The `count` particles with the largest score (non-finite first), largest first.
+  std::vector<std::size_t> top_particles(const std::vector<double>& score, std::size_t count) const;
+  /// "particles 12, 13, 40 near (x, y) m, <place>" for the top particles.
+  std::string describe_particles(const std::vector<std::size_t>& top) const;
+  std::vector<double> nonaffine_weight_;  ///< g_i (Pa m^2 / m^2 = N/m per m)
+  std::vector<char> in_absorber_;         ///< 1: inside the sponge or C-PML
+  LimitingMode limiting_mode_;
+  double last_nonaffine_ = 0.0, last_fraction_ = 0.0, max_fraction_ = 0.0, max_fraction_time_ = 0.0;
+  double fraction_at_warning_ = 0.0, max_energy_ = 0.0;
+  bool warned_ = false;
+  int growing_checks_ = 0;  ///< consecutive checks with a larger fraction than the one before
 };
 
 }  // namespace hpmseis::solver

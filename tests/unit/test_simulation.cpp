@@ -163,9 +163,89 @@ TEST(Simulation, BlowUpIsDetectedAndReported) {
     FAIL() << "expected a blow-up";
   } catch (const RuntimeFailure& e) {
     EXPECT_NE(std::string(e.what()).find("blow-up"), std::string::npos) << e.what();
+    // The message names where (guards, docs/stability.md) and the fix for a user dt.
+    EXPECT_NE(std::string(e.what()).find("The largest velocities"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("reduce time.dt to at most"), std::string::npos) << e.what();
   }
   EXPECT_GT(obs.n, 1u);
   EXPECT_LT(sim.steps_done(), 2000u);  // stopped early
+}
+
+TEST(Guards, LatticeAndBlockReferencesOfTheStabilityLimit) {
+  // The free block's limit (Courant 1.094 at E_hat = 0.5 E, above) is set by its surfaces and
+  // corners, below the infinite lattice's; the reference block reproduces it, and the fastest
+  // mode of the block lives at a corner or surface particle.
+  const auto ps = lattice_box(30, 30, 1.0);
+  const solver::HpmModel m(ps, {rock()}, params(0.5));
+  solver::TimeSettings ts;
+  ts.duration = 0.001;
+  solver::HpmSimulation sim(m, {}, {}, ts);
+  const auto& lm = sim.limiting_mode();
+  ASSERT_FALSE(lm.particles.empty());
+  const std::size_t i = lm.particles.front();
+  EXPECT_LT(sim.neighbour_count(i), 8u) << "particle " << i;
+  const double c_block = rock().vp * lm.block_dt_limit / m.spacing();
+  const double c_lattice = rock().vp * lm.lattice_dt_limit / m.spacing();
+  const double c_model = sim.time_step().courant_limit();
+  std::printf("Courant limits: model %.4f, reference block %.4f, infinite lattice %.4f\n",
+              c_model, c_block, c_lattice);
+  EXPECT_NEAR(c_block, c_model, 0.003 * c_model);
+  EXPECT_GT(c_lattice, 1.2 * c_block);
+  // The interior particle's lattice value does not depend on which particle is asked.
+  const std::size_t centre = 15 * 30 + 15;
+  EXPECT_NEAR(solver::lattice_omega_max(m, centre), solver::lattice_omega_max(m, i),
+              1e-9 * solver::lattice_omega_max(m, i));
+}
+
+TEST(Guards, NonaffineGuardFailsOnAGrowingZeroEnergyModeAndStaysQuietOnASmoothOne) {
+  // E_hat = 0: the checkerboard (a zero-energy mode of the MLS gradient) drifts freely, so its
+  // non-affine content grows without bound; a smooth motion has little.
+  const auto ps = lattice_box(30, 30, 1.0);
+  const solver::HpmModel m(ps, {rock()}, params(0.0, false));
+  solver::TimeSettings ts;
+  ts.duration = 400 * 0.8 * 1.2 / rock().vp;
+  std::vector<double> vx(m.size()), vy(m.size(), 0.0), sx(m.size()), sy(m.size(), 0.0);
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    const auto a = static_cast<long>(std::lround(m.ref_x[i] - 0.5)),
+               b = static_cast<long>(std::lround(m.ref_y[i] - 0.5));
+    vx[i] = ((a + b) % 2 ? 1.0 : -1.0) * 1e-3 + 1e-3 * std::sin(0.2 * m.ref_y[i]);
+    sx[i] = 1e-3 * std::sin(0.2 * m.ref_y[i]);
+  }
+  struct Warnings : solver::Observer {
+    std::vector<std::string> text;
+    void samples(double, const std::vector<solver::ReceiverSample>&) override {}
+    void warning(double, const std::string& w) override { text.push_back(w); }
+  };
+  {
+    solver::HpmSimulation sim(m, {}, {}, ts);
+    sim.set_initial_velocity(vx, vy);
+    Warnings obs;
+    try {
+      sim.run(obs);
+      FAIL() << "expected the non-affine guard to stop the run";
+    } catch (const RuntimeFailure& e) {
+      EXPECT_NE(std::string(e.what()).find("non-affine growth"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("set hpm.artificial_force = 0.5"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_EQ(obs.text.size(), 1u);
+    EXPECT_TRUE(sim.nonaffine_warned());
+    std::printf("checkerboard: E_na / max H %.3g at t = %.4g s\n", sim.max_nonaffine_fraction(),
+                sim.max_nonaffine_time());
+  }
+  {
+    // The default E_hat = 0.5 E with the smooth shear field (Ê = 0 would let the free
+    // surfaces' particle-scale modes grow too).
+    const solver::HpmModel normal(ps, {rock()}, params(0.5, false));
+    solver::HpmSimulation sim(normal, {}, {}, ts);
+    sim.set_initial_velocity(sx, sy);
+    Warnings obs;
+    sim.run(obs);
+    EXPECT_TRUE(obs.text.empty());
+    EXPECT_FALSE(sim.nonaffine_warned());
+    EXPECT_LT(sim.max_nonaffine_fraction(), solver::HpmSimulation::kNonaffineWarn);
+    std::printf("smooth shear: E_na / max H %.3g\n", sim.max_nonaffine_fraction());
+  }
 }
 
 TEST(Simulation, VelocityTimeStampsAreExact) {
