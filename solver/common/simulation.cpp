@@ -120,6 +120,7 @@ InstabilityLocation Simulation::locate_instability() const {
                         std::isfinite(best_v2) ? num(std::sqrt(best_v2)).c_str() : "non-finite",
                         point.c_str(), num(x).c_str(), num(y).c_str());
   if (n_bad > 0) loc.where += strprintf("; %zu of the %zu points are non-finite", n_bad, f.n);
+  loc.point = static_cast<std::ptrdiff_t>(best);
   return loc;
 }
 

@@ -166,6 +166,7 @@ struct InstabilityLocation {
   std::string advice;     ///< advice that fits the place; empty: the time-step advice alone
   bool feature = false;   ///< at a corner or thin feature (few neighbours): smoothing it helps
   bool absorber = false;  ///< inside the absorbing layer
+  std::ptrdiff_t point = -1;  ///< the point (particle, grid or mesh node) named, if one
 };
 
 struct RunResult {

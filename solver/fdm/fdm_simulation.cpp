@@ -1124,4 +1124,20 @@ std::size_t FdmSimulation::memory_bytes() const {
   return b;
 }
 
+InstabilityLocation FdmSimulation::locate_instability() const {
+  InstabilityLocation loc = Simulation::locate_instability();
+  if (loc.point < 0 || fx_vx_.empty() || fy_vx_.empty() || nx_ < 1) return loc;
+  // fields() reports the normal-stress nodes, nx_ + 1 per row: the v_x damping next to the
+  // node tells whether the sponge covers it.
+  const auto per_row = static_cast<std::ptrdiff_t>(nx_) + 1;
+  const auto i = static_cast<std::size_t>(std::min<std::ptrdiff_t>(loc.point % per_row, nx_ - 1));
+  const auto j = static_cast<std::size_t>(std::min<std::ptrdiff_t>(loc.point / per_row, ny_));
+  if (fx_vx_[i] < 1.0 || fy_vx_[j] < 1.0) {
+    loc.absorber = true;
+    loc.where += ", inside the sponge";
+    loc.advice = "It started inside the sponge: widen boundary.width (a gentler ramp)";
+  }
+  return loc;
+}
+
 }  // namespace hpmseis::solver::fdm

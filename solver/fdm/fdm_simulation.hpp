@@ -129,6 +129,8 @@ class FdmSimulation final : public Simulation {
 
   const Grid& grid() const { return model_.grid; }
   /// Number of velocity nodes damped by the sponge.
+  /// The grid node with the largest |v| (the default), and whether it lies in the sponge.
+  InstabilityLocation locate_instability() const override;
   std::size_t sponge_nodes() const;
   /// Number of velocity nodes inside the C-PML (0 without it).
   std::size_t cpml_nodes() const { return cpml_nodes_; }

@@ -548,4 +548,16 @@ void FemSimulation::velocity_div_curl() const {
     }
 }
 
+InstabilityLocation FemSimulation::locate_instability() const {
+  InstabilityLocation loc = Simulation::locate_instability();
+  if (loc.point >= 0 &&
+      std::find(sponge_.node.begin(), sponge_.node.end(), static_cast<std::int32_t>(loc.point)) !=
+          sponge_.node.end()) {
+    loc.absorber = true;
+    loc.where += ", inside the sponge";
+    loc.advice = "It started inside the sponge: widen boundary.width (a gentler ramp)";
+  }
+  return loc;
+}
+
 }  // namespace hpmseis::solver::fem

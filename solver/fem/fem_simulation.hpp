@@ -43,6 +43,8 @@ class FemSimulation final : public Simulation {
 
   const std::vector<NodeCoupling>& receiver_couplings() const { return receiver_coupling_; }
   const std::vector<NodeCoupling>& source_couplings() const { return source_coupling_; }
+  /// The mesh node with the largest |v| (the default), and whether it lies in the sponge.
+  InstabilityLocation locate_instability() const override;
   const Sponge& sponge() const { return sponge_; }
 
   void step() override;

@@ -441,8 +441,11 @@ std::string HpmSimulation::check_guards(const EnergyRecord& e) {
                      f, kNonaffineWarn, describe_particles(top).c_str(),
                      feature ? "smooth the feature there, " : "", fix.c_str());
   };
-  // With time.allow_unstable (stability studies) the guard only warns.
-  if (f > kNonaffineFail && growing_checks_ >= kNonaffineGrowingChecks && !settings_.allow_unstable)
+  // With time.allow_unstable (stability studies) or the artificial force switched off by the
+  // scene (E_hat = 0 everywhere: the banner already says to expect these modes) the guard only
+  // warns.
+  if (f > kNonaffineFail && growing_checks_ >= kNonaffineGrowingChecks &&
+      !settings_.allow_unstable && model_.artificial_force_enabled())
     throw RuntimeFailure(strprintf("non-affine growth at t = %s s (step %zu): %s",
                                    num(time()).c_str(), step_, report().c_str()));
   if (warned_) return {};

@@ -287,8 +287,9 @@ set_tests_properties(sample.paper_pipeline PROPERTIES LABELS sample TIMEOUT 600
                      ENVIRONMENT "OMP_WAIT_POLICY=passive;PYTHON=${Python3_EXECUTABLE}")
 
 # Guards (docs/stability.md, Guards): a blow-up names the particles / grid or mesh node where it
-# sits; the non-affine guard fails a run without artificial force (E_hat = 0 lets the source
-# excite zero-energy modes) and stays quiet on a normal one; the banner names a feature that
+# sits; the non-affine guard fails a run with a far too small artificial force (E_hat = 0.001 E
+# lets the source excite zero-energy modes), only warns when the scene switched it off (E_hat =
+# 0) and stays quiet on a normal run; the banner names a feature that
 # lowers the stable dt (a sharp peak) and not a flat half-space.
 cli_test(guard_blowup_names_particles ${EXPECT} 3
          "blow-up at t = .*The largest velocities .* are at particles [0-9]+, [0-9]+, [0-9]+ near .[0-9.-]+, [0-9.-]+. m .within [0-9.]+ m., in the interior .8 neighbours.. The time step 0.0004 s from the scene is above the stability limit .*reduce time.dt to at most"
@@ -299,9 +300,10 @@ cli_test(guard_blowup_names_grid_node ${EXPECT} 3
 cli_test(guard_blowup_names_mesh_node ${EXPECT} 3
          "blow-up at t = .*The largest velocity .* is at mesh node [0-9]+, .30, -30. m. The time step"
          -- ${HPMSEIS} run ${SCENES}/unstable.toml --method fem --out ${WORK}/guard_blowup_fem --set output.snapshot_interval=0)
-cli_test(guard_nonaffine_fails_without_artificial_force ${EXPECT} 3
-         "non-affine growth at t = .*motion holds [0-9.]+ of the energy .*largest at particles [0-9]+, [0-9]+, [0-9]+ near .*To fix: set hpm.artificial_force = 0.5"
-         -- sh -c "rm -rf ${WORK}/guard_na_bad && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/guard_na_bad -q --set hpm.artificial_force=0 --set time.duration=0.1; s=$?; grep -q 'warning      t = .* s: non-affine' ${WORK}/guard_na_bad/run.log && grep -q '\"nonaffine_warned\": true' ${WORK}/guard_na_bad/summary.json && grep -q '\"run_warnings\": \\[$' ${WORK}/guard_na_bad/summary.json || exit 9; exit $s")
+cli_test(guard_nonaffine_fails_with_tiny_artificial_force ${EXPECT} 3
+         "non-affine growth at t = .*motion holds [0-9.]+ of the energy .*largest at particles [0-9]+, [0-9]+, [0-9]+ near .*To fix: raise hpm.artificial_force .E_hat/E, now 0.001., or reduce time.dt"
+         -- sh -c "rm -rf ${WORK}/guard_na_bad && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/guard_na_bad -q --set hpm.artificial_force=0.001 --set time.duration=0.1; s=$?; grep -q 'warning      t = .* s: non-affine' ${WORK}/guard_na_bad/run.log && grep -q '\"nonaffine_warned\": true' ${WORK}/guard_na_bad/summary.json && grep -q '\"run_warnings\": \\[$' ${WORK}/guard_na_bad/summary.json || exit 9; exit $s")
+cli_test(guard_nonaffine_warns_without_artificial_force sh -c "rm -rf ${WORK}/guard_na_off && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/guard_na_off -q --set hpm.artificial_force=0 && grep -q 'warning      t = .* s: non-affine .* To fix: set hpm.artificial_force = 0.5' ${WORK}/guard_na_off/run.log && grep -q '\"nonaffine_warned\": true' ${WORK}/guard_na_off/summary.json && grep -q '\"status\": \"completed\"' ${WORK}/guard_na_off/summary.json")
 cli_test(guard_nonaffine_quiet_on_normal_run sh -c "rm -rf ${WORK}/guard_na_good && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/guard_na_good -q && grep -q 'non-affine     E_na / max H largest 0.0[0-9]* at' ${WORK}/guard_na_good/run.log && ! grep -q 'warning      t =' ${WORK}/guard_na_good/run.log && grep -q '\"nonaffine_warned\": false' ${WORK}/guard_na_good/summary.json && grep -q '\"run_warnings\": \\[\\]' ${WORK}/guard_na_good/summary.json")
 cli_test(guard_banner_names_peak sh -c "rm -rf ${WORK}/guard_peak && ${HPMSEIS} run ${SCENES}/peak.toml --out ${WORK}/guard_peak -q && grep -Eq \"warning      the stable dt is [0-9]+ % of a regular particle block's .* limited at particles [0-9]+, [0-9]+, [0-9]+ near .50.[0-9]*, 3.[0-9]*. m: a corner, peak or thin feature .4 neighbours. interior particles have 9.. smoothing that feature raises dt\" ${WORK}/guard_peak/run.log && grep -q '\"dt_limit_share_of_block\": 0.7' ${WORK}/guard_peak/summary.json")
 cli_test(guard_banner_quiet_on_flat sh -c "rm -rf ${WORK}/guard_flat && ${HPMSEIS} run ${SCENES}/flat.toml --out ${WORK}/guard_flat -q && grep -q \"dt limit     100 % of a regular particle block's .* no feature lowers dt much\" ${WORK}/guard_flat/run.log && ! grep -q 'the stable dt is' ${WORK}/guard_flat/run.log")

@@ -198,10 +198,11 @@ TEST(Guards, LatticeAndBlockReferencesOfTheStabilityLimit) {
 }
 
 TEST(Guards, NonaffineGuardFailsOnAGrowingZeroEnergyModeAndStaysQuietOnASmoothOne) {
-  // E_hat = 0: the checkerboard (a zero-energy mode of the MLS gradient) drifts freely, so its
-  // non-affine content grows without bound; a smooth motion has little.
+  // E_hat = 1e-6 E: the checkerboard (a zero-energy mode of the MLS gradient) hardly feels a
+  // restoring force, so its non-affine content grows for the whole run; a smooth motion has
+  // little. With E_hat = 0 (switched off by the scene) the guard only warns.
   const auto ps = lattice_box(30, 30, 1.0);
-  const solver::HpmModel m(ps, {rock()}, params(0.0, false));
+  const solver::HpmModel m(ps, {rock()}, params(1e-6, false));
   solver::TimeSettings ts;
   ts.duration = 400 * 0.8 * 1.2 / rock().vp;
   std::vector<double> vx(m.size()), vy(m.size(), 0.0), sx(m.size()), sy(m.size(), 0.0);
@@ -225,13 +226,23 @@ TEST(Guards, NonaffineGuardFailsOnAGrowingZeroEnergyModeAndStaysQuietOnASmoothOn
       FAIL() << "expected the non-affine guard to stop the run";
     } catch (const RuntimeFailure& e) {
       EXPECT_NE(std::string(e.what()).find("non-affine growth"), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("set hpm.artificial_force = 0.5"), std::string::npos)
+      EXPECT_NE(std::string(e.what()).find("raise hpm.artificial_force"), std::string::npos)
           << e.what();
     }
     EXPECT_EQ(obs.text.size(), 1u);
     EXPECT_TRUE(sim.nonaffine_warned());
     std::printf("checkerboard: E_na / max H %.3g at t = %.4g s\n", sim.max_nonaffine_fraction(),
                 sim.max_nonaffine_time());
+  }
+  {
+    const solver::HpmModel off(ps, {rock()}, params(0.0, false));
+    solver::HpmSimulation sim(off, {}, {}, ts);
+    sim.set_initial_velocity(vx, vy);
+    Warnings obs;
+    sim.run(obs);  // no failure
+    ASSERT_EQ(obs.text.size(), 1u);
+    EXPECT_NE(obs.text[0].find("set hpm.artificial_force = 0.5"), std::string::npos) << obs.text[0];
+    EXPECT_GT(sim.max_nonaffine_fraction(), solver::HpmSimulation::kNonaffineFail);
   }
   {
     // The default E_hat = 0.5 E with the smooth shear field (Ê = 0 would let the free
