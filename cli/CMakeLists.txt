@@ -4,6 +4,7 @@ add_library(hpmseis_app
   pipeline.cpp
   run_log.cpp
   run_command.cpp
+  checkpoint.cpp
   method_hpm.cpp
   method_fdm.cpp
   method_fem.cpp

@@ -16,7 +16,9 @@ struct CommonOptions {
 
 struct RunOptions : CommonOptions {
   std::string method = "hpm";
+  bool method_given = false;  ///< --method on the command line
   std::optional<int> threads;
+  std::optional<std::string> resume;  ///< --resume DIR: continue the checkpointed run in DIR
 };
 
 /// hpmseis run: simulate and write run.log, summary.json, seismograms, snapshots.

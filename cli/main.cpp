@@ -1,6 +1,7 @@
 // hpmseis: command-line entry point. Parses arguments and hands over to the commands.
 // Exit status: 0 success, 2 bad input (one message on stderr), 3 run failure (e.g. blow-up;
-// outputs so far stay valid), 4 internal error.
+// outputs so far stay valid), 4 internal error, 128 + signal number for a run stopped by SIGINT
+// (130) or SIGTERM (143) after writing a checkpoint.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -11,8 +12,9 @@
 
 namespace {
 
-void add_common(CLI::App* cmd, hpmseis::app::CommonOptions& o) {
-  cmd->add_option("scene", o.scene, "scene file (TOML, see docs/scene.md)")->required();
+void add_common(CLI::App* cmd, hpmseis::app::CommonOptions& o, bool scene_required = true) {
+  auto* scene = cmd->add_option("scene", o.scene, "scene file (TOML, see docs/scene.md)");
+  if (scene_required) scene->required();
   cmd->add_option("--out", o.out, "output directory (default: output.directory of the scene, "
                                   "else out/<scene stem>)");
   cmd->add_option("--set", o.sets, "override a scene key, e.g. --set particles.spacing=0.5 "
@@ -31,9 +33,12 @@ int main(int argc, char** argv) {
 
   hpmseis::app::RunOptions run;
   CLI::App* run_cmd = app.add_subcommand("run", "simulate a scene");
-  add_common(run_cmd, run);
+  add_common(run_cmd, run, false);  // not with --resume
   run_cmd->add_option("--method", run.method, "hpm (default), fdm (staggered-grid finite differences, box domains) or fem (Q4 finite elements on a gmsh mesh)");
   run_cmd->add_option("--threads", run.threads, "OpenMP threads (default: all cores)");
+  run_cmd->add_option("--resume", run.resume,
+                      "continue the run in DIR from its checkpoint (DIR/checkpoint/state.bin), "
+                      "bitwise as if it had not stopped; no SCENE then");
 
   hpmseis::app::CommonOptions particlize;
   CLI::App* part_cmd =
@@ -123,6 +128,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
+    run.method_given = run_cmd->count("--method") > 0;
     if (*run_cmd) return hpmseis::app::run_command(run);
     if (*part_cmd) return hpmseis::app::particlize_command(particlize);
     if (*exact_cmd) return hpmseis::app::exact_command(exact);

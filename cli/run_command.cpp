@@ -3,9 +3,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <sstream>
 
+#include "cli/checkpoint.hpp"
 #include "cli/commands.hpp"
 #include "cli/method_setup.hpp"
 #include "cli/pipeline.hpp"
@@ -69,12 +73,69 @@ void check_output_size(const Scene& scene, const fs::path& dir, double bytes) {
         scene.path.c_str(), bytes / 1e9, free / 1e9, probe.string().c_str()));
 }
 
-/// Writes what the time loop hands over: seismograms, energies, snapshots, progress.
+/// The outputs' part of a checkpoint: how far each file was written, the SU / SAC samples
+/// held in memory and the snapshots listed.
+struct OutputState {
+  std::vector<std::uint64_t> csv_bytes;
+  std::uint64_t energy_bytes = 0;
+  std::vector<std::vector<std::vector<double>>> buffered;  ///< component x receiver x sample
+  std::vector<std::pair<double, std::string>> snapshots;
+
+  void save(StateWriter& w) const {
+    w.array("output.csv_bytes", csv_bytes);
+    w.value("output.energy_bytes", energy_bytes);
+    w.value("output.buffered", static_cast<std::uint64_t>(buffered.size()));
+    for (const auto& comp : buffered)
+      for (const auto& trace : comp) w.array("output.samples", trace);
+    std::vector<double> times;
+    std::string names;
+    for (const auto& [t, name] : snapshots) {
+      times.push_back(t);
+      names += name + '\n';
+    }
+    w.array("output.snapshot_times", times);
+    w.text("output.snapshot_files", names);
+  }
+  static OutputState load(StateReader& r, std::size_t n_receivers, bool su_sac) {
+    OutputState s;
+    s.csv_bytes.resize(n_receivers);
+    r.array("output.csv_bytes", s.csv_bytes);
+    r.value("output.energy_bytes", s.energy_bytes);
+    r.same("output.buffered", static_cast<std::uint64_t>(su_sac ? 4 : 0),
+           "output.seismogram_formats");
+    s.buffered.assign(su_sac ? 4 : 0, std::vector<std::vector<double>>(n_receivers));
+    for (auto& comp : s.buffered)
+      for (auto& trace : comp) r.array("output.samples", trace, true);
+    std::vector<double> times;
+    std::string names;
+    r.array("output.snapshot_times", times, true);
+    r.text("output.snapshot_files", names);
+    std::size_t pos = 0;
+    for (double t : times) {
+      const std::size_t end = names.find('\n', pos);
+      if (end == std::string::npos) r.mismatch("damaged snapshot list");
+      s.snapshots.emplace_back(t, names.substr(pos, end - pos));
+      pos = end + 1;
+    }
+    return s;
+  }
+};
+
+/// When to checkpoint: every N steps and/or every M minutes of wall time, and on a signal.
+struct CheckpointPolicy {
+  std::size_t every_steps = 0;
+  double every_seconds = 0.0;
+};
+
+/// Writes what the time loop hands over: seismograms, energies, snapshots, progress, and
+/// checkpoints. `resume` (a resumed run): the files are reopened at their checkpointed sizes.
 class RunOutput : public solver::Observer {
  public:
   RunOutput(const fs::path& dir, const Scene& scene, const Discretisation& disc,
-            const MethodSetup& method, double sample_interval, RunLog& log)
-      : log_(log), fields_(scene.snapshot_fields), start_(clock_type::now()), last_print_(start_) {
+            const MethodSetup& method, double sample_interval, RunLog& log,
+            const OutputState* resume, CheckpointPolicy policy, std::string identity)
+      : log_(log), fields_(scene.snapshot_fields), start_(clock_type::now()), last_print_(start_),
+        policy_(policy), identity_(std::move(identity)), last_checkpoint_(start_) {
     for (std::size_t r = 0; r < scene.receivers.size(); ++r) {
       postproc::SeismogramInfo info;
       info.receiver = scene.receivers[r].name;
@@ -85,7 +146,11 @@ class RunOutput : public solver::Observer {
       info.scene = scene.path;
       info.sample_interval = sample_interval;
       info.notes.push_back(method.receiver_notes[r]);
-      csv_.emplace_back((dir / "seismograms" / (info.receiver + ".csv")).string(), info);
+      const std::string path = (dir / "seismograms" / (info.receiver + ".csv")).string();
+      if (resume)
+        csv_.emplace_back(path, static_cast<std::size_t>(resume->csv_bytes[r]));
+      else
+        csv_.emplace_back(path, info);
     }
     if (scene.write_su || scene.write_sac) {
       traces_.method = method.name;
@@ -96,20 +161,62 @@ class RunOutput : public solver::Observer {
         traces_.positions.push_back(disc.receivers[r].position);
       }
       buffered_.assign(4, std::vector<std::vector<double>>(scene.receivers.size()));
+      if (resume) buffered_ = resume->buffered;
     }
     write_su_ = scene.write_su;
     write_sac_ = scene.write_sac;
     dir_ = dir;
-    energy_ = std::make_unique<LineFile>((dir / "energy.csv").string());
-    energy_->line("# energies in J per metre of thickness; balance = total - source_work + "
-                  "sponge_loss (constant up to the O(dt^2) error of the integrator)");
-    energy_->line("t,kinetic,elastic,artificial,total,source_work,sponge_loss,balance");
+    if (resume) {
+      energy_ = std::make_unique<LineFile>((dir / "energy.csv").string(),
+                                           static_cast<std::size_t>(resume->energy_bytes));
+    } else {
+      energy_ = std::make_unique<LineFile>((dir / "energy.csv").string());
+      energy_->line("# energies in J per metre of thickness; balance = total - source_work + "
+                    "sponge_loss (constant up to the O(dt^2) error of the integrator)");
+      energy_->line("t,kinetic,elastic,artificial,total,source_work,sponge_loss,balance");
+    }
 #ifdef HPMSEIS_WITH_VTK
-    if (scene.snapshot_interval > 0.0)
+    if (scene.snapshot_interval > 0.0) {
       series_ = std::make_unique<postproc::SnapshotSeries>((dir / "snapshots").string(),
                                                            method.series);
+      if (resume) series_->restore(resume->snapshots);
+    }
 #endif
   }
+
+  bool stop_requested() override { return stop_signal() != 0; }
+  bool checkpoint_due(std::size_t step) override {
+    if (policy_.every_steps > 0 && step % policy_.every_steps == 0) return true;
+    return policy_.every_seconds > 0.0 &&
+           std::chrono::duration<double>(clock_type::now() - last_checkpoint_).count() >=
+               policy_.every_seconds;
+  }
+  /// DIR/checkpoint/state.bin: the run's identity, the outputs' state, the solver's state.
+  void checkpoint(const solver::Simulation& sim) override {
+    const auto t0 = clock_type::now();
+    flush();
+    OutputState s;
+    for (const auto& c : csv_) s.csv_bytes.push_back(c.size());
+    s.energy_bytes = energy_->size();
+    s.buffered = buffered_;
+#ifdef HPMSEIS_WITH_VTK
+    if (series_) s.snapshots = series_->entries();
+#endif
+    StateWriter w;
+    s.save(w);
+    sim.save_state(w);
+    write_checkpoint(dir_.string(), identity_ + w.bytes());
+    last_checkpoint_ = clock_type::now();
+    ++checkpoints_;
+    last_checkpoint_step_ = sim.steps_done();
+    if (stop_signal() != 0 || seconds_since(t0) > 1.0)
+      log_.line(strprintf("  checkpoint   step %zu, t = %s s: %s (%.1f MB, %.2f s)",
+                          sim.steps_done(), num(sim.time()).c_str(),
+                          checkpoint_path(dir_.string()).c_str(), w.bytes().size() / 1e6,
+                          seconds_since(t0)));
+  }
+  std::size_t checkpoints() const { return checkpoints_; }
+  std::size_t last_checkpoint_step() const { return last_checkpoint_step_; }
 
   void samples(double t, const std::vector<solver::ReceiverSample>& v) override {
     for (std::size_t r = 0; r < v.size(); ++r) csv_[r].append(t, v[r].vx, v[r].vy, v[r].ux, v[r].uy);
@@ -207,6 +314,10 @@ class RunOutput : public solver::Observer {
   std::unique_ptr<postproc::SnapshotSeries> series_;
 #endif
   clock_type::time_point start_, last_print_;
+  CheckpointPolicy policy_;
+  std::string identity_;  ///< the header records (write_identity) every checkpoint starts with
+  clock_type::time_point last_checkpoint_;
+  std::size_t checkpoints_ = 0, last_checkpoint_step_ = 0;
 };
 
 std::string snapshot_field_list(const Scene::SnapshotFields& f) {
@@ -230,8 +341,26 @@ std::string output_directory(const CommonOptions& options, const std::string& sc
   return options.out ? *options.out : scene_default;
 }
 
-int run_command(const RunOptions& options) {
+int run_command(const RunOptions& given) {
   const auto t_total = clock_type::now();
+  RunOptions options = given;
+  // --resume DIR: the scene, the overrides and the method come from DIR's checkpoint.
+  std::string checkpoint_payload;
+  RunIdentity identity;
+  if (options.resume) {
+    if (!options.scene.empty() || options.out || !options.sets.empty() || options.method_given)
+      throw InputError("--resume " + *options.resume + ": give no SCENE, --out, --set or --method "
+                       "with --resume; the run continues with those it started with (only "
+                       "--threads and --quiet may change)");
+    checkpoint_payload = read_checkpoint(*options.resume);
+    StateReader header(checkpoint_payload, checkpoint_path(*options.resume));
+    identity = read_identity(header);
+    options.method = identity.method;
+    options.sets = identity.sets;
+    options.out = *options.resume;
+  } else if (options.scene.empty()) {
+    throw InputError("run: give a SCENE file (or --resume DIR to continue a checkpointed run)");
+  }
   MethodSetup (*setup)(const Scene&, Discretisation&) = nullptr;
   if (options.method == "hpm") setup = setup_hpm;
   else if (options.method == "fdm") setup = setup_fdm;
@@ -251,7 +380,22 @@ int run_command(const RunOptions& options) {
   RunLog log(options.quiet);
 
   // Everything that can fail on input happens before the output directory is touched.
-  const Scene scene = load_scene(options.scene, options.sets);
+  Scene scene;
+  if (options.resume) {
+    // The scene as it was when the run started (kept in the checkpoint), read as if it were
+    // still at its original place (its relative file paths, its name in the outputs).
+    const std::string copy = (fs::path(checkpoint_directory(*options.resume)) / "scene.toml").string();
+    write_file_atomically(copy, identity.scene_text);
+    scene = load_scene(identity.scene_absolute, identity.sets, copy);
+    scene.path = identity.scene;
+  } else {
+    scene = load_scene(options.scene, options.sets);
+    std::ifstream in(options.scene, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    identity = {options.method, options.scene, fs::absolute(options.scene).lexically_normal().string(),
+                options.sets, text.str()};
+  }
   if (scene.snapshot_interval > 0.0) {
 #ifndef HPMSEIS_WITH_VTK
     throw InputError(scene.where("output.snapshot_interval") +
@@ -293,6 +437,20 @@ int run_command(const RunOptions& options) {
                            scene.snapshot_fields.divergence || scene.snapshot_fields.curl);
   if (scene.energy_interval) sim.set_energy_interval(steps_for(*scene.energy_interval, ts.dt, ts.n_steps));
 
+  // A resumed run takes the solver's and the outputs' state from the checkpoint, which must
+  // match this set-up record by record (checked before anything is written).
+  std::optional<OutputState> resumed;
+  if (options.resume) {
+    StateReader r(checkpoint_payload, checkpoint_path(*options.resume));
+    (void)read_identity(r);
+    resumed = OutputState::load(r, scene.receivers.size(), scene.write_su || scene.write_sac);
+    sim.load_state(r);
+    if (!r.at_end()) r.mismatch("it holds more records than this run has");
+  }
+  StateWriter identity_records;
+  write_identity(identity_records, identity);
+  CheckpointPolicy policy{scene.checkpoint_every_steps, 60.0 * scene.checkpoint_every_minutes};
+
   // Output size: CSV rows of ~80 bytes, snapshots of at most ~80 bytes per point.
   const fs::path dir = output_directory(options, scene.output_directory);
   {
@@ -308,12 +466,19 @@ int run_command(const RunOptions& options) {
   try {
     fs::create_directories(dir / "seismograms");
     if (snapshot_every) fs::create_directories(dir / "snapshots");
-    clear_previous_outputs(dir);
+    fs::create_directories(checkpoint_directory(dir.string()));
+    if (!resumed) {
+      clear_previous_outputs(dir);
+      fs::remove(checkpoint_path(dir.string()));  // an older run's: not resumable any more
+    }
   } catch (const fs::filesystem_error& e) {
     throw RuntimeFailure("cannot create the output directory '" + dir.string() + "': " +
                          e.code().message());
   }
-  log.open((dir / "run.log").string());
+  if (resumed)
+    log.append_to((dir / "run.log").string());
+  else
+    log.open((dir / "run.log").string());
 
   // Banner.
   double f_max = 0.0;
@@ -385,6 +550,17 @@ int run_command(const RunOptions& options) {
                      memory / n_points,
                      method.points.substr(0, method.points.size() - 1).c_str()));
   log.line(strprintf("  threads      %d (OpenMP; results are identical for any count)", threads));
+  if (resumed)
+    log.line(strprintf("  resumed      from the checkpoint at step %zu of %zu (t = %s s)",
+                       sim.steps_done(), ts.n_steps, num(sim.time()).c_str()));
+  {
+    std::string when;
+    if (policy.every_steps) when = strprintf("every %zu steps, ", policy.every_steps);
+    if (policy.every_seconds > 0) when += "every " + num(scene.checkpoint_every_minutes) + " min, ";
+    log.line("  checkpoints  " + when + "and on SIGINT / SIGTERM: " +
+             checkpoint_path(dir.string()) + " (continue with hpmseis run --resume " +
+             dir.string() + ")");
+  }
   log.line(strprintf("  output       %s: seismograms every %d step(s) = %s s%s", dir.string().c_str(),
                      sample_every, num(sample_every * ts.dt).c_str(),
                      snapshot_every ? strprintf(", snapshots every %s s (%s)",
@@ -434,13 +610,17 @@ int run_command(const RunOptions& options) {
     summary["sources"].push_back(sj);
   }
   // Output files first: if one cannot be created, no "running" summary is left behind.
-  RunOutput output(dir, scene, disc, method, sample_every * ts.dt, log);
+  if (resumed) summary["resumed_from_step"] = sim.steps_done();
+  const std::size_t first_step = sim.steps_done();
+  RunOutput output(dir, scene, disc, method, sample_every * ts.dt, log,
+                   resumed ? &*resumed : nullptr, policy, identity_records.bytes());
   const std::string summary_path = (dir / "summary.json").string();
   write_file_atomically(summary_path, summary.dump());
 
-  // Time loop.
+  // Time loop; SIGINT / SIGTERM stop it with a checkpoint.
   solver::RunResult result;
   std::string failure;
+  install_stop_handlers();
   const auto t_loop = clock_type::now();
   try {
     result = sim.run(output);
@@ -455,7 +635,7 @@ int run_command(const RunOptions& options) {
   }
 
   const double total = seconds_since(t_total);
-  const double steps = static_cast<double>(sim.steps_done());
+  const double steps = static_cast<double>(sim.steps_done() - first_step);
   const double rate = seconds_loop > 0 ? steps * n_points / seconds_loop : 0.0;
   postproc::Json wall = postproc::Json::object();
   wall["domain"] = disc.seconds_domain;
@@ -483,19 +663,37 @@ int run_command(const RunOptions& options) {
   summary["energy_drift"] = result.energy_balance_error;
   summary["max_energy"] = result.max_energy;
   summary["snapshots"] = output.snapshot_count();
-  summary["status"] = failure.empty() ? "completed" : "failed";
+  summary["status"] = !failure.empty() ? "failed" : result.interrupted ? "interrupted" : "completed";
   if (!failure.empty()) summary["error"] = failure;
+  if (result.interrupted) {
+    summary["signal"] = stop_signal() == SIGINT ? "SIGINT" : "SIGTERM";
+    summary["checkpoint"] = "checkpoint/state.bin";
+  }
   write_file_atomically(summary_path, summary.dump());
+  // A completed run has nothing to resume.
+  if (failure.empty() && !result.interrupted) {
+    std::error_code ec;
+    fs::remove_all(checkpoint_directory(dir.string()), ec);
+  }
 
   log.line(strprintf("timings (s)    %s, time loop %.2f (output %.2f), total %.2f", phases.c_str(),
                      seconds_loop, result.seconds_observer, total));
   log.line(strprintf("throughput     %.3g %s-steps/s (%zu steps x %zu %s)", rate,
-                     method.points.substr(0, method.points.size() - 1).c_str(), sim.steps_done(),
+                     method.points.substr(0, method.points.size() - 1).c_str(),
+                     sim.steps_done() - first_step,
                      method.n_points, method.points.c_str()));
   if (updated)
     log.line(strprintf("active region  %.1f %% of the %s-steps computed (%s)", 100.0 * *updated,
                        method.points.substr(0, method.points.size() - 1).c_str(),
                        method.skip_note.c_str()));
+  if (result.interrupted) {
+    const int sig = stop_signal();
+    log.line(strprintf("INTERRUPTED    by %s at step %zu of %zu (t = %s s); outputs so far are in "
+                       "%s; continue with: hpmseis run --resume %s",
+                       sig == SIGINT ? "SIGINT" : "SIGTERM", sim.steps_done(), ts.n_steps,
+                       num(sim.time()).c_str(), dir.string().c_str(), dir.string().c_str()));
+    return 128 + sig;
+  }
   if (!failure.empty()) {
     log.line("FAILED         " + failure);
     log.line("outputs up to t = " + num(sim.time()) + " s are in " + dir.string());

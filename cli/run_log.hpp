@@ -13,6 +13,8 @@ class RunLog {
   explicit RunLog(bool quiet = false) : quiet_(quiet) {}
   /// Starts writing to `path`, including the lines logged so far.
   void open(const std::string& path);
+  /// Appends to an existing run.log (a resumed run), then the lines logged so far.
+  void append_to(const std::string& path);
   void line(const std::string& text);
   void flush();
 

@@ -327,21 +327,23 @@ std::string Scene::where(const std::string& key) const {
   return it != origins.end() ? it->second.text : path;
 }
 
-Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides,
+                 const std::string& read_from) {
   Scene scene;
   scene.path = path;
-  if (!std::filesystem::is_regular_file(path))
-    throw InputError("scene file '" + path + "' does not exist or is not a file");
+  const std::string& file = read_from.empty() ? path : read_from;
+  if (!std::filesystem::is_regular_file(file))
+    throw InputError("scene file '" + file + "' does not exist or is not a file");
   toml::table root;
   try {
-    root = toml::parse_file(path);
+    root = toml::parse_file(file);
   } catch (const toml::parse_error& e) {
-    throw InputError(strprintf("%s:%u:%u: TOML syntax error: %s", path.c_str(),
+    throw InputError(strprintf("%s:%u:%u: TOML syntax error: %s", file.c_str(),
                                e.source().begin.line, e.source().begin.column,
                                std::string(e.description()).c_str()));
   }
   Context ctx;
-  ctx.file = path;
+  ctx.file = file;
   ctx.origins = &scene.origins;
   for (const std::string& o : overrides) apply_override(root, o, ctx);
 
@@ -886,6 +888,22 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
           r.fail("seismogram_formats", "'" + name + "' is not a seismogram format; use any of "
                                        "\"csv\" (always written), \"su\", \"sac\"");
       }
+    }
+    r.finish();
+  }
+
+  // [checkpoint]
+  if (const toml::table* cp = top.table("checkpoint")) {
+    TableReader r(ctx, *cp, "checkpoint", "[checkpoint]");
+    if (const auto steps = r.number("every_steps")) {
+      if (!(*steps >= 0.0) || *steps != std::floor(*steps) || *steps > 1e12)
+        r.fail("every_steps", "must be a whole number of time steps >= 0 (0 = not by steps)");
+      scene.checkpoint_every_steps = static_cast<std::size_t>(*steps);
+    }
+    if (const auto minutes = r.number("every_minutes")) {
+      if (!(*minutes >= 0.0) || !std::isfinite(*minutes))
+        r.fail("every_minutes", "must be >= 0 minutes of wall time (0 = not by time)");
+      scene.checkpoint_every_minutes = *minutes;
     }
     r.finish();
   }

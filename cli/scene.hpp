@@ -64,6 +64,10 @@ struct Scene {
   bool write_su = false, write_sac = false;
   std::optional<double> sample_interval;  ///< s; default every time step
   std::optional<double> energy_interval;  ///< s; default every 10 time steps
+  /// [checkpoint]: a checkpoint (DIR/checkpoint/state.bin, for run --resume) every this many
+  /// steps (0 = not by steps) and every this many minutes of wall time (0 = not by time).
+  std::size_t checkpoint_every_steps = 0;
+  double checkpoint_every_minutes = 10.0;
 
   /// Origin of each dotted key ("source.0.f0"), for later error messages.
   std::map<std::string, KeyOrigin> origins;
@@ -72,6 +76,9 @@ struct Scene {
 };
 
 /// Reads and validates a scene; `overrides` are "dotted.key=value" strings from --set.
-Scene load_scene(const std::string& path, const std::vector<std::string>& overrides);
+/// `read_from` (resuming a run): the TOML is read from that file (the copy the run kept) while
+/// `path` still gives the scene's name, title and the directory its relative file paths are in.
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides,
+                 const std::string& read_from = {});
 
 }  // namespace hpmseis::app

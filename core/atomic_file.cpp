@@ -45,8 +45,24 @@ LineFile::LineFile(const std::string& path) : path_(path) {
   if (fd_ < 0) io_failure("create", path);
 }
 
+LineFile::LineFile(const std::string& path, std::size_t keep) : path_(path) {
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd_ < 0) io_failure("reopen", path);
+  const off_t end = ::lseek(fd_, 0, SEEK_END);
+  if (end < 0 || static_cast<std::size_t>(end) < keep) {
+    ::close(fd_);
+    fd_ = -1;
+    throw RuntimeFailure("'" + path + "' is shorter than when the checkpoint was written; the "
+                         "outputs were changed since, so the run cannot be resumed");
+  }
+  if (::ftruncate(fd_, static_cast<off_t>(keep)) != 0 ||
+      ::lseek(fd_, static_cast<off_t>(keep), SEEK_SET) < 0)
+    io_failure("truncate", path);
+  size_ = keep;
+}
+
 LineFile::LineFile(LineFile&& o) noexcept
-    : path_(std::move(o.path_)), buffer_(std::move(o.buffer_)), fd_(o.fd_) {
+    : path_(std::move(o.path_)), buffer_(std::move(o.buffer_)), fd_(o.fd_), size_(o.size_) {
   o.fd_ = -1;
 }
 
@@ -59,6 +75,7 @@ LineFile& LineFile::operator=(LineFile&& o) noexcept {
     path_ = std::move(o.path_);
     buffer_ = std::move(o.buffer_);
     fd_ = o.fd_;
+    size_ = o.size_;
     o.fd_ = -1;
   }
   return *this;
@@ -81,6 +98,7 @@ void LineFile::line(const std::string& text) {
 void LineFile::flush() {
   if (fd_ < 0 || buffer_.empty()) return;
   write_all(fd_, buffer_, path_);
+  size_ += buffer_.size();
   buffer_.clear();
 }
 

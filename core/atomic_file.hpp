@@ -15,6 +15,9 @@ class LineFile {
   LineFile() = default;
   /// Creates/truncates `path`. Throws RuntimeFailure if it cannot be opened.
   explicit LineFile(const std::string& path);
+  /// Reopens `path` to append after its first `keep` bytes (a resumed run: what the file held
+  /// past its last checkpoint is cut off). Throws RuntimeFailure if the file is shorter.
+  LineFile(const std::string& path, std::size_t keep);
   LineFile(const LineFile&) = delete;
   LineFile& operator=(const LineFile&) = delete;
   LineFile(LineFile&& other) noexcept;
@@ -27,11 +30,14 @@ class LineFile {
   void flush();
   void close();
   const std::string& path() const { return path_; }
+  /// Bytes in the file once the queued lines are flushed.
+  std::size_t size() const { return size_ + buffer_.size(); }
 
  private:
   std::string path_;
   std::string buffer_;
   int fd_ = -1;
+  std::size_t size_ = 0;  ///< bytes written to the file
 };
 
 }  // namespace hpmseis

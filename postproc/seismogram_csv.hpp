@@ -26,6 +26,9 @@ class SeismogramCsvWriter {
  public:
   /// Creates the file and writes the comments and the header line.
   SeismogramCsvWriter(const std::string& path, const SeismogramInfo& info);
+  /// Reopens a file a checkpointed run wrote, keeping its first `keep` bytes (resume).
+  SeismogramCsvWriter(const std::string& path, std::size_t keep) : file_(path, keep) {}
+  std::size_t size() const { return file_.size(); }
   void append(double t, double vx, double vy, double ux, double uy);
   void flush() { file_.flush(); }
   void close() { file_.close(); }

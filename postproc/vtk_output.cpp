@@ -192,6 +192,15 @@ void SnapshotSeries::write_quads(std::size_t index, double t, std::size_t n, con
 
 void SnapshotSeries::add(double t, const std::string& file) {
   entries_.emplace_back(t, file);
+  write_pvd();
+}
+
+void SnapshotSeries::restore(std::vector<std::pair<double, std::string>> entries) {
+  entries_ = std::move(entries);
+  write_pvd();
+}
+
+void SnapshotSeries::write_pvd() const {
   std::string pvd =
       "<?xml version=\"1.0\"?>\n"
       "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"

@@ -53,10 +53,15 @@ class SnapshotSeries {
                    const std::vector<PointArray>& arrays);
   std::string pvd_path() const { return directory_ + "/" + name_ + ".pvd"; }
   std::size_t count() const { return entries_.size(); }
+  /// The listed snapshots (time in s, file name), and a resumed run's restore of them: the
+  /// .pvd is rewritten to list exactly these (later files are rewritten as the run proceeds).
+  const std::vector<std::pair<double, std::string>>& entries() const { return entries_; }
+  void restore(std::vector<std::pair<double, std::string>> entries);
 
  private:
   std::string file_name(std::size_t index, const char* ext) const;
   void add(double t, const std::string& file);
+  void write_pvd() const;
   std::string directory_, name_;
   std::vector<std::pair<double, std::string>> entries_;  // (time, file name)
 };

@@ -85,16 +85,42 @@ void Simulation::set_output_intervals(int sample_every, int snapshot_every,
   output_settings_changed();
 }
 
+void Simulation::save_state(StateWriter& w) const {
+  w.text("discretisation", what_);
+  w.value("dt", info_.dt);
+  w.value("n_steps", static_cast<std::uint64_t>(info_.n_steps));
+  w.value("sample_every", settings_.sample_every);
+  w.value("snapshot_every", settings_.snapshot_every);
+  w.value("energy_every", settings_.energy_every);
+  w.value("receivers", static_cast<std::uint64_t>(receivers_.size()));
+  w.value("step", static_cast<std::uint64_t>(step_));
+  w.value("loop", loop_);
+  save_solver_state(w);
+}
+
+void Simulation::load_state(StateReader& r) {
+  std::string what;
+  r.text("discretisation", what);
+  if (what != what_) r.mismatch("it was written for a " + what + ", this run has a " + what_);
+  r.same("dt", info_.dt, "the time step");
+  r.same("n_steps", static_cast<std::uint64_t>(info_.n_steps), "the number of steps");
+  r.same("sample_every", settings_.sample_every, "the seismogram sample interval");
+  r.same("snapshot_every", settings_.snapshot_every, "the snapshot interval");
+  r.same("energy_every", settings_.energy_every, "the energy interval");
+  r.same("receivers", static_cast<std::uint64_t>(receivers_.size()), "the number of receivers");
+  std::uint64_t step = 0;
+  r.value("step", step);
+  r.value("loop", loop_);
+  step_ = static_cast<std::size_t>(step);
+  load_solver_state(r);
+}
+
 RunResult Simulation::run(Observer& observer) {
   using clock = std::chrono::steady_clock;
   RunResult result;
   const std::size_t n_steps = info_.n_steps;
   const std::size_t progress_every = std::max<std::size_t>(1, n_steps / 200);
-  const EnergyRecord e0 = energy();
-  const double h0 = e0.total();
-  double max_error = 0.0, max_scale = std::max(h0, 0.0), max_work = 0.0;
-  bool balance_exact = true;
-  std::size_t n_snapshot = 0;
+  LoopState& L = loop_;
 
   auto observe = [&](auto&& f) {
     const auto t0 = clock::now();
@@ -122,15 +148,22 @@ RunResult Simulation::run(Observer& observer) {
             num(time()).c_str(), step_, receivers_[r].name.c_str(), advice.c_str()));
   };
 
-  observe([&] {
-    const auto s = sample_receivers();
-    observer.samples(0.0, s);
-    observer.energy(e0);
-    if (settings_.snapshot_every > 0) observer.snapshot(n_snapshot++, fields());
-  });
+  if (!L.started) {
+    const EnergyRecord e0 = energy();
+    L.h0 = e0.total();
+    L.max_scale = std::max(L.h0, 0.0);
+    L.started = true;
+    observe([&] {
+      const auto s = sample_receivers();
+      observer.samples(0.0, s);
+      observer.energy(e0);
+      if (settings_.snapshot_every > 0) observer.snapshot(L.n_snapshot++, fields());
+    });
+  }
+  const double h0 = L.h0;
 
   const auto t_start = clock::now();
-  for (std::size_t k = 0; k < n_steps; ++k) {
+  while (step_ < n_steps) {
     step();
     const bool sample = step_ % static_cast<std::size_t>(settings_.sample_every) == 0;
     const bool check = settings_.energy_every > 0 &&
@@ -147,19 +180,19 @@ RunResult Simulation::run(Observer& observer) {
       const EnergyRecord e = energy();
       const double h = e.total();
       const double scale = std::max({h, std::fabs(e.source_work), h0});
-      max_scale = std::max(max_scale, scale);
+      L.max_scale = std::max(L.max_scale, scale);
       const double err = std::fabs(e.balance() - h0);
-      max_error = std::max(max_error, err);
-      balance_exact = balance_exact && e.balance_exact;
-      max_work = std::max(max_work, std::fabs(e.source_work));
-      result.max_energy = std::max(result.max_energy, h);
+      L.max_error = std::max(L.max_error, err);
+      L.balance_exact = L.balance_exact && e.balance_exact;
+      L.max_work = std::max(L.max_work, std::fabs(e.source_work));
+      L.max_energy = std::max(L.max_energy, h);
       observe([&] { observer.energy(e); });
       // The balance H - H0 - W + D is exact up to the integrator's O(dt^2) error, a few 1e-3
       // of the largest energy so far; an unstable mode makes it grow to the size of H itself.
       // With an absorber whose loss is not counted (C-PML), the energy can only stay below
       // what the sources put in: H <= H0 + W up to the O(dt^2) oscillation.
-      const bool grew = e.balance_exact ? max_scale > 0.0 && err > 0.5 * max_scale
-                                        : h > 2.0 * (h0 + max_work) && h > 0.0;
+      const bool grew = e.balance_exact ? L.max_scale > 0.0 && err > 0.5 * L.max_scale
+                                        : h > 2.0 * (h0 + L.max_work) && h > 0.0;
       if (!std::isfinite(h) || grew)
         throw RuntimeFailure(strprintf(
             "blow-up at t = %s s (step %zu): the energy %s J/m is not explained by the work of "
@@ -167,14 +200,23 @@ RunResult Simulation::run(Observer& observer) {
             num(time()).c_str(), step_, num(h).c_str(), num(e.source_work).c_str(),
             advice.c_str()));
     }
-    if (snap) observe([&] { observer.snapshot(n_snapshot++, fields()); });
+    if (snap) observe([&] { observer.snapshot(L.n_snapshot++, fields()); });
     if (step_ % progress_every == 0 || step_ == n_steps)
       observe([&] { observer.progress({step_, n_steps, time()}); });
+    // A checkpoint holds everything up to and including this step's outputs.
+    const bool stop = step_ < n_steps && observer.stop_requested();
+    if (stop || (step_ < n_steps && observer.checkpoint_due(step_)))
+      observe([&] { observer.checkpoint(*this); });
+    if (stop) {
+      result.interrupted = true;
+      break;
+    }
   }
   result.steps_done = step_;
   result.end_time = time();
+  result.max_energy = L.max_energy;
   result.energy_balance_error =
-      !balance_exact ? NAN : max_scale > 0.0 ? max_error / max_scale : 0.0;
+      !L.balance_exact ? NAN : L.max_scale > 0.0 ? L.max_error / L.max_scale : 0.0;
   result.seconds_compute = seconds_since(t_start) - result.seconds_observer;
   return result;
 }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/state_io.hpp"
 #include "core/vec2.hpp"
 #include "solver/common/wavelet.hpp"
 
@@ -148,6 +149,8 @@ struct ProgressInfo {
   double time = 0.0;
 };
 
+class Simulation;
+
 class Observer {
  public:
   virtual ~Observer() = default;
@@ -156,6 +159,13 @@ class Observer {
   virtual void snapshot(std::size_t /*index*/, const FieldView& /*fields*/) {}
   virtual void energy(const EnergyRecord& /*e*/) {}
   virtual void progress(const ProgressInfo& /*p*/) {}
+  /// Asked after each step's outputs: true makes run() write a checkpoint (checkpoint()) and
+  /// return with RunResult::interrupted (a signal arrived).
+  virtual bool stop_requested() { return false; }
+  /// Asked after each step's outputs: true makes run() call checkpoint() now.
+  virtual bool checkpoint_due(std::size_t /*step*/) { return false; }
+  /// Saves the state at the current step (sim.save_state) with the observer's own.
+  virtual void checkpoint(const Simulation& /*sim*/) {}
 };
 
 struct RunResult {
@@ -164,6 +174,16 @@ struct RunResult {
   double energy_balance_error = 0.0;  ///< max |H - H0 - W + D| / max(H, |W|) over the checks; NaN when not exact (C-PML)
   double max_energy = 0.0;
   double seconds_compute = 0.0, seconds_observer = 0.0;
+  bool interrupted = false;  ///< stopped early at the observer's request (checkpoint written)
+};
+
+/// What the time loop carries from step to step besides the solver's fields: the energy
+/// balance check's extremes and the snapshot count. Part of a checkpoint.
+struct LoopState {
+  bool started = false;  ///< the t = 0 outputs are done
+  double h0 = 0.0, max_error = 0.0, max_scale = 0.0, max_work = 0.0, max_energy = 0.0;
+  bool balance_exact = true;
+  std::uint64_t n_snapshot = 0;
 };
 
 /// A time-stepping solver. Derived classes set up the time step (info_) in their constructor
@@ -183,9 +203,18 @@ class Simulation {
   /// Energy balance and blow-up check every `every` steps (>= 1; default 10) and at the end.
   void set_energy_interval(int every) { settings_.energy_every = every < 1 ? 1 : every; }
 
-  /// Runs all steps. Throws RuntimeFailure on blow-up (a non-finite sample, or energy that the
-  /// sources cannot explain) after the observer has seen every completed sample.
+  /// Runs the remaining steps (all of them, or those after a restored checkpoint). Throws
+  /// RuntimeFailure on blow-up (a non-finite sample, or energy that the sources cannot explain)
+  /// after the observer has seen every completed sample.
   RunResult run(Observer& observer);
+
+  /// The evolving state at t^n (step, loop state, every field the next steps read) with a
+  /// fingerprint of the set-up (dt, steps, output cadence, model geometry).
+  void save_state(StateWriter& w) const;
+  /// Restores a state written by save_state of an identically set-up run; throws InputError
+  /// naming the first difference otherwise. run() then continues from that step, and the
+  /// results are bitwise those of an uninterrupted run.
+  void load_state(StateReader& r);
 
   /// One full time step t^n -> t^{n+1}.
   virtual void step() = 0;
@@ -209,12 +238,17 @@ class Simulation {
   Simulation(const TimeSettings& settings, std::vector<Receiver> receivers, std::string what);
   /// Called by set_output_intervals: a solver with snapshot-only arrays sizes them here.
   virtual void output_settings_changed() {}
+  /// The solver's part of save_state / load_state: every array and accumulator that step()
+  /// changes, and a fingerprint of its model (load checks it with StateReader::same).
+  virtual void save_solver_state(StateWriter& w) const = 0;
+  virtual void load_solver_state(StateReader& r) = 0;
 
   TimeSettings settings_;
   TimeStepInfo info_;
   std::vector<Receiver> receivers_;
   std::string what_;
   std::size_t step_ = 0;
+  LoopState loop_;
 };
 
 }  // namespace hpmseis::solver

@@ -143,6 +143,8 @@ class FdmSimulation final : public Simulation {
  private:
   /// Allocates the grid displacement when snapshots carry it (frees it when not).
   void output_settings_changed() override;
+  void save_solver_state(StateWriter& w) const override;
+  void load_solver_state(StateReader& r) override;
   /// A 2D array with two ghost layers on every side; (i, j) for i in [-2, n + 2).
   struct Array2 {
     int nx = 0, ny = 0;  ///< interior sizes

@@ -402,6 +402,42 @@ double FemSimulation::source_power_half(double t, double half_dt) const {
   return p;
 }
 
+namespace {
+/// The mesh's fingerprint: node positions, masses and connectivity.
+std::uint64_t mesh_fingerprint(const FemModel& m) {
+  std::uint64_t h = fnv1a(m.x.data(), sizeof(double) * m.x.size());
+  h = fnv1a(m.y.data(), sizeof(double) * m.y.size(), h);
+  h = fnv1a(m.inv_mass.data(), sizeof(double) * m.inv_mass.size(), h);
+  return fnv1a(m.quads.data(), sizeof(std::int32_t) * m.quads.size(), h);
+}
+}  // namespace
+
+void FemSimulation::save_solver_state(StateWriter& w) const {
+  w.value("fem.mesh", mesh_fingerprint(model_));
+  w.array("fem.ux", ux_);
+  w.array("fem.uy", uy_);
+  w.array("fem.vx", vx_);
+  w.array("fem.vy", vy_);
+  w.array("fem.ax", ax_);
+  w.array("fem.ay", ay_);
+  w.array("fem.element_forces", fe_);
+  w.value("fem.source_work", source_work_);
+  w.value("fem.sponge_loss", sponge_loss_);
+}
+
+void FemSimulation::load_solver_state(StateReader& r) {
+  r.same("fem.mesh", mesh_fingerprint(model_), "the mesh (nodes, masses or elements)");
+  r.array("fem.ux", ux_);
+  r.array("fem.uy", uy_);
+  r.array("fem.vx", vx_);
+  r.array("fem.vy", vy_);
+  r.array("fem.ax", ax_);
+  r.array("fem.ay", ay_);
+  r.array("fem.element_forces", fe_);
+  r.value("fem.source_work", source_work_);
+  r.value("fem.sponge_loss", sponge_loss_);
+}
+
 void FemSimulation::step() {
   const double dt = info_.dt, half_dt = 0.5 * dt;
   // Work of the force sources, exactly as the kicks do it (as HPM): a kick changes v from v_b

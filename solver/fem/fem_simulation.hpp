@@ -55,6 +55,8 @@ class FemSimulation final : public Simulation {
   void set_initial_velocity(const std::vector<double>& vx, const std::vector<double>& vy);
 
  private:
+  void save_solver_state(StateWriter& w) const override;
+  void load_solver_state(StateReader& r) override;
   const FemModel& model_;
   std::vector<PointSource> sources_;
   Sponge sponge_;

@@ -105,6 +105,27 @@ void ActiveRegion::update(const double* ux, const double* uy, const double* vx, 
   if (changed_) rebuild_work();
 }
 
+void ActiveRegion::save(StateWriter& w) const {
+  w.array("active.live", live_);
+  w.array("active.active", active_);
+  w.array("active.frontier", frontier_);
+  w.value("active.next_pending", static_cast<std::uint64_t>(next_pending_));
+  w.value("active.n_active_blocks", n_active_blocks_);
+}
+
+void ActiveRegion::load(StateReader& r) {
+  r.array("active.live", live_);
+  r.array("active.active", active_);
+  r.array("active.frontier", frontier_, true);
+  std::uint64_t next = 0;
+  r.value("active.next_pending", next);
+  if (next > pending_.size()) r.mismatch("the active region's schedule");
+  next_pending_ = static_cast<std::size_t>(next);
+  r.value("active.n_active_blocks", n_active_blocks_);
+  everything_ = false;
+  rebuild_work();
+}
+
 void ActiveRegion::rebuild_work() {
   changed_ = false;
   const std::size_t n = model_.size();

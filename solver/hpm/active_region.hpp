@@ -24,6 +24,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/state_io.hpp"
 #include "core/vec2.hpp"
 #include "solver/hpm/hpm_model.hpp"
 
@@ -68,6 +69,11 @@ class ActiveRegion {
   /// t_next, the end of the next step). All arrays have model.size() entries.
   void update(const double* ux, const double* uy, const double* vx, const double* vy,
               const double* ax, const double* ay, double t_next);
+
+  /// Checkpoints: the block flags and the frontier, so a resumed run updates exactly the
+  /// particles the uninterrupted one would.
+  void save(StateWriter& w) const;
+  void load(StateReader& r);
 
  private:
   void make_live(std::int32_t block);

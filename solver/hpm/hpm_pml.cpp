@@ -109,6 +109,20 @@ void HpmPml::reset() {
     std::fill(v->begin(), v->end(), 0.0);
 }
 
+void HpmPml::save(StateWriter& w) const {
+  for (int c = 0; c < 4; ++c) {
+    w.array("pml.psi_h" + std::to_string(c), psi_h_[c]);
+    w.array("pml.psi_f" + std::to_string(c), psi_f_[c]);
+  }
+}
+
+void HpmPml::load(StateReader& r) {
+  for (int c = 0; c < 4; ++c) {
+    r.array("pml.psi_h" + std::to_string(c), psi_h_[c]);
+    r.array("pml.psi_f" + std::to_string(c), psi_f_[c]);
+  }
+}
+
 std::size_t HpmPml::memory_bytes() const {
   // Per q: index, flag, 4 coefficients, 8 memory variables, 6 stresses, 2 CSR offsets.
   return q_.size() * (sizeof(std::int32_t) + 1 + 18 * sizeof(double) + 2 * sizeof(std::int64_t)) +

@@ -14,6 +14,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/state_io.hpp"
+
 #include "solver/hpm/hpm_model.hpp"
 
 namespace hpmseis::solver {
@@ -37,6 +39,9 @@ class HpmPml {
   /// The rigid outer edge: v = u = 0 there (after the drift).
   void clamp_edge(double* ux, double* uy, double* vx, double* vy) const;
   void reset();
+  /// Checkpoints: the memory variables.
+  void save(StateWriter& w) const;
+  void load(StateReader& r);
   std::size_t n_layer() const { return n_layer_; }
   std::size_t memory_bytes() const;
 

@@ -122,6 +122,54 @@ void HpmSimulation::set_initial_state(const std::vector<double>& ux, const std::
   reset_active_region();
 }
 
+void HpmSimulation::save_solver_state(StateWriter& w) const {
+  std::uint64_t geometry = fnv1a(model_.ref_x.data(), sizeof(double) * model_.size());
+  geometry = fnv1a(model_.ref_y.data(), sizeof(double) * model_.size(), geometry);
+  geometry = fnv1a(model_.inv_mass.data(), sizeof(double) * model_.size(), geometry);
+  w.value("hpm.particles", geometry);
+  w.array("hpm.ux", ux_);
+  w.array("hpm.uy", uy_);
+  w.array("hpm.vx", vx_);
+  w.array("hpm.vy", vy_);
+  w.array("hpm.ax", ax_);
+  w.array("hpm.ay", ay_);
+  w.value("hpm.source_work", source_work_);
+  w.value("hpm.sponge_loss", sponge_loss_);
+  w.value("hpm.updated_particle_steps", updated_particle_steps_);
+  w.value("hpm.all_active", all_active_from_.has_value());
+  w.value("hpm.all_active_from", all_active_from_.value_or(0.0));
+  w.value("hpm.pml", pml_.has_value());
+  if (pml_) pml_->save(w);
+  w.value("hpm.active_region", active_.has_value());
+  if (active_) active_->save(w);
+}
+
+void HpmSimulation::load_solver_state(StateReader& r) {
+  std::uint64_t geometry = fnv1a(model_.ref_x.data(), sizeof(double) * model_.size());
+  geometry = fnv1a(model_.ref_y.data(), sizeof(double) * model_.size(), geometry);
+  geometry = fnv1a(model_.inv_mass.data(), sizeof(double) * model_.size(), geometry);
+  r.same("hpm.particles", geometry, "the particle set (positions or masses)");
+  r.array("hpm.ux", ux_);
+  r.array("hpm.uy", uy_);
+  r.array("hpm.vx", vx_);
+  r.array("hpm.vy", vy_);
+  r.array("hpm.ax", ax_);
+  r.array("hpm.ay", ay_);
+  r.value("hpm.source_work", source_work_);
+  r.value("hpm.sponge_loss", sponge_loss_);
+  r.value("hpm.updated_particle_steps", updated_particle_steps_);
+  bool all_active = false;
+  double from = 0.0;
+  r.value("hpm.all_active", all_active);
+  r.value("hpm.all_active_from", from);
+  all_active_from_.reset();
+  if (all_active) all_active_from_ = from;
+  r.same("hpm.pml", pml_.has_value(), "the absorber (C-PML or not)");
+  if (pml_) pml_->load(r);
+  r.same("hpm.active_region", active_.has_value(), "hpm.active_region");
+  if (active_) active_->load(r);
+}
+
 void HpmSimulation::compute_acceleration(double t) {
   // Every particle (set-up only): the active region starts from the result.
   internal_acceleration(model_, ux_.data(), uy_.data(), ax_.data(), ay_.data(), nullptr, nullptr,

@@ -53,6 +53,8 @@ class HpmSimulation final : public Simulation {
   std::optional<double> all_active_from() const { return all_active_from_; }
 
  private:
+  void save_solver_state(StateWriter& w) const override;
+  void load_solver_state(StateReader& r) override;
   void compute_acceleration(double t);  ///< a^{n}, and the closing half kick of v
   void apply_sources(double t, bool kick);
   double source_power(double t) const;  ///< sum over force sources of F(t) . v(x_src)

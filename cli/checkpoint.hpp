@@ -1,0 +1,41 @@
+#pragma once
+// Checkpoints of `hpmseis run` (issue 8): DIR/checkpoint/state.bin holds what a resumed run
+// needs (the scene text, the --set overrides, the method, the solver's and the outputs'
+// state), written atomically (temp file, then rename) with a trailing FNV-1a hash, so a kill at
+// any moment leaves either the previous checkpoint or the new one, never a torn file.
+// SIGINT / SIGTERM ask the time loop to stop: it writes a checkpoint and closes every output.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "core/state_io.hpp"
+
+namespace hpmseis::app {
+
+/// What identifies a run: enough to set it up again from the checkpoint alone.
+struct RunIdentity {
+  std::string method;          ///< hpm, fdm or fem
+  std::string scene;           ///< the scene path as given (shown in the outputs)
+  std::string scene_absolute;  ///< its absolute path (relative files are resolved from there)
+  std::vector<std::string> sets;  ///< --set overrides
+  std::string scene_text;      ///< the scene file's content when the run started
+};
+
+void write_identity(StateWriter& w, const RunIdentity& id);
+/// Reads the header records; throws InputError (naming `source`) for another format or version.
+RunIdentity read_identity(StateReader& r);
+
+/// DIR/checkpoint and DIR/checkpoint/state.bin.
+std::string checkpoint_directory(const std::string& dir);
+std::string checkpoint_path(const std::string& dir);
+/// Writes payload + hash atomically to checkpoint_path(dir).
+void write_checkpoint(const std::string& dir, const std::string& payload);
+/// The payload of a checkpoint; InputError if it is missing, truncated or damaged.
+std::string read_checkpoint(const std::string& dir);
+
+/// SIGINT and SIGTERM set a flag (a second signal kills at once, the default action).
+void install_stop_handlers();
+/// The signal that asked for a stop, or 0.
+int stop_signal();
+
+}  // namespace hpmseis::app
