@@ -267,6 +267,44 @@ foreach(method hpm fdm fem)
   set_tests_properties(cli.kill_${method}_leaves_valid_series PROPERTIES LABELS cli
                        ENVIRONMENT OMP_WAIT_POLICY=passive TIMEOUT 60)
 endforeach()
+# Checkpoints (issue 8): SIGTERM and SIGKILL mid-run, then run --resume: outputs byte-identical
+# to an uninterrupted run. Each method; HPM also with the C-PML, the distance-rule active region,
+# finite strain and a profile domain with a fitted surface. ~10-15 s each.
+set(RESUME_OUT --set time.duration=0.08 --set output.snapshot_interval=0.01
+    "--set=output.seismogram_formats=[\"su\",\"sac\"]")
+cli_test(resume_bitwise_hpm ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh ${HPMSEIS}
+         ${SCENES}/small.toml ${WORK}/resume_hpm ${RESUME_OUT})
+cli_test(resume_bitwise_hpm_cpml ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh ${HPMSEIS}
+         ${SCENES}/small.toml ${WORK}/resume_hpm_cpml ${RESUME_OUT} --set hpm.absorber=cpml)
+cli_test(resume_bitwise_hpm_margin_finite_strain ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh
+         ${HPMSEIS} ${SCENES}/small.toml ${WORK}/resume_hpm_margin ${RESUME_OUT}
+         --set hpm.active_region_margin=20 --set hpm.nonlinear=true)
+cli_test(resume_bitwise_hpm_hill ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh ${HPMSEIS}
+         ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml ${WORK}/resume_hill
+         --set particles.spacing=4 --set particles.surface=fitted --set source.0.f0=20
+         --set time.duration=0.3 --set output.snapshot_interval=0.05)
+cli_test(resume_bitwise_fdm_cpml ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh ${HPMSEIS}
+         ${SCENES}/small.toml ${WORK}/resume_fdm ${RESUME_OUT} --method fdm --set fdm.absorber=cpml
+         --set time.duration=0.12)
+cli_test(resume_bitwise_fem ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh ${HPMSEIS}
+         ${SCENES}/small.toml ${WORK}/resume_fem ${RESUME_OUT} --method fem --set fem.element_size=2)
+cli_test(resume_missing_directory ${EXPECT} 2 "--resume .*/nope: no such directory"
+         -- ${HPMSEIS} run --resume ${WORK}/nope)
+cli_test(resume_with_scene ${EXPECT} 2 "give no SCENE, --out, --set or --method with --resume"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --resume ${WORK}/resume_hpm/ref)
+cli_test(run_needs_scene ${EXPECT} 2 "run: give a SCENE file .or --resume DIR"
+         -- ${HPMSEIS} run)
+add_test(NAME cli.resume_completed_run
+         COMMAND sh -c "${HPMSEIS} run ${SCENES}/small.toml -q --out ${WORK}/resume_done --set time.duration=0.005 && ${EXPECT} 2 'there is no checkpoint .*: the run completed' -- ${HPMSEIS} run --resume ${WORK}/resume_done")
+add_test(NAME cli.resume_damaged_checkpoint
+         COMMAND sh -c "mkdir -p ${WORK}/resume_damaged/checkpoint && printf 'not a checkpoint at all' > ${WORK}/resume_damaged/checkpoint/state.bin && ${EXPECT} 2 'state.bin: the checkpoint is damaged' -- ${HPMSEIS} run --resume ${WORK}/resume_damaged")
+set_tests_properties(cli.resume_completed_run cli.resume_damaged_checkpoint PROPERTIES LABELS cli)
+cli_test(checkpoint_every_steps_negative ${EXPECT} 2 "checkpoint.every_steps: must be a whole number of time steps >= 0"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set checkpoint.every_steps=-3)
+cli_test(checkpoint_every_minutes_negative ${EXPECT} 2 "checkpoint.every_minutes: must be >= 0 minutes"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set checkpoint.every_minutes=-1)
+cli_test(checkpoint_unknown_key ${EXPECT} 2 "checkpoint.every: unknown key"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set checkpoint.every=3)
 # hpmseis plot without a display (its own Xvfb): every kind of figure, checked by an independent
 # PNG reader, and its input errors; the hodogram analysis on a real Rayleigh wave.
 cli_test(plots_headless ${CMAKE_CURRENT_SOURCE_DIR}/plots_headless.sh ${HPMSEIS} ${Python3_EXECUTABLE}

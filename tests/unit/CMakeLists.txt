@@ -11,6 +11,7 @@ endfunction()
 
 hpmseis_unit_test(test_hpm_kernel test_hpm_kernel.cpp)
 hpmseis_unit_test(test_simulation test_simulation.cpp)
+hpmseis_unit_test(test_checkpoint test_checkpoint.cpp)
 hpmseis_unit_test(test_scene test_scene.cpp)
 hpmseis_unit_test(test_green2d test_green2d.cpp)
 hpmseis_unit_test(test_outputs test_outputs.cpp)
