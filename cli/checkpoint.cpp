@@ -63,11 +63,10 @@ std::string checkpoint_path(const std::string& dir) {
   return (std::filesystem::path(dir) / "checkpoint" / "state.bin").string();
 }
 
-void write_checkpoint(const std::string& dir, const std::string& payload) {
-  std::string sealed = payload;
+void write_checkpoint(const std::string& dir, std::string payload) {
   const std::uint64_t hash = fnv1a(payload.data(), payload.size());
-  sealed.append(reinterpret_cast<const char*>(&hash), sizeof hash);
-  write_file_atomically(checkpoint_path(dir), sealed);
+  payload.append(reinterpret_cast<const char*>(&hash), sizeof hash);
+  write_file_atomically(checkpoint_path(dir), payload);
 }
 
 std::string read_checkpoint(const std::string& dir) {

@@ -28,8 +28,8 @@ RunIdentity read_identity(StateReader& r);
 /// DIR/checkpoint and DIR/checkpoint/state.bin.
 std::string checkpoint_directory(const std::string& dir);
 std::string checkpoint_path(const std::string& dir);
-/// Writes payload + hash atomically to checkpoint_path(dir).
-void write_checkpoint(const std::string& dir, const std::string& payload);
+/// Appends the hash to `payload` and writes it atomically to checkpoint_path(dir).
+void write_checkpoint(const std::string& dir, std::string payload);
 /// The payload of a checkpoint; InputError if it is missing, truncated or damaged.
 std::string read_checkpoint(const std::string& dir);
 

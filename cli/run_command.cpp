@@ -202,21 +202,31 @@ class RunOutput : public solver::Observer {
 #ifdef HPMSEIS_WITH_VTK
     if (series_) s.snapshots = series_->entries();
 #endif
-    StateWriter w;
+    StateWriter w(identity_);
     s.save(w);
     sim.save_state(w);
-    write_checkpoint(dir_.string(), identity_ + w.bytes());
+    const double bytes = static_cast<double>(w.bytes().size());
+    write_checkpoint(dir_.string(), w.take());
     last_checkpoint_ = clock_type::now();
     ++checkpoints_;
+    checkpoint_seconds_ += seconds_since(t0);
+    checkpoint_bytes_ = bytes;
     last_checkpoint_step_ = sim.steps_done();
     if (stop_signal() != 0 || seconds_since(t0) > 1.0)
       log_.line(strprintf("  checkpoint   step %zu, t = %s s: %s (%.1f MB, %.2f s)",
                           sim.steps_done(), num(sim.time()).c_str(),
-                          checkpoint_path(dir_.string()).c_str(), w.bytes().size() / 1e6,
+                          checkpoint_path(dir_.string()).c_str(), bytes / 1e6,
                           seconds_since(t0)));
   }
-  std::size_t checkpoints() const { return checkpoints_; }
-  std::size_t last_checkpoint_step() const { return last_checkpoint_step_; }
+  /// Checkpoints written by this process, their total wall time (s) and the last one's size.
+  postproc::Json checkpoint_summary() const {
+    postproc::Json j = postproc::Json::object();
+    j["written"] = checkpoints_;
+    j["seconds"] = checkpoint_seconds_;
+    j["bytes"] = checkpoint_bytes_;
+    if (checkpoints_) j["last_step"] = last_checkpoint_step_;
+    return j;
+  }
 
   void samples(double t, const std::vector<solver::ReceiverSample>& v) override {
     for (std::size_t r = 0; r < v.size(); ++r) csv_[r].append(t, v[r].vx, v[r].vy, v[r].ux, v[r].uy);
@@ -318,6 +328,7 @@ class RunOutput : public solver::Observer {
   std::string identity_;  ///< the header records (write_identity) every checkpoint starts with
   clock_type::time_point last_checkpoint_;
   std::size_t checkpoints_ = 0, last_checkpoint_step_ = 0;
+  double checkpoint_seconds_ = 0.0, checkpoint_bytes_ = 0.0;
 };
 
 std::string snapshot_field_list(const Scene::SnapshotFields& f) {
@@ -663,6 +674,7 @@ int run_command(const RunOptions& given) {
   summary["energy_drift"] = result.energy_balance_error;
   summary["max_energy"] = result.max_energy;
   summary["snapshots"] = output.snapshot_count();
+  summary["checkpoints"] = output.checkpoint_summary();
   summary["status"] = !failure.empty() ? "failed" : result.interrupted ? "interrupted" : "completed";
   if (!failure.empty()) summary["error"] = failure;
   if (result.interrupted) {

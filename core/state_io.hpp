@@ -17,6 +17,9 @@ namespace hpmseis {
 
 class StateWriter {
  public:
+  StateWriter() = default;
+  /// Continues after `prefix` (records written by another StateWriter).
+  explicit StateWriter(std::string prefix) : out_(std::move(prefix)) {}
   /// A fixed-size value (double, integer, POD struct).
   template <class T>
   void value(const std::string& name, const T& v) {
@@ -36,6 +39,8 @@ class StateWriter {
     raw(s.data(), s.size());
   }
   const std::string& bytes() const { return out_; }
+  /// Hands the bytes over (no copy of a large state).
+  std::string take() { return std::move(out_); }
 
  private:
   void header(const std::string& name, char kind, std::size_t elem, std::size_t count) {

@@ -56,6 +56,16 @@ grep -q '"status": "interrupted"' "$work/term/summary.json" || fail "SIGTERM: su
 grep -q '"signal": "SIGTERM"' "$work/term/summary.json" || fail "SIGTERM: summary.json lacks the signal"
 grep -q "INTERRUPTED    by SIGTERM" "$work/term/run.log" || fail "SIGTERM: run.log does not say so"
 grep -q -- "--resume $work/term" "$work/term/run.log" || fail "SIGTERM: run.log does not say how to resume"
+# Closed validly: the SU / SAC files of the samples so far exist, the .pvd lists written files.
+for f in $(cd "$work/ref" && find . -name '*.su' -o -name '*.sac'); do
+  [ -s "$work/term/$f" ] || fail "SIGTERM: $f was not written on the way out"
+done
+for pvd in "$work"/term/snapshots/*.pvd; do
+  [ -f "$pvd" ] || continue
+  for f in $(grep -o 'file="[^"]*"' "$pvd" | sed 's/file="//; s/"//'); do
+    [ -s "$work/term/snapshots/$f" ] || fail "SIGTERM: $pvd lists $f, which is missing"
+  done
+done
 "$exe" run --resume "$work/term" -q || fail "resume after SIGTERM failed"
 compare "$work/term" "SIGTERM + resume"
 
