@@ -69,7 +69,8 @@ done
 "$exe" run --resume "$work/term" -q || fail "resume after SIGTERM failed"
 compare "$work/term" "SIGTERM + resume"
 
-# SIGKILL: nothing is closed; the resumed run cuts every file back to the last checkpoint.
+# SIGKILL: nothing is closed; the resumed run cuts every file back to the last checkpoint. It
+# runs on one thread (the others on all cores): the results do not depend on the count.
 interrupted_run KILL 0.4 "$work/kill" "$@"
-"$exe" run --resume "$work/kill" -q || fail "resume after SIGKILL failed"
+"$exe" run --resume "$work/kill" -q --threads 1 || fail "resume after SIGKILL (1 thread) failed"
 compare "$work/kill" "SIGKILL + resume"
