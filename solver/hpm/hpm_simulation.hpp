@@ -84,6 +84,8 @@ class HpmSimulation final : public Simulation {
   std::string check_guards(const EnergyRecord& e) override;
 
  private:
+  void save_solver_state(StateWriter& w) const override;
+  void load_solver_state(StateReader& r) override;
   void compute_acceleration(double t);  ///< a^{n}, and the closing half kick of v
   void apply_sources(double t, bool kick);
   double source_power(double t) const;  ///< sum over force sources of F(t) . v(x_src)
