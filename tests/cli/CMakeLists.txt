@@ -287,7 +287,8 @@ cli_test(resume_bitwise_fdm_cpml ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh $
          ${SCENES}/small.toml ${WORK}/resume_fdm ${RESUME_OUT} --method fdm --set fdm.absorber=cpml
          --set time.duration=0.12)
 cli_test(resume_bitwise_fem ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh ${HPMSEIS}
-         ${SCENES}/small.toml ${WORK}/resume_fem ${RESUME_OUT} --method fem --set fem.element_size=2)
+         ${SCENES}/small.toml ${WORK}/resume_fem ${RESUME_OUT} --method fem --set fem.element_size=2
+         --set time.duration=0.2)
 cli_test(resume_missing_directory ${EXPECT} 2 "--resume .*/nope: no such directory"
          -- ${HPMSEIS} run --resume ${WORK}/nope)
 cli_test(resume_with_scene ${EXPECT} 2 "give no SCENE, --out, --set or --method with --resume"

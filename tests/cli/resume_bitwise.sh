@@ -50,7 +50,7 @@ compare() {
 }
 
 # SIGTERM: exit 143, an "interrupted" summary naming the checkpoint, closed valid outputs.
-interrupted_run TERM 0.3 "$work/term" "$@"
+interrupted_run TERM 0.05 "$work/term" "$@"
 [ "$rc" -eq 143 ] || fail "SIGTERM: exit status $rc, expected 143"
 grep -q '"status": "interrupted"' "$work/term/summary.json" || fail "SIGTERM: summary.json not 'interrupted'"
 grep -q '"signal": "SIGTERM"' "$work/term/summary.json" || fail "SIGTERM: summary.json lacks the signal"
@@ -71,6 +71,6 @@ compare "$work/term" "SIGTERM + resume"
 
 # SIGKILL: nothing is closed; the resumed run cuts every file back to the last checkpoint. It
 # runs on one thread (the others on all cores): the results do not depend on the count.
-interrupted_run KILL 0.4 "$work/kill" "$@"
+interrupted_run KILL 0.1 "$work/kill" "$@"
 "$exe" run --resume "$work/kill" -q --threads 1 || fail "resume after SIGKILL (1 thread) failed"
 compare "$work/kill" "SIGKILL + resume"
