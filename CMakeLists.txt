@@ -30,6 +30,13 @@ add_subdirectory(solver)
 add_subdirectory(postproc)
 add_subdirectory(cli)
 
+if(HPMSEIS_BUILD_TESTS OR HPMSEIS_BUILD_BENCH)
+  # The stability map's particle sets and energy run (bench/stability_limit, tests/stress).
+  add_library(hpmseis_stability_cases STATIC bench/stability_cases.cpp)
+  target_link_libraries(hpmseis_stability_cases PUBLIC hpmseis_hpm hpmseis_particlizer
+                        hpmseis_geometry PRIVATE hpmseis_warnings)
+  target_include_directories(hpmseis_stability_cases PUBLIC ${PROJECT_SOURCE_DIR})
+endif()
 if(HPMSEIS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,0 +1,72 @@
+// Representative points of the stability map (docs/stability.md, bench/stability_limit): each
+// configuration runs 4000 steps at the default dt, 0.8 of the start-up estimate
+// (solver::estimate_stability), from a broadband initial velocity that excites the fastest
+// mode, and the energy error max |H - H0| / H0 must stay at the bounded Stormer-Verlet level.
+// A blow-up exceeds it by orders of magnitude; HPMSEIS_STRESS_SAFETY=1.1 runs the same cases
+// above the estimate (they must then fail: the check of the check, docs/stability.md).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <ostream>
+#include <string>
+
+#include "bench/stability_cases.hpp"
+#include "solver/hpm/stability.hpp"
+
+using namespace hpmseis;
+
+namespace {
+
+struct MapPoint {
+  const char* name;  // the gtest name
+  const char* geometry;
+  double radius, e_hat, poisson, jitter;
+};
+// ctest shows this instead of the bytes of the struct.
+void PrintTo(const MapPoint& p, std::ostream* os) { *os << p.geometry; }
+
+// Bounded Stormer-Verlet error at 0.8 of the limit: 4e-3 .. 2.5e-2 over the map (largest at
+// r_e = 3 h); a blow-up is reported as infinity once above 1.
+constexpr double kMaxEnergyError = 5e-2;
+constexpr int kSteps = 4000;
+
+double safety() {
+  const char* s = std::getenv("HPMSEIS_STRESS_SAFETY");
+  return s ? std::atof(s) : 0.8;
+}
+
+class StabilityMap : public ::testing::TestWithParam<MapPoint> {};
+
+TEST_P(StabilityMap, DefaultDtKeepsEnergyBounded) {
+  const MapPoint& p = GetParam();
+  const stability_cases::Case c =
+      stability_cases::build_case(p.geometry, p.poisson, 40, p.jitter, p.radius);
+  solver::HpmParameters hp;
+  hp.influence_radius = p.radius;
+  hp.artificial_force_ratio = p.e_hat;
+  const solver::HpmModel m(c.particles, c.materials, hp);
+  const solver::StabilityEstimate est = solver::estimate_stability(m);
+  const double courant = safety() * stability_cases::kVp * est.dt_limit / m.spacing();
+  const double err = stability_cases::energy_error(m, courant, kSteps);
+  EXPECT_LT(err, kMaxEnergyError) << c.description << ": " << c.particles.size()
+                                  << " particles, Courant " << courant << " (" << safety()
+                                  << " of the estimate, " << est.method << ")";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Points, StabilityMap,
+    ::testing::Values(MapPoint{"slope80", "slope80", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"peak1", "peak1", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"peak1_no_art", "peak1", 1.9, 0.0, 0.25, 0.0},
+                      MapPoint{"column1x2_r2_5", "column1x2", 2.5, 0.5, 0.25, 0.0},
+                      MapPoint{"column2", "column2", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"ridge1", "ridge1", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"cavity", "cavity", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"conforming30", "conforming30", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"contrast10", "contrast10", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"jitter30", "block", 1.9, 0.5, 0.25, 0.3},
+                      MapPoint{"ehat2", "block", 1.9, 2.0, 0.25, 0.0},
+                      MapPoint{"poisson045", "slope80", 1.9, 0.5, 0.45, 0.0}),
+    [](const ::testing::TestParamInfo<MapPoint>& point) { return std::string(point.param.name); });
+
+}  // namespace
