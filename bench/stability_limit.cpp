@@ -95,12 +95,13 @@ int main(int argc, char** argv) {
               double lo = 0.5 * c_est, hi = 1.5 * c_est;  // stable / unstable brackets
               // An estimate far above the limit: move the stable bracket down (never for the
               // block, whose limit is within 0.2 % of the estimate).
-              while (!std::isfinite(energy_error(m, lo, steps)) && lo > 0.02 * c_est) {
+              bool lo_stable = std::isfinite(energy_error(m, lo, steps));
+              while (!lo_stable && lo > 0.02 * c_est) {
                 hi = lo;
                 lo *= 0.5;
+                lo_stable = std::isfinite(energy_error(m, lo, steps));
               }
-              if (!std::isfinite(energy_error(m, lo, steps)) ||
-                  std::isfinite(energy_error(m, hi, steps))) {
+              if (!lo_stable || std::isfinite(energy_error(m, hi, steps))) {
                 std::printf("{\"benchmark\": \"stability_limit\", %s, \"error\": \"no bracket "
                             "in [0.02, 1.5] x the estimate\"}\n", config.c_str());
                 continue;
