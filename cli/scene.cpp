@@ -640,8 +640,9 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     if (safety && scene.time.dt)
       r.fail("safety", "has no effect when time.dt is given; remove one of the two");
     scene.time.safety = safety.value_or(0.8);
-    if (!(scene.time.safety > 0.0 && scene.time.safety <= 1.0))
-      r.fail("safety", "must lie in (0, 1]: the default dt is safety x the stability limit");
+    if (!(scene.time.safety > 0.0 && scene.time.safety <= 0.99))
+      r.fail("safety", "must lie in (0, 0.99]: the default dt is safety x the stability limit, "
+                       "and runs at the limit itself blow up (docs/stability.md)");
     r.finish();
   }
 

@@ -17,6 +17,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+/// The largest share of the stability limit a scene's time.dt may take (without allow_unstable).
+constexpr double kUserDtShare = 0.99;
+
 }  // namespace
 
 SpongeProfile SpongeProfile::for_velocity(double width, double vp) {
@@ -57,6 +60,16 @@ TimeStepInfo choose_time_step(const TimeSettings& time, const StabilityEstimate&
           num(dt).c_str(), num(limit).c_str(), what.c_str(), vp_max * dt / spacing,
           vp_max * limit / spacing, stability.method.c_str(), num(default_dt).c_str(),
           default_dt / limit, num(limit).c_str()));
+    // The estimate is the limit to 0.1 % (docs/stability.md): at the limit itself every stress
+    // case blew up, at 0.99 of it none did.
+    if (dt > kUserDtShare * limit && !time.allow_unstable)
+      throw InputError(strprintf(
+          "dt = %s s is within %.0f %% of the stability limit %s s of this %s (Courant number "
+          "%.3g, limit %.3g): runs that close to the limit blow up (docs/stability.md). Set dt <= "
+          "%s s, or remove time.dt to use the default %s s",
+          num(dt).c_str(), 100.0 * (1.0 - kUserDtShare), num(limit).c_str(), what.c_str(),
+          vp_max * dt / spacing, vp_max * limit / spacing, num(kUserDtShare * limit).c_str(),
+          num(default_dt).c_str()));
     info.dt = dt;
     info.user_dt = true;
     info.n_steps = steps_for(dt);

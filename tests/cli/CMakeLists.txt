@@ -86,6 +86,10 @@ cli_test(t0_absurd ${EXPECT} 2 "source.0.t0: t0 = 1e\\+300 s is beyond"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set source.0.t0=1e300)
 cli_test(source_unresolved ${EXPECT} 2 "source.0.f0: f0 = 20000 Hz has wavelengths down to .* shorter than two spacings \\(particles.spacing"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set source.0.f0=20000)
+cli_test(dt_at_limit ${EXPECT} 2 "time.dt: dt = 0.000273 s is within 1 % of the stability limit"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set time.dt=2.73e-4)
+cli_test(safety_at_limit ${EXPECT} 2 "time.safety: must lie in .0, 0.99.: the default dt is safety x the stability limit"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set time.safety=1.0)
 cli_test(safety_with_dt ${EXPECT} 2 "time.safety: has no effect when time.dt is given"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set time.dt=1e-4 --set time.safety=0.5)
 cli_test(compare_negative_shift ${EXPECT} 2 "--max-shift -1: must lie between 0"
