@@ -861,30 +861,13 @@ void FdmSimulation::ensure_sync_buffers() const {
   for (auto& b : sync_acc_) b.assign(static_cast<std::size_t>(nx_ + 1), 0.0);
 }
 
-namespace {
-template <class Arrays>
-void save_arrays(StateWriter& w, const Arrays& arrays) {
-  for (const auto& [name, a] : arrays) w.array(name, a->data);
-}
-template <class Arrays>
-void load_arrays(StateReader& r, const Arrays& arrays) {
-  for (const auto& [name, a] : arrays) r.array(name, a->data);
-}
-}  // namespace
-
 void FdmSimulation::save_solver_state(StateWriter& w) const {
   const Grid& g = model_.grid;
   w.value("fdm.grid", fnv1a(model_.material.data(), sizeof(std::int32_t) * model_.material.size(),
                             fnv1a(&g, sizeof g)));
   w.value("fdm.medium", fnv1a(l2m_.data.data(), sizeof(double) * l2m_.data.size(),
                               fnv1a(bx_.data.data(), sizeof(double) * bx_.data.size())));
-  const std::pair<const char*, const Array2*> fields[] = {
-      {"fdm.sxx", &sxx_}, {"fdm.syy", &syy_}, {"fdm.sxy", &sxy_}, {"fdm.vx", &vx_},
-      {"fdm.vy", &vy_}, {"fdm.ux", &ux_}, {"fdm.uy", &uy_}, {"fdm.psi_vx_x", &psi_vx_x_},
-      {"fdm.psi_vy_y", &psi_vy_y_}, {"fdm.psi_vx_y", &psi_vx_y_}, {"fdm.psi_vy_x", &psi_vy_x_},
-      {"fdm.psi_sxx_x", &psi_sxx_x_}, {"fdm.psi_sxy_y", &psi_sxy_y_},
-      {"fdm.psi_sxy_x", &psi_sxy_x_}, {"fdm.psi_syy_y", &psi_syy_y_}};
-  save_arrays(w, fields);
+  for (const auto& [name, a] : state_fields(*this)) w.array(name, a->data);
   for (std::size_t r = 0; r < rec_ux_.size(); ++r) {
     w.array("fdm.receiver_ux", rec_ux_[r]);
     w.array("fdm.receiver_uy", rec_uy_[r]);
@@ -901,13 +884,7 @@ void FdmSimulation::load_solver_state(StateReader& r) {
   r.same("fdm.medium", fnv1a(l2m_.data.data(), sizeof(double) * l2m_.data.size(),
                              fnv1a(bx_.data.data(), sizeof(double) * bx_.data.size())),
          "the medium on the grid");
-  const std::pair<const char*, Array2*> fields[] = {
-      {"fdm.sxx", &sxx_}, {"fdm.syy", &syy_}, {"fdm.sxy", &sxy_}, {"fdm.vx", &vx_},
-      {"fdm.vy", &vy_}, {"fdm.ux", &ux_}, {"fdm.uy", &uy_}, {"fdm.psi_vx_x", &psi_vx_x_},
-      {"fdm.psi_vy_y", &psi_vy_y_}, {"fdm.psi_vx_y", &psi_vx_y_}, {"fdm.psi_vy_x", &psi_vy_x_},
-      {"fdm.psi_sxx_x", &psi_sxx_x_}, {"fdm.psi_sxy_y", &psi_sxy_y_},
-      {"fdm.psi_sxy_x", &psi_sxy_x_}, {"fdm.psi_syy_y", &psi_syy_y_}};
-  load_arrays(r, fields);
+  for (const auto& [name, a] : state_fields(*this)) r.array(name, a->data);
   for (std::size_t k = 0; k < rec_ux_.size(); ++k) {
     r.array("fdm.receiver_ux", rec_ux_[k]);
     r.array("fdm.receiver_uy", rec_uy_[k]);

@@ -60,9 +60,12 @@
 // schedule); sums go through per-row partial sums, so results do not depend on the number of
 // threads.
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "core/vec2.hpp"
@@ -147,6 +150,18 @@ class FdmSimulation final : public Simulation {
   void output_settings_changed() override;
   void save_solver_state(StateWriter& w) const override;
   void load_solver_state(StateReader& r) override;
+  /// The grids a checkpoint holds (name, array), for save (const) and load alike.
+  template <class Self>
+  static auto state_fields(Self& s) {
+    using A = std::conditional_t<std::is_const_v<Self>, const Array2*, Array2*>;
+    return std::array<std::pair<const char*, A>, 15>{{
+        {"fdm.sxx", &s.sxx_}, {"fdm.syy", &s.syy_}, {"fdm.sxy", &s.sxy_}, {"fdm.vx", &s.vx_},
+        {"fdm.vy", &s.vy_}, {"fdm.ux", &s.ux_}, {"fdm.uy", &s.uy_},
+        {"fdm.psi_vx_x", &s.psi_vx_x_}, {"fdm.psi_vy_y", &s.psi_vy_y_},
+        {"fdm.psi_vx_y", &s.psi_vx_y_}, {"fdm.psi_vy_x", &s.psi_vy_x_},
+        {"fdm.psi_sxx_x", &s.psi_sxx_x_}, {"fdm.psi_sxy_y", &s.psi_sxy_y_},
+        {"fdm.psi_sxy_x", &s.psi_sxy_x_}, {"fdm.psi_syy_y", &s.psi_syy_y_}}};
+  }
   /// A 2D array with two ghost layers on every side; (i, j) for i in [-2, n + 2).
   struct Array2 {
     int nx = 0, ny = 0;  ///< interior sizes
