@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
-#include <regex>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 #include "core/error.hpp"
@@ -217,6 +219,103 @@ constexpr double kMinDensity = 1e-6;    // kg/m^3
 constexpr double kMaxDensity = 1e6;     // kg/m^3
 constexpr double kMaxAmplitude = 1e20;  // N/m or m/s
 constexpr double kMaxTime = 1e6;        // s
+constexpr std::size_t kMaxReceiverName = 200;  // file names are at most 255 bytes
+
+/// Refuses text that toml++ 3.3 (Debian 12) must not see: its whitespace test reaches
+/// __builtin_unreachable() (undefined behaviour) for many non-ASCII characters (U+00A1-U+0499,
+/// U+2CEE-U+30E7, U+FCF6-U+FEFE; found by fuzzing, issue 8). It applies that test outside
+/// strings and comments, where TOML allows only ASCII anyway, and right after a backslash in a
+/// """ string, where an escape says the same. `where(line, column)` prefixes the message.
+template <class Where>
+void check_toml_text(const std::string& text, Where where) {
+  enum class State { code, comment, basic, literal, ml_basic, ml_literal } st = State::code;
+  std::size_t line = 1, line_start = 0;
+  auto fail = [&](std::size_t k, const std::string& what) {
+    throw InputError(where(line, k - line_start + 1) + what);
+  };
+  auto at = [&](std::size_t k, const char* s) { return text.compare(k, std::strlen(s), s) == 0; };
+  auto newline = [&](std::size_t k) {
+    ++line;
+    line_start = k + 1;
+  };
+  // A quote opens a string only where a key or a value starts; inside a bare word
+  // (5x'abc) toml++ reads on through it to the next delimiter (found by fuzzing).
+  char last = '\n';  // the last character of code other than spaces and tabs
+  for (std::size_t k = at(0, "\xEF\xBB\xBF") ? 3 : 0; k < text.size(); ++k) {  // after a BOM
+    const char c = text[k];
+    if (c == '\n') newline(k);
+    const bool opens = last != '\0' && std::strchr("=[,{.\n", last) != nullptr;
+    if (st == State::code && c != ' ' && c != '\t') last = c;
+    switch (st) {
+      case State::code:
+        if ((c == '"' || c == '\'') && !opens) {
+          // part of a bare word: the character after it is code again
+        } else if (c == '#') {
+          st = State::comment;
+        } else if (at(k, "\"\"\"")) {
+          st = State::ml_basic;
+          k += 2;
+        } else if (at(k, "'''")) {
+          st = State::ml_literal;
+          k += 2;
+        } else if (c == '"') {
+          st = State::basic;
+        } else if (c == '\'') {
+          st = State::literal;
+        } else if (static_cast<unsigned char>(c) >= 0x80) {
+          fail(k, "a non-ASCII character outside a string or comment; TOML allows only ASCII "
+                  "there: put text in quotes");
+        }
+        break;
+      case State::comment:
+        if (c == '\n') {
+          st = State::code;
+          last = c;
+        }
+        break;
+      case State::basic:
+        if (c == '\\' && k + 1 < text.size() && text[k + 1] != '\n') ++k;
+        else if (c == '"' || c == '\n') st = State::code;
+        break;
+      case State::literal:
+        if (c == '\'' || c == '\n') st = State::code;
+        break;
+      case State::ml_basic:
+        if (c == '\\') {
+          // An escape, or a line-ending backslash that trims the whitespace after it.
+          std::size_t e = k + 1;
+          while (e < text.size() && (text[e] == ' ' || text[e] == '\t' || text[e] == '\r' || text[e] == '\n')) {
+            if (text[e] == '\n') newline(e);
+            ++e;
+          }
+          if (e < text.size() && static_cast<unsigned char>(text[e]) >= 0x80)
+            fail(e, "a non-ASCII character right after a backslash in a \"\"\" string, which the "
+                    "TOML parser of this build (toml++ 3.3) mishandles; write it as an escape "
+                    "\\uXXXX");
+          k = e == k + 1 ? k + 1 : e - 1;
+        } else if (at(k, "\"\"\"")) {
+          k += 2;
+          while (k + 1 < text.size() && text[k + 1] == '"') ++k;  // """" ends with a quote
+          st = State::code;
+        }
+        break;
+      case State::ml_literal:
+        if (at(k, "'''")) {
+          k += 2;
+          while (k + 1 < text.size() && text[k + 1] == '\'') ++k;
+          st = State::code;
+        }
+        break;
+    }
+  }
+}
+
+/// Why a file named in the scene cannot be read ("/" exists but is a folder, for instance).
+std::string not_a_file(const std::string& resolved) {
+  return "'" + resolved + "' " +
+         (std::filesystem::exists(resolved) ? "is not a regular file" : "does not exist") +
+         " (relative paths are relative to the scene file's folder)";
+}
 
 bool is_index(const std::string& s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
@@ -243,6 +342,7 @@ void apply_override(toml::table& root, const std::string& text, Context& ctx) {
   // The value as TOML (numbers, booleans, "strings", [arrays]); a bare word (box, ricker)
   // becomes a string; anything else that is not valid TOML is an error.
   toml::table parsed;
+  check_toml_text("v = " + value_text, [&](std::size_t, std::size_t) { return "--set " + text + ": "; });
   try {
     parsed = toml::parse("v = " + value_text);
   } catch (const toml::parse_error& e) {
@@ -332,9 +432,15 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   scene.path = path;
   if (!std::filesystem::is_regular_file(path))
     throw InputError("scene file '" + path + "' does not exist or is not a file");
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw InputError("cannot read the scene file '" + path + "'");
+  check_toml_text(text, [&](std::size_t line, std::size_t col) {
+    return strprintf("%s:%zu:%zu: ", path.c_str(), line, col);
+  });
   toml::table root;
   try {
-    root = toml::parse_file(path);
+    root = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     throw InputError(strprintf("%s:%u:%u: TOML syntax error: %s", path.c_str(),
                                e.source().begin.line, e.source().begin.column,
@@ -366,8 +472,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       if (!f) t.missing("file", what);
       const std::string resolved = resolve(*f);
       if (!std::filesystem::is_regular_file(resolved))
-        t.fail("file", "'" + resolved + "' does not exist (relative paths are relative to the "
-                       "scene file's folder)");
+        t.fail("file", not_a_file(resolved));
       return resolved;
     };
     auto profile_format = [&](TableReader& t) {
@@ -460,8 +565,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       const std::string resolved =
           (fp.is_absolute() ? fp : std::filesystem::path(path).parent_path() / fp).lexically_normal().string();
       if (!std::filesystem::is_regular_file(resolved))
-        r.fail("grid", "'" + resolved + "' does not exist (relative paths are relative to the "
-                       "scene file's folder)");
+        r.fail("grid", not_a_file(resolved));
       try {
         auto grid = std::make_shared<solver::MaterialGrid>(solver::read_material_grid(resolved));
         m.vp = grid->vp_max;
@@ -758,8 +862,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       const std::string resolved =
           (fp.is_absolute() ? fp : std::filesystem::path(path).parent_path() / fp).lexically_normal().string();
       if (!std::filesystem::is_regular_file(resolved))
-        r.fail("wavelet_file", "'" + resolved + "' does not exist (relative paths are relative "
-                               "to the scene file's folder)");
+        r.fail("wavelet_file", not_a_file(resolved));
       try {
         s.wavelet.samples = solver::read_wavelet_file(resolved);
       } catch (const InputError& e) {
@@ -794,14 +897,25 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
 
   // [[receiver]]
   const auto receivers = top.tables("receiver");
-  const std::regex name_ok("[A-Za-z0-9_.-]+");
+  // A character loop, not std::regex: libstdc++'s matcher recurses once per character and
+  // overflows the stack on names of some 100 000 characters (found by review, issue 8).
+  auto name_ok = [](const std::string& n) {
+    return !n.empty() && std::all_of(n.begin(), n.end(), [](char c) {
+             return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '.' || c == '-';
+           });
+  };
   for (std::size_t k = 0; k < receivers.size(); ++k) {
     const std::string p = strprintf("receiver.%zu", k);
     TableReader r(ctx, *receivers[k], p, "[[receiver]] " + std::to_string(k));
     solver::Receiver rec;
     const auto name = r.string("name");
     if (!name) r.missing("name", "a name made of A-Z a-z 0-9 _ . -");
-    if (!std::regex_match(*name, name_ok))
+    if (name->size() > kMaxReceiverName)
+      r.fail("name", strprintf("the name has %zu characters; at most %zu (it names the files "
+                               "NAME.csv, NAME.su, NAME.sac)",
+                               name->size(), kMaxReceiverName));
+    if (!name_ok(*name))
       r.fail("name", "'" + *name + "' may only contain A-Z a-z 0-9 _ . - (it names a file)");
     rec.name = *name;
     const auto pos = r.vec2("position");

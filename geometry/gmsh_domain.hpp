@@ -16,7 +16,7 @@ namespace hpmseis::geometry {
 
 /// Reads a 2D .geo or .msh (format 4) model. gmsh is initialised and finalised around the
 /// read (its state is global): do not call this while holding a gmsh session of your own.
-/// A .geo is a gmsh script; scripts that exit, include files or run programs are refused. `materials` are the scene's material names, `spacing` the
+/// A .geo is a gmsh script; scripts that exit, wait, write or include files or run programs are refused. `materials` are the scene's material names, `spacing` the
 /// particle spacing (for curve resolution). Throws InputError naming the file and the gmsh
 /// entity (curve or surface tag) for any problem.
 Domain read_gmsh_domain(const std::string& file, const std::vector<std::string>& materials,

@@ -23,7 +23,8 @@ GmshSession::GmshSession() : lock_(gmsh_mutex) {
 
 GmshSession::~GmshSession() { gmsh::finalize(); }
 
-/// A .geo file is a gmsh script: refuse the commands that end the program or run others.
+/// A .geo file is a gmsh script: refuse the commands that end the program, run others, wait or
+/// touch files.
 void check_geo_script(const std::string& file) {
   std::ifstream in(file);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -43,14 +44,20 @@ void check_geo_script(const std::string& file) {
       code += text[k];
     }
   }
+  // Besides ending the program and running others, a script can wait (Sleep: a hang) and
+  // write files (Save, CreateDir, Printf(...) > "file"): found by review when fuzzing, issue 8.
   for (const char* word : {"SystemCall", "NonBlockingSystemCall", "Exit", "Abort", "OnelabRun",
-                           "Include", "Merge", "Shell"}) {
+                           "Include", "Merge", "MergeWithBoundingBox", "ShapeFromFile", "Shell",
+                           "Sleep", "Save", "CreateDir", "DeleteFile", "RenameFile"}) {
     const std::regex re(std::string("\\b") + word + "\\b");
     if (std::regex_search(code, re))
       throw InputError(file + ": the .geo script uses '" + word +
                        "'; hpmseis reads self-contained models and does not run commands that "
-                       "exit, include other files or start programs; remove it");
+                       "exit, wait, write or include files or start programs; remove it");
   }
+  if (std::regex_search(code, std::regex("\\bPrintf\\s*\\([^;]*\\)\\s*>")))
+    throw InputError(file + ": the .geo script redirects Printf into a file; hpmseis reads models "
+                     "without writing files; remove the '> \"file\"' part");
 }
 
 }  // namespace hpmseis::geometry

@@ -20,7 +20,8 @@ class GmshSession {
 };
 
 /// Throws InputError unless the .geo script at `file` is self-contained and harmless: no
-/// SystemCall, Exit, Include, Merge, OnelabRun, ... (comments and strings are ignored).
+/// SystemCall, Exit, Include, Merge, OnelabRun, Sleep, Save, Printf > file, ... (comments and
+/// strings are ignored).
 void check_geo_script(const std::string& file);
 
 }  // namespace hpmseis::geometry

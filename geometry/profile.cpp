@@ -16,6 +16,9 @@ namespace {
 
 /// Coordinates beyond this are taken for a unit or column mistake (m).
 constexpr double kMaxCoordinate = 1e7;
+/// Consecutive distances closer than this are one point twice (m). It also keeps the slopes
+/// finite (at most 2 kMaxCoordinate / kMinStep): denormal steps made the spline NaN (fuzzing).
+constexpr double kMinStep = 1e-6;
 
 /// Splits a data line at commas, semicolons, tabs and spaces.
 std::vector<std::string> split_fields(const std::string& line) {
@@ -96,6 +99,13 @@ Profile read_profile(const std::string& path, const ProfileFormat& format) {
   while (std::getline(in, line)) {
     ++line_no;
     if (line_no == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // UTF-8 BOM
+    // A UTF-16 export (a spreadsheet's "Unicode text") would read as one header and no data.
+    const bool utf16_bom =
+        line_no == 1 && (line.rfind("\xFF\xFE", 0) == 0 || line.rfind("\xFE\xFF", 0) == 0);
+    if (utf16_bom || line.find('\0') != std::string::npos)
+      throw InputError(strprintf("%s:%zu: the file is UTF-16 or binary (NUL bytes or a UTF-16 "
+                                 "byte-order mark), not text; save it as UTF-8 or ASCII CSV",
+                                 path.c_str(), line_no));
     const std::size_t hash = line.find('#');
     if (hash != std::string::npos) line.erase(hash);
     const std::vector<std::string> f = split_fields(line);
@@ -143,6 +153,12 @@ Profile read_profile(const std::string& path, const ProfileFormat& format) {
           path.c_str(), line_no, num(dist).c_str(),
           dist == p.points.back().x ? "equal to" : "smaller than", num(p.points.back().x).c_str(),
           p.lines.back()));
+    if (!p.points.empty() && dist - p.points.back().x < kMinStep)
+      throw InputError(strprintf(
+          "%s:%zu: distance %s m is only %s m after the previous point's %s m (line %zu); points "
+          "closer than %s m are duplicates (and make the slopes meaningless): remove one",
+          path.c_str(), line_no, num(dist).c_str(), num(dist - p.points.back().x).c_str(),
+          num(p.points.back().x).c_str(), p.lines.back(), num(kMinStep).c_str()));
     p.points.push_back({dist, elev});
     p.lines.push_back(line_no);
   }

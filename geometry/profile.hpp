@@ -17,7 +17,7 @@ enum class Interpolation {
 };
 
 /// How to read a profile file: CSV or whitespace columns, '#' comments and one header line
-/// allowed; distances strictly increasing.
+/// allowed; distances strictly increasing (by at least 1e-6 m).
 struct ProfileFormat {
   int distance_column = 1;      ///< 1-based
   int elevation_column = 2;     ///< 1-based
@@ -32,7 +32,8 @@ struct Profile {
 };
 
 /// Reads and checks a profile; throws InputError naming the file and line for unreadable
-/// numbers, NaN/inf, missing columns, repeated or decreasing distances, fewer than 2 points.
+/// numbers, NaN/inf, missing columns, repeated, decreasing or less than 1e-6 m apart distances,
+/// fewer than 2 points.
 Profile read_profile(const std::string& path, const ProfileFormat& format);
 
 /// The profile sampled every `step` m from its first to its last distance (both kept exactly).

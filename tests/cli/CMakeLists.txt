@@ -117,6 +117,20 @@ cli_test(interface_crosses_surface ${EXPECT} 2 "crossing_interface.csv:2: the in
          "--set=interface=[{file = \"crossing_interface.csv\", material = \"rock\"}]")
 cli_test(gmsh_unknown_material ${EXPECT} 2 "gmsh_unnamed.geo: physical surface group 3 is named 'granite', which is not a scene material \\(rock\\)"
          --absent ${WORK}/g_mat -- ${HPMSEIS} particlize ${SCENES}/gmsh.toml --out ${WORK}/g_mat)
+
+# Bad input found by fuzzing and its review (docs/bad_input.md): one error, never a crash or hang.
+cli_test(non_ascii_outside_string ${EXPECT} 2 "--set title=.*: a non-ASCII character outside a string or comment"
+         -- ${HPMSEIS} particlize ${SCENES}/small.toml "--set=title=été")
+cli_test(non_ascii_after_backslash ${EXPECT} 2 "non_ascii_title.toml:4:1: a non-ASCII character right after a backslash"
+         -- ${HPMSEIS} particlize ${SCENES}/non_ascii_title.toml)
+cli_test(receiver_name_too_long ${EXPECT} 2 "receiver.0.name: the name has 201 characters. at most 200"
+         -- ${HPMSEIS} particlize ${SCENES}/small.toml --set receiver.0.name=rrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrr)
+cli_test(profile_points_too_close ${EXPECT} 2 "close_profile.csv:4: distance 100 m is only 1e-07 m after the previous point's 100 m \\(line 3\\)"
+         -- ${HPMSEIS} particlize ${SCENES}/profile.toml --set domain.file=close_profile.csv)
+cli_test(profile_file_is_folder ${EXPECT} 2 "domain.file: '/' is not a regular file"
+         -- ${HPMSEIS} particlize ${SCENES}/profile.toml --set "domain.file=\"/\"")
+cli_test(gmsh_sleep_refused ${EXPECT} 2 "gmsh_sleep.geo: the .geo script uses 'Sleep'"
+         -- ${HPMSEIS} particlize ${SCENES}/gmsh.toml --set domain.file=gmsh_sleep.geo)
 # Sources and wavelets: a run with an explosion and a double couple with a file wavelet, and
 # one clear error per kind of bad input.
 cli_test(moment_sources_run sh -c "rm -rf ${WORK}/moment && ${HPMSEIS} run ${SCENES}/moment.toml --out ${WORK}/moment -q && grep -q 'moment tensor Mxx -4.33013e+08, Myy 4.33013e+08, Mxy 2.5e+08' ${WORK}/moment/run.log && grep -q 'wavelet file .*ok_wavelet.csv (241 samples' ${WORK}/moment/run.log")
