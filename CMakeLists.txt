@@ -18,6 +18,7 @@ option(HPMSEIS_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(HPMSEIS_WITH_VTK "ParaView snapshot output through VTK" ON)
 option(HPMSEIS_MIXED_PRECISION
        "Store HPM's per-particle stress matrices between the passes in single precision" OFF)
+option(HPMSEIS_FUZZ "Build the libFuzzer targets in fuzz/ (clang; ASan and UBSan on everything)" OFF)
 
 include(cmake/CompilerFlags.cmake)
 include(cmake/Dependencies.cmake)
@@ -34,6 +35,7 @@ if(HPMSEIS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+add_subdirectory(fuzz)   # after enable_testing(): it registers the fuzz.corpus_* tests
 if(HPMSEIS_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -1,6 +1,18 @@
+# The scene parser on its own (the fuzz targets in fuzz/ link it without the solvers).
+add_library(hpmseis_scene scene.cpp)
+target_link_libraries(hpmseis_scene PUBLIC hpmseis_solver_common hpmseis_geometry hpmseis_core
+                      PRIVATE hpmseis_warnings)
+if(HPMSEIS_FUZZ)
+  # toml++ from its headers, so that libFuzzer's coverage sees inside the TOML parser too.
+  get_target_property(TOMLPP_INCLUDE tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+  target_include_directories(hpmseis_scene SYSTEM PUBLIC ${TOMLPP_INCLUDE})
+  target_compile_definitions(hpmseis_scene PUBLIC TOML_HEADER_ONLY=1)
+else()
+  target_link_libraries(hpmseis_scene PUBLIC tomlplusplus::tomlplusplus)
+endif()
+
 # The hpmseis executable: scene parsing and the commands wire the stages together; main is thin.
 add_library(hpmseis_app
-  scene.cpp
   pipeline.cpp
   run_log.cpp
   run_command.cpp
@@ -19,7 +31,7 @@ else()
 endif()
 target_link_libraries(hpmseis_app
   PUBLIC hpmseis_hpm hpmseis_fdm hpmseis_fem hpmseis_mesher hpmseis_postproc hpmseis_particlizer hpmseis_geometry hpmseis_core
-         tomlplusplus::tomlplusplus
+         hpmseis_scene
   PRIVATE hpmseis_warnings)
 
 add_executable(hpmseis main.cpp)

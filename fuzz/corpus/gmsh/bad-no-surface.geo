@@ -1,0 +1,3 @@
+Point(1)={0,0,0};Point(2)={10,0,0};Point(3)={10,10,0};
+Line(1)={1,2};Line(2)={2,3};
+Physical Curve("free_surface")={1,2};
