@@ -44,15 +44,15 @@ for t in $targets; do
   echo "== fuzz_$t: $seconds s from $corpus"
   # -timeout: an input that takes more than 10 s is a hang; -rss_limit_mb: a memory blow-up.
   if ! "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 \
-       -max_len=16384 -print_final_stats=1 -artifact_prefix="$artifacts" \
+       -max_len=16384 -print_final_stats=1 -print_funcs=0 -artifact_prefix="$artifacts" \
        -dict=fuzz/dict/$t.dict "$found" "$corpus"; then
     echo "fuzz_$t: FAILED; reproducer(s):"
     ls -1 "$artifacts"* 2>/dev/null || true
     status=1
     continue
   fi
-  # Keep only what adds coverage: merge the new finds into the committed corpus.
-  "$build/fuzz/fuzz_$t" -merge=1 -timeout=10 -max_len=16384 "$corpus" "$found" 2>&1 | tail -n 1
+  # Keep only what adds coverage edges (-use_counters=0: hit counts would keep hundreds more).
+  "$build/fuzz/fuzz_$t" -merge=1 -use_counters=0 -timeout=10 -max_len=16384 "$corpus" "$found" 2>&1 | tail -n 1
   rm -rf "$found"
 done
 exit $status
