@@ -1,8 +1,8 @@
 // Replays files (a committed corpus, or crash files) through a fuzz entry without libFuzzer:
 //   fuzz_replay TARGET [--verbose] [--max-seconds S] FILE_OR_FOLDER...
 // Exit 0 if every input was accepted or refused with an InputError within S seconds (default
-// 5), 1 otherwise (another exception, or too slow); a crash ends the process, and the input
-// named last on stderr is the culprit. --verbose prints each input's outcome (the message).
+// 5), as its name says (seed-*, ok-*: accepted; bad-*, regression-*: refused; others: either),
+// 1 otherwise; a crash ends the process, and the input named last on stderr is the culprit. --verbose prints each input's outcome (the message).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -61,11 +61,22 @@ int main(int argc, char** argv) {
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (!verbose) std::fprintf(stderr, "%s\r", f.filename().c_str());  // the culprit of a crash
     const auto t0 = std::chrono::steady_clock::now();
+    // The corpus names its hand-made files: seed-* and ok-* must be accepted, bad-* and
+    // regression-* refused; libFuzzer's (hash names) may go either way.
+    const std::string name = f.filename().string();
+    auto named = [&](const char* prefix) { return name.rfind(prefix, 0) == 0; };
     try {
       const auto o = entry(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
       accepted += o.accepted;
       if (verbose)
         std::printf("%s\t%s\n", f.string().c_str(), o.accepted ? "accepted" : o.message.c_str());
+      if (!o.accepted && (named("seed-") || named("ok-"))) {
+        ++findings;
+        std::printf("FINDING %s: a valid input is refused: %s\n", f.string().c_str(), o.message.c_str());
+      } else if (o.accepted && (named("bad-") || named("regression-"))) {
+        ++findings;
+        std::printf("FINDING %s: a bad input is accepted\n", f.string().c_str());
+      }
     } catch (const std::exception& e) {
       ++findings;
       std::printf("FINDING %s: uncaught %s\n", f.string().c_str(), e.what());
@@ -79,7 +90,7 @@ int main(int argc, char** argv) {
       std::printf("FINDING %s: took %.1f s (limit %.1f s)\n", f.string().c_str(), s, max_seconds);
     }
   }
-  std::printf("%s: %zu inputs, %d accepted, %zu refused with an InputError, %d findings\n",
-              argv[1], files.size(), accepted, files.size() - accepted - findings, findings);
+  std::printf("%s: %zu inputs, %d accepted, %d findings\n", argv[1], files.size(), accepted,
+              findings);
   return findings == 0 ? 0 : 1;
 }

@@ -169,6 +169,16 @@ Ring ring_of(const std::vector<const Piece*>& pieces) {
   return r;
 }
 
+/// The curve of edge k of ring_of(pieces).
+int curve_of_edge(const std::vector<const Piece*>& pieces, std::size_t k) {
+  for (const Piece* p : pieces) {
+    const std::size_t n = p->line.size() - 1;  // edges of this piece in the ring
+    if (k < n) return p->curve;
+    k -= n;
+  }
+  return pieces.back()->curve;
+}
+
 /// MSH files before format 4 have no entity topology: refuse them with a way out.
 void check_msh_version(const std::string& file) {
   std::ifstream in(file);
@@ -197,6 +207,12 @@ Domain read_gmsh_domain(const std::string& file, const std::vector<std::string>&
   else
     throw InputError(file + ": a gmsh model must be a .geo or .msh file");
   GmshSession session;
+  // gmsh 4.8 throws from inside its .geo parser on the first error, which skips the parser's
+  // clean-up: the next script read in this process then fails with a bogus syntax error
+  // (found by replaying the fuzz corpus). Without the throw the parser finishes the file and
+  // the error is in the log.
+  gmsh::option::setNumber("General.AbortOnError", 0);
+  gmsh::logger::start();
   try {
     gmsh::open(file);
   } catch (const std::string& e) {
@@ -204,6 +220,12 @@ Domain read_gmsh_domain(const std::string& file, const std::vector<std::string>&
   } catch (const std::exception& e) {
     throw InputError(file + ": gmsh cannot read it: " + e.what());
   }
+  gmsh::option::setNumber("General.AbortOnError", 2);
+  std::vector<std::string> log;
+  gmsh::logger::get(log);
+  gmsh::logger::stop();
+  for (const std::string& m : log)  // the first error says most ("Error loading" comes last)
+    if (m.rfind("Error: ", 0) == 0) throw InputError(file + ": gmsh cannot read it: " + m.substr(7));
   std::string last;
   gmsh::logger::getLastError(last);
   gmsh::vectorpair surfaces;
@@ -310,7 +332,20 @@ Domain read_gmsh_domain(const std::string& file, const std::vector<std::string>&
       reg.material = surface_material[s];
       reg.origin = strprintf("%s: surface %d", file.c_str(), s);
       std::vector<Ring> rings;
-      for (const auto& l : loops) rings.push_back(ring_of(l));
+      for (const auto& l : loops) {
+        rings.push_back(ring_of(l));
+        // gmsh accepts a crossing curve loop; caught here, it would confuse the orientation
+        // of the domain boundary below into "not closed" (a bow tie of the fuzz seed corpus).
+        std::size_t e1 = 0, e2 = 0;
+        if (rings.back().size() >= 3 && find_crossing(rings.back(), e1, e2)) {
+          const int c1 = curve_of_edge(l, e1), c2 = curve_of_edge(l, e2);
+          const std::string which = c1 == c2 ? strprintf("curve %d crosses itself", c1)
+                                             : strprintf("curve %d crosses curve %d", c1, c2);
+          throw InputError(strprintf("%s: the boundary of surface %d crosses itself (%s); a "
+                                     "surface must be a simple polygon: fix its curve loop",
+                                     file.c_str(), s, which.c_str()));
+        }
+      }
       std::size_t outer = 0;
       for (std::size_t k = 1; k < rings.size(); ++k)
         if (std::fabs(signed_area(rings[k])) > std::fabs(signed_area(rings[outer]))) outer = k;

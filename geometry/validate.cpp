@@ -66,7 +66,8 @@ std::string origin_of(const Domain& d, std::size_t ring, std::size_t edge) {
   return s && !s->origin.empty() ? s->origin : strprintf("ring %zu, edge %zu", ring, edge);
 }
 
-/// A self-intersection of one ring: the first pair of non-adjacent crossing edges, if any.
+}  // namespace
+
 bool find_crossing(const Ring& r, std::size_t& e1, std::size_t& e2) {
   const std::size_t n = r.size();
   // Bucket edges by x range for an O(n log n)-ish search on long profiles.
@@ -105,6 +106,8 @@ bool find_crossing(const Ring& r, std::size_t& e1, std::size_t& e2) {
   }
   return false;
 }
+
+namespace {
 
 void check_ring(const Domain& d, std::size_t ring_index, const Ring& r, bool outer) {
   const std::string what = outer ? "the domain's outer boundary" : strprintf("hole %zu", ring_index);

@@ -9,4 +9,8 @@ namespace hpmseis::geometry {
 
 void validate(const Domain& d);
 
+/// A self-intersection of one ring: the first pair of crossing edges e1 < e2 (edge k joins
+/// vertices k and k + 1; neighbours may share only their common vertex), if any.
+bool find_crossing(const Ring& r, std::size_t& e1, std::size_t& e2);
+
 }  // namespace hpmseis::geometry
