@@ -131,6 +131,8 @@ cli_test(profile_file_is_folder ${EXPECT} 2 "domain.file: '/' is not a regular f
          -- ${HPMSEIS} particlize ${SCENES}/profile.toml --set "domain.file=\"/\"")
 cli_test(gmsh_sleep_refused ${EXPECT} 2 "gmsh_sleep.geo: the .geo script uses 'Sleep'"
          -- ${HPMSEIS} particlize ${SCENES}/gmsh.toml --set domain.file=gmsh_sleep.geo)
+cli_test(gmsh_curve_loop_crosses_itself ${EXPECT} 2 "gmsh_bowtie.geo: the boundary of surface 1 crosses itself \\(curve 1 crosses curve 3\\)"
+         -- ${HPMSEIS} particlize ${SCENES}/gmsh.toml --set domain.file=gmsh_bowtie.geo)
 # Sources and wavelets: a run with an explosion and a double couple with a file wavelet, and
 # one clear error per kind of bad input.
 cli_test(moment_sources_run sh -c "rm -rf ${WORK}/moment && ${HPMSEIS} run ${SCENES}/moment.toml --out ${WORK}/moment -q && grep -q 'moment tensor Mxx -4.33013e+08, Myy 4.33013e+08, Mxy 2.5e+08' ${WORK}/moment/run.log && grep -q 'wavelet file .*ok_wavelet.csv (241 samples' ${WORK}/moment/run.log")
