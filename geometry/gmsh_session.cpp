@@ -2,11 +2,13 @@
 
 #include <gmsh.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <regex>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
 
 namespace hpmseis::geometry {
 namespace {
@@ -28,6 +30,15 @@ GmshSession::~GmshSession() { gmsh::finalize(); }
 void check_geo_script(const std::string& file) {
   std::ifstream in(file);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // gmsh reads a script line by line with fgets and strlen, so it skips the rest of a line
+  // after a NUL byte: a quote there hides from gmsh but not from the scan below, which then
+  // took code (Exit) for a string (found by fuzzing). A text script has no NUL.
+  if (const std::size_t nul = text.find('\0'); nul != std::string::npos) {
+    const auto line = std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n') + 1;
+    throw InputError(strprintf("%s:%td: the .geo script contains a NUL byte; it is not a text "
+                               "file (save it as plain text)",
+                               file.c_str(), line));
+  }
   // Drop comments and strings before looking for the command words.
   std::string code;
   for (std::size_t k = 0; k < text.size(); ++k) {
