@@ -2,11 +2,13 @@
 
 #include <gmsh.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <regex>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
 
 namespace hpmseis::geometry {
 namespace {
@@ -23,10 +25,20 @@ GmshSession::GmshSession() : lock_(gmsh_mutex) {
 
 GmshSession::~GmshSession() { gmsh::finalize(); }
 
-/// A .geo file is a gmsh script: refuse the commands that end the program or run others.
+/// A .geo file is a gmsh script: refuse the commands that end the program, run others, wait or
+/// touch files.
 void check_geo_script(const std::string& file) {
   std::ifstream in(file);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // gmsh reads a script line by line with fgets and strlen, so it skips the rest of a line
+  // after a NUL byte: a quote there hides from gmsh but not from the scan below, which then
+  // took code (Exit) for a string (found by fuzzing). A text script has no NUL.
+  if (const std::size_t nul = text.find('\0'); nul != std::string::npos) {
+    const auto line = std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n') + 1;
+    throw InputError(strprintf("%s:%td: the .geo script contains a NUL byte; it is not a text "
+                               "file (save it as plain text)",
+                               file.c_str(), line));
+  }
   // Drop comments and strings before looking for the command words.
   std::string code;
   for (std::size_t k = 0; k < text.size(); ++k) {
@@ -43,14 +55,20 @@ void check_geo_script(const std::string& file) {
       code += text[k];
     }
   }
+  // Besides ending the program and running others, a script can wait (Sleep: a hang) and
+  // write files (Save, CreateDir, Printf(...) > "file"): found by review when fuzzing, issue 8.
   for (const char* word : {"SystemCall", "NonBlockingSystemCall", "Exit", "Abort", "OnelabRun",
-                           "Include", "Merge", "Shell"}) {
+                           "Include", "Merge", "MergeWithBoundingBox", "ShapeFromFile", "Shell",
+                           "Sleep", "Save", "CreateDir", "DeleteFile", "RenameFile"}) {
     const std::regex re(std::string("\\b") + word + "\\b");
     if (std::regex_search(code, re))
       throw InputError(file + ": the .geo script uses '" + word +
                        "'; hpmseis reads self-contained models and does not run commands that "
-                       "exit, include other files or start programs; remove it");
+                       "exit, wait, write or include files or start programs; remove it");
   }
+  if (std::regex_search(code, std::regex("\\bPrintf\\s*\\([^;]*\\)\\s*>")))
+    throw InputError(file + ": the .geo script redirects Printf into a file; hpmseis reads models "
+                     "without writing files; remove the '> \"file\"' part");
 }
 
 }  // namespace hpmseis::geometry
