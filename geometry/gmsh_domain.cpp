@@ -200,9 +200,10 @@ void check_msh_version(const std::string& file) {
 Domain read_gmsh_domain(const std::string& file, const std::vector<std::string>& materials,
                         double spacing) {
   const std::string ext = std::filesystem::path(file).extension().string();
-  if (ext == ".geo")
+  if (ext == ".geo") {
     check_geo_script(file);
-  else if (ext == ".msh")
+    probe_geo_script(file);
+  } else if (ext == ".msh")
     check_msh_version(file);
   else
     throw InputError(file + ": a gmsh model must be a .geo or .msh file");

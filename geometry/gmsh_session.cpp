@@ -2,7 +2,15 @@
 
 #include <gmsh.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <regex>
@@ -24,6 +32,37 @@ GmshSession::GmshSession() : lock_(gmsh_mutex) {
 }
 
 GmshSession::~GmshSession() { gmsh::finalize(); }
+
+void probe_geo_script(const std::string& file) {
+  std::fflush(nullptr);  // nothing buffered is written twice
+  const pid_t pid = ::fork();
+  if (pid < 0) return;  // no child: the script is read in this process only, as before
+  if (pid == 0) {
+    int status = 0;
+    try {
+      GmshSession session;
+      gmsh::option::setNumber("General.AbortOnError", 0);
+      gmsh::open(file);
+    } catch (...) {
+      status = 0;  // a reported error: the caller reads it again and says what it is
+    }
+    std::_Exit(status);  // no destructors or atexit handlers of the parent's state
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return;
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    throw InputError(strprintf(
+        "%s: gmsh 4.8 crashes while reading this script (signal %d, %s)%s; fix the script",
+        file.c_str(), sig, strsignal(sig),
+        sig == SIGFPE ? ": an integer division or '%' by zero in an expression" : ""));
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
+    throw InputError(strprintf("%s: gmsh ends the program while reading this script (exit status "
+                               "%d); fix the script",
+                               file.c_str(), WEXITSTATUS(status)));
+}
 
 /// A .geo file is a gmsh script: refuse the commands that end the program, run others, wait or
 /// touch files.

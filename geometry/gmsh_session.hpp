@@ -24,4 +24,10 @@ class GmshSession {
 /// strings are ignored).
 void check_geo_script(const std::string& file);
 
+/// Reads the .geo script once in a child process: gmsh 4.8's parser dies on some input (a
+/// SIGFPE on an integer '%' by zero, found by fuzzing) that no check of the text can rule out,
+/// because the operands are expressions. A child that dies or exits becomes one InputError;
+/// the caller then reads the script in this process.
+void probe_geo_script(const std::string& file);
+
 }  // namespace hpmseis::geometry

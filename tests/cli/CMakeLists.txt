@@ -135,6 +135,10 @@ cli_test(profile_file_is_folder ${EXPECT} 2 "domain.file: '/' is not a regular f
          -- ${HPMSEIS} particlize ${SCENES}/profile.toml --set "domain.file=\"/\"")
 cli_test(gmsh_sleep_refused ${EXPECT} 2 "gmsh_sleep.geo: the .geo script uses 'Sleep'"
          -- ${HPMSEIS} particlize ${SCENES}/gmsh.toml --set domain.file=gmsh_sleep.geo)
+# gmsh 4.8's parser dies with SIGFPE on an integer '%' by zero (fuzz finding 10): the script is
+# read once in a child process first, so this is one error, not a crash.
+cli_test(gmsh_crash_in_parser_is_an_error ${EXPECT} 2 "gmsh_modulo_zero.geo: gmsh 4.8 crashes while reading this script .signal 8"
+         -- ${HPMSEIS} particlize ${SCENES}/gmsh.toml --set domain.file=gmsh_modulo_zero.geo)
 cli_test(gmsh_curve_loop_crosses_itself ${EXPECT} 2 "gmsh_bowtie.geo: the boundary of surface 1 crosses itself \\(curve 1 crosses curve 3\\)"
          -- ${HPMSEIS} particlize ${SCENES}/gmsh.toml --set domain.file=gmsh_bowtie.geo)
 # Sources and wavelets: a run with an explosion and a double couple with a file wavelet, and
