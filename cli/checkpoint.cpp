@@ -1,5 +1,11 @@
 #include "cli/checkpoint.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <atomic>
 #include <csignal>
 #include <cstdint>
 #include <cstring>
@@ -15,11 +21,16 @@ namespace {
 
 constexpr const char* kFormat = "hpmseis checkpoint 1";
 
-volatile std::sig_atomic_t g_stop_signal = 0;
+// Written by whichever thread receives the signal: a lock-free atomic (async-signal-safe).
+std::atomic<int> g_stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
 
 extern "C" void on_stop_signal(int sig) {
-  g_stop_signal = sig;
-  std::signal(sig, SIG_DFL);  // a second Ctrl-C ends the process at once
+  int none = 0;
+  g_stop_signal.compare_exchange_strong(none, sig);  // the first signal names the stop
+  // A second SIGINT or SIGTERM ends the process at once (the default action).
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
 }
 
 }  // namespace
@@ -33,6 +44,7 @@ void write_identity(StateWriter& w, const RunIdentity& id) {
   w.value("n_sets", static_cast<std::uint64_t>(id.sets.size()));
   for (const std::string& s : id.sets) w.text("set", s);
   w.text("scene_text", id.scene_text);
+  w.value("sources", id.sources);
 }
 
 RunIdentity read_identity(StateReader& r) {
@@ -52,6 +64,7 @@ RunIdentity read_identity(StateReader& r) {
   id.sets.resize(static_cast<std::size_t>(n));
   for (std::string& s : id.sets) r.text("set", s);
   r.text("scene_text", id.scene_text);
+  r.value("sources", id.sources);
   return id;
 }
 
@@ -66,7 +79,7 @@ std::string checkpoint_path(const std::string& dir) {
 void write_checkpoint(const std::string& dir, std::string payload) {
   const std::uint64_t hash = fnv1a(payload.data(), payload.size());
   payload.append(reinterpret_cast<const char*>(&hash), sizeof hash);
-  write_file_atomically(checkpoint_path(dir), payload);
+  write_file_atomically(checkpoint_path(dir), payload, true);
 }
 
 std::string read_checkpoint(const std::string& dir) {
@@ -96,10 +109,32 @@ std::string read_checkpoint(const std::string& dir) {
 
 void install_stop_handlers() {
   g_stop_signal = 0;
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;  // writes and waits in progress carry on
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
 }
 
-int stop_signal() { return g_stop_signal; }
+int stop_signal() { return g_stop_signal.load(); }
+
+std::optional<std::string> lock_output_directory(const std::string& dir, int& fd) {
+  const std::string path = checkpoint_directory(dir) + "/lock";
+  fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) return std::nullopt;  // cannot lock (read-only?): the writes will say more
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(fd, 0) == 0) (void)!::write(fd, pid.data(), pid.size());
+    return std::nullopt;
+  }
+  char buf[32] = {};
+  const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+  ::close(fd);
+  fd = -1;
+  std::string owner = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "";
+  while (!owner.empty() && (owner.back() == '\n' || owner.back() == ' ')) owner.pop_back();
+  return owner.empty() ? std::string("another process") : "process " + owner;
+}
 
 }  // namespace hpmseis::app

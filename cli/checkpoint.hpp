@@ -5,6 +5,8 @@
 // any moment leaves either the previous checkpoint or the new one, never a torn file.
 // SIGINT / SIGTERM ask the time loop to stop: it writes a checkpoint and closes every output.
 #include <cstddef>
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,9 @@ struct RunIdentity {
   std::string scene_absolute;  ///< its absolute path (relative files are resolved from there)
   std::vector<std::string> sets;  ///< --set overrides
   std::string scene_text;      ///< the scene file's content when the run started
+  /// Fingerprint of what the scene read besides its text that the solver's own fingerprints
+  /// do not see: the sources (positions, amplitudes, wavelets, sampled wavelet files).
+  std::uint64_t sources = 0;
 };
 
 void write_identity(StateWriter& w, const RunIdentity& id);
@@ -35,7 +40,12 @@ std::string read_checkpoint(const std::string& dir);
 
 /// SIGINT and SIGTERM set a flag (a second signal kills at once, the default action).
 void install_stop_handlers();
-/// The signal that asked for a stop, or 0.
+/// The signal that asked for a stop (the first one), or 0.
 int stop_signal();
+
+/// Takes an exclusive lock on DIR/checkpoint/lock for the life of the process (fd stays open),
+/// so two runs (say, a resume while the original still runs) never write one directory.
+/// Returns who holds it when it is taken already.
+std::optional<std::string> lock_output_directory(const std::string& dir, int& fd);
 
 }  // namespace hpmseis::app

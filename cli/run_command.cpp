@@ -206,7 +206,19 @@ class RunOutput : public solver::Observer {
     s.save(w);
     sim.save_state(w);
     const double bytes = static_cast<double>(w.bytes().size());
-    write_checkpoint(dir_.string(), w.take());
+    try {
+      write_checkpoint(dir_.string(), w.take());
+    } catch (const RuntimeFailure& e) {
+      // A periodic checkpoint that cannot be written (disk full, say) must not end a healthy
+      // run: the previous checkpoint stays valid. A stop's checkpoint failing is an error.
+      if (stop_signal() != 0) throw;
+      std::error_code ec;
+      fs::remove(checkpoint_path(dir_.string()) + ".tmp", ec);
+      log_.line(strprintf("  warning      checkpoint at step %zu not written (%s); the run goes on, "
+                          "the previous checkpoint stays", sim.steps_done(), e.what()));
+      last_checkpoint_ = clock_type::now();
+      return;
+    }
     last_checkpoint_ = clock_type::now();
     ++checkpoints_;
     checkpoint_seconds_ += seconds_since(t0);
@@ -345,6 +357,27 @@ class RunOutput : public solver::Observer {
   double checkpoint_seconds_ = 0.0, checkpoint_bytes_ = 0.0;
 };
 
+/// The sources as the scene gives them (kind, place, amplitude, wavelet and its samples).
+std::uint64_t sources_fingerprint(const Scene& scene) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto add = [&h](const auto& v) { h = fnv1a(&v, sizeof v, h); };
+  for (const solver::PointSource& s : scene.sources) {
+    add(s.position);
+    add(s.type);
+    add(s.direction);
+    add(s.amplitude);
+    add(s.moment);
+    add(s.wavelet.type);
+    add(s.wavelet.f0);
+    add(s.wavelet.t0);
+    if (s.wavelet.samples) {
+      h = fnv1a(s.wavelet.samples->t.data(), sizeof(double) * s.wavelet.samples->t.size(), h);
+      h = fnv1a(s.wavelet.samples->s.data(), sizeof(double) * s.wavelet.samples->s.size(), h);
+    }
+  }
+  return h;
+}
+
 std::string snapshot_field_list(const Scene::SnapshotFields& f) {
   std::string out;
   for (const auto& [on, name] : {std::pair{f.velocity, "velocity"}, {f.displacement, "displacement"},
@@ -372,11 +405,20 @@ int run_command(const RunOptions& given) {
   // --resume DIR: the scene, the overrides and the method come from DIR's checkpoint.
   std::string checkpoint_payload;
   RunIdentity identity;
+  int lock_fd = -1;  // DIR/checkpoint/lock, held until the process ends
+  auto busy = [](const std::string& dir, const std::string& owner) {
+    return InputError(dir + " is in use by " + owner + " (another hpmseis run or resume writes "
+                      "there); wait for it to end, or choose another --out");
+  };
   if (options.resume) {
     if (!options.scene.empty() || options.out || !options.sets.empty() || options.method_given)
       throw InputError("--resume " + *options.resume + ": give no SCENE, --out, --set or --method "
                        "with --resume; the run continues with those it started with (only "
                        "--threads and --quiet may change)");
+    // Locked before the checkpoint is read: the run that owns DIR may be writing it.
+    if (std::filesystem::is_directory(checkpoint_directory(*options.resume)))
+      if (const auto owner = lock_output_directory(*options.resume, lock_fd))
+        throw busy(*options.resume, *owner);
     checkpoint_payload = read_checkpoint(*options.resume);
     StateReader header(checkpoint_payload, checkpoint_path(*options.resume));
     identity = read_identity(header);
@@ -413,13 +455,17 @@ int run_command(const RunOptions& given) {
     write_file_atomically(copy, identity.scene_text);
     scene = load_scene(identity.scene_absolute, identity.sets, copy);
     scene.path = identity.scene;
+    if (sources_fingerprint(scene) != identity.sources)
+      throw InputError("--resume " + *options.resume + ": the sources differ from the run's "
+                       "(a wavelet_file changed since the checkpoint was written), so the run "
+                       "cannot be resumed; restore the file or start the run again");
   } else {
     scene = load_scene(options.scene, options.sets);
     std::ifstream in(options.scene, std::ios::binary);
     std::stringstream text;
     text << in.rdbuf();
     identity = {options.method, options.scene, fs::absolute(options.scene).lexically_normal().string(),
-                options.sets, text.str()};
+                options.sets, text.str(), sources_fingerprint(scene)};
   }
   if (scene.snapshot_interval > 0.0) {
 #ifndef HPMSEIS_WITH_VTK
@@ -484,6 +530,10 @@ int run_command(const RunOptions& given) {
     double bytes = 80.0 * rows * static_cast<double>(scene.receivers.size()) + 110.0 * steps / 10.0;
     if (snapshot_every)
       bytes += 80.0 * (steps / snapshot_every + 1.0) * static_cast<double>(method.n_points);
+    // A resumed run writes only the rest; a checkpoint needs up to twice the solver's arrays
+    // (the new one is written before the old one goes).
+    if (resumed) bytes *= 1.0 - static_cast<double>(sim.steps_done()) / std::max(steps, 1.0);
+    bytes += 2.0 * static_cast<double>(sim.memory_bytes());
     check_output_size(scene, dir, bytes);
   }
 
@@ -492,13 +542,38 @@ int run_command(const RunOptions& given) {
     fs::create_directories(dir / "seismograms");
     if (snapshot_every) fs::create_directories(dir / "snapshots");
     fs::create_directories(checkpoint_directory(dir.string()));
-    if (!resumed) {
-      clear_previous_outputs(dir);
-      fs::remove(checkpoint_path(dir.string()));  // an older run's: not resumable any more
-    }
   } catch (const fs::filesystem_error& e) {
     throw RuntimeFailure("cannot create the output directory '" + dir.string() + "': " +
                          e.code().message());
+  }
+  // One run per directory: a second run or a resume while the first still writes would
+  // interleave their outputs.
+  if (lock_fd < 0)
+    if (const auto owner = lock_output_directory(dir.string(), lock_fd))
+      throw busy(dir.string(), *owner);
+  if (resumed) {
+    // Every output the checkpoint counts on must still be there, at least as long as then.
+    auto require = [&](const fs::path& f, std::uint64_t bytes) {
+      std::error_code ec;
+      const auto size = fs::file_size(f, ec);
+      if (ec || size < bytes)
+        throw InputError(strprintf(
+            "--resume %s: %s is %s since the checkpoint; the outputs were changed, so the run "
+            "cannot be resumed (start it again with hpmseis run SCENE)",
+            dir.string().c_str(), f.string().c_str(), ec ? "missing" : "shorter"));
+    };
+    for (std::size_t r = 0; r < scene.receivers.size(); ++r)
+      require(dir / "seismograms" / (scene.receivers[r].name + ".csv"), resumed->csv_bytes[r]);
+    require(dir / "energy.csv", resumed->energy_bytes);
+    for (const auto& entry : resumed->snapshots) require(dir / "snapshots" / entry.second, 1);
+    // SU / SAC files are whole-run files written at the end (or at a stop): those of an
+    // earlier stop would look complete.
+    for (const auto& e : fs::directory_iterator(dir / "seismograms"))
+      if (e.path().extension() == ".su" || e.path().extension() == ".sac") fs::remove(e.path());
+  } else {
+    clear_previous_outputs(dir);
+    for (const char* f : {"state.bin", "state.bin.tmp", "scene.toml"})  // an older run's
+      fs::remove(fs::path(checkpoint_directory(dir.string())) / f);
   }
   if (resumed)
     log.append_to((dir / "run.log").string());
@@ -584,7 +659,7 @@ int run_command(const RunOptions& given) {
     if (policy.every_seconds > 0) when += "every " + num(scene.checkpoint_every_minutes) + " min, ";
     log.line("  checkpoints  " + when + "and on SIGINT / SIGTERM: " +
              checkpoint_path(dir.string()) + " (continue with hpmseis run --resume " +
-             dir.string() + ")");
+             fs::absolute(dir).lexically_normal().string() + ")");
   }
   log.line(strprintf("  output       %s: seismograms every %d step(s) = %s s%s", dir.string().c_str(),
                      sample_every, num(sample_every * ts.dt).c_str(),
@@ -721,7 +796,8 @@ int run_command(const RunOptions& given) {
     log.line(strprintf("INTERRUPTED    by %s at step %zu of %zu (t = %s s); outputs so far are in "
                        "%s; continue with: hpmseis run --resume %s",
                        sig == SIGINT ? "SIGINT" : "SIGTERM", sim.steps_done(), ts.n_steps,
-                       num(sim.time()).c_str(), dir.string().c_str(), dir.string().c_str()));
+                       num(sim.time()).c_str(), dir.string().c_str(),
+                       fs::absolute(dir).lexically_normal().string().c_str()));
     return 128 + sig;
   }
   if (!failure.empty()) {

@@ -31,13 +31,23 @@ void write_all(int fd, const std::string& data, const std::string& path) {
 
 }  // namespace
 
-void write_file_atomically(const std::string& path, const std::string& content) {
+void write_file_atomically(const std::string& path, const std::string& content, bool durable) {
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) io_failure("create", tmp);
   write_all(fd, content, tmp);
+  if (durable && ::fsync(fd) != 0) io_failure("flush to disk", tmp);
   if (::close(fd) != 0) io_failure("close", tmp);
   if (std::rename(tmp.c_str(), path.c_str()) != 0) io_failure("rename to", path);
+  if (durable) {
+    const std::size_t slash = path.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + 1);
+    const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd >= 0) {
+      (void)::fsync(dfd);  // best effort: some file systems refuse fsync on directories
+      ::close(dfd);
+    }
+  }
 }
 
 LineFile::LineFile(const std::string& path) : path_(path) {

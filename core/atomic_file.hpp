@@ -7,7 +7,10 @@
 namespace hpmseis {
 
 /// Replaces `path` by `content` atomically. Throws RuntimeFailure on I/O errors.
-void write_file_atomically(const std::string& path, const std::string& content);
+/// `durable`: fsync the file before the rename and the directory after it, so that not even an
+/// operating-system crash leaves an empty file (checkpoints; snapshots and logs skip the cost).
+void write_file_atomically(const std::string& path, const std::string& content,
+                           bool durable = false);
 
 /// An append-only text file that only ever holds complete lines, even if the process dies.
 class LineFile {

@@ -403,12 +403,14 @@ double FemSimulation::source_power_half(double t, double half_dt) const {
 }
 
 namespace {
-/// The mesh's fingerprint: node positions, masses and connectivity.
+/// The mesh's fingerprint: node positions, masses, connectivity and element matrices.
 std::uint64_t mesh_fingerprint(const FemModel& m) {
   std::uint64_t h = fnv1a(m.x.data(), sizeof(double) * m.x.size());
   h = fnv1a(m.y.data(), sizeof(double) * m.y.size(), h);
   h = fnv1a(m.inv_mass.data(), sizeof(double) * m.inv_mass.size(), h);
-  return fnv1a(m.quads.data(), sizeof(std::int32_t) * m.quads.size(), h);
+  h = fnv1a(m.quads.data(), sizeof(std::int32_t) * m.quads.size(), h);
+  h = fnv1a(m.element_matrix.data(), sizeof(std::int32_t) * m.element_matrix.size(), h);
+  return fnv1a(m.matrices.data(), sizeof(double) * m.matrices.size(), h);  // the moduli
 }
 }  // namespace
 
@@ -426,7 +428,7 @@ void FemSimulation::save_solver_state(StateWriter& w) const {
 }
 
 void FemSimulation::load_solver_state(StateReader& r) {
-  r.same("fem.mesh", mesh_fingerprint(model_), "the mesh (nodes, masses or elements)");
+  r.same("fem.mesh", mesh_fingerprint(model_), "the mesh (nodes, masses, elements or their moduli)");
   r.array("fem.ux", ux_);
   r.array("fem.uy", uy_);
   r.array("fem.vx", vx_);

@@ -164,11 +164,19 @@ void HpmSimulation::set_initial_state(const std::vector<double>& ux, const std::
   reset_active_region();
 }
 
+std::uint64_t HpmSimulation::medium_fingerprint() const {
+  const std::size_t bytes = sizeof(double) * model_.size();
+  std::uint64_t h = fnv1a(model_.vol_lambda.data(), bytes);
+  h = fnv1a(model_.vol_mu.data(), bytes, h);
+  return fnv1a(model_.art_coeff.data(), sizeof(double) * model_.art_coeff.size(), h);
+}
+
 void HpmSimulation::save_solver_state(StateWriter& w) const {
   std::uint64_t geometry = fnv1a(model_.ref_x.data(), sizeof(double) * model_.size());
   geometry = fnv1a(model_.ref_y.data(), sizeof(double) * model_.size(), geometry);
   geometry = fnv1a(model_.inv_mass.data(), sizeof(double) * model_.size(), geometry);
   w.value("hpm.particles", geometry);
+  w.value("hpm.medium", medium_fingerprint());
   w.array("hpm.ux", ux_);
   w.array("hpm.uy", uy_);
   w.array("hpm.vx", vx_);
@@ -200,6 +208,7 @@ void HpmSimulation::load_solver_state(StateReader& r) {
   geometry = fnv1a(model_.ref_y.data(), sizeof(double) * model_.size(), geometry);
   geometry = fnv1a(model_.inv_mass.data(), sizeof(double) * model_.size(), geometry);
   r.same("hpm.particles", geometry, "the particle set (positions or masses)");
+  r.same("hpm.medium", medium_fingerprint(), "the medium (the particles' moduli or artificial force)");
   r.array("hpm.ux", ux_);
   r.array("hpm.uy", uy_);
   r.array("hpm.vx", vx_);

@@ -86,6 +86,7 @@ class HpmSimulation final : public Simulation {
  private:
   void save_solver_state(StateWriter& w) const override;
   void load_solver_state(StateReader& r) override;
+  std::uint64_t medium_fingerprint() const;  ///< the particles' moduli and artificial force
   void compute_acceleration(double t);  ///< a^{n}, and the closing half kick of v
   void apply_sources(double t, bool kick);
   double source_power(double t) const;  ///< sum over force sources of F(t) . v(x_src)

@@ -74,3 +74,24 @@ compare "$work/term" "SIGTERM + resume"
 interrupted_run KILL 0.1 "$work/kill" "$@"
 "$exe" run --resume "$work/kill" -q --threads 1 || fail "resume after SIGKILL (1 thread) failed"
 compare "$work/kill" "SIGKILL + resume"
+
+# One run per directory: a resume while the run still writes is refused (exit 2, no damage).
+"$exe" run "$scene" --out "$work/busy" -q "$@" --set checkpoint.every_steps=25 --set time.duration=2 &
+pid=$!
+while [ ! -f "$work/busy/checkpoint/state.bin" ]; do
+  sleep 0.01
+  kill -0 $pid 2>/dev/null || fail "busy: the run ended before its first checkpoint"
+done
+"$exe" run --resume "$work/busy" -q 2>"$work/busy.err"
+rc=$?
+kill -TERM $pid 2>/dev/null
+wait $pid
+[ "$rc" -eq 2 ] || fail "a resume of a directory in use: exit status $rc, expected 2"
+grep -q "is in use by process $pid" "$work/busy.err" || fail "busy: $(cat "$work/busy.err")"
+# Outputs changed since the checkpoint: one clear error, nothing touched.
+rm -f "$work/busy/energy.csv"
+"$exe" run --resume "$work/busy" -q 2>"$work/busy.err"
+rc=$?
+[ "$rc" -eq 2 ] || fail "a resume with energy.csv deleted: exit status $rc, expected 2"
+grep -q "energy.csv is missing since the checkpoint" "$work/busy.err" || fail "changed outputs: $(cat "$work/busy.err")"
+echo "busy directory and changed outputs refused"
