@@ -313,6 +313,12 @@ cli_test(resume_bitwise_fdm_cpml ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh $
 cli_test(resume_bitwise_fem ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh ${HPMSEIS}
          ${SCENES}/small.toml ${WORK}/resume_fem ${RESUME_OUT} --method fem --set fem.element_size=2
          --set time.duration=0.2)
+cli_test(resume_bitwise_fdm_sponge_moment ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh ${HPMSEIS}
+         ${SCENES}/moment.toml ${WORK}/resume_fdm_moment --method fdm --set time.duration=0.08
+         "--set=boundary.absorbing=[\"left\",\"right\",\"bottom\"]")
+cli_test(resume_bitwise_hpm_initial_wave ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh ${HPMSEIS}
+         ${PROJECT_SOURCE_DIR}/samples/sources/rayleigh_over_hill.toml ${WORK}/resume_initial_wave
+         --set particles.spacing=4 --set time.duration=0.3)
 cli_test(resume_missing_directory ${EXPECT} 2 "--resume .*/nope: no such directory"
          -- ${HPMSEIS} run --resume ${WORK}/nope)
 cli_test(resume_with_scene ${EXPECT} 2 "give no SCENE, --out, --set or --method with --resume"
