@@ -861,6 +861,12 @@ void FdmSimulation::ensure_sync_buffers() const {
   for (auto& b : sync_acc_) b.assign(static_cast<std::size_t>(nx_ + 1), 0.0);
 }
 
+std::uint64_t FdmSimulation::grid_fingerprint() const {
+  const Grid& g = model_.grid;
+  return fnv1a(model_.material.data(), sizeof(std::int32_t) * model_.material.size(),
+               fnv1a(&g, sizeof g));
+}
+
 std::uint64_t FdmSimulation::medium_fingerprint() const {
   std::uint64_t h = 1469598103934665603ull;
   for (const Array2* a : {&lam_, &l2m_, &mu_xy_, &bx_, &by_})
@@ -869,9 +875,7 @@ std::uint64_t FdmSimulation::medium_fingerprint() const {
 }
 
 void FdmSimulation::save_solver_state(StateWriter& w) const {
-  const Grid& g = model_.grid;
-  w.value("fdm.grid", fnv1a(model_.material.data(), sizeof(std::int32_t) * model_.material.size(),
-                            fnv1a(&g, sizeof g)));
+  w.value("fdm.grid", grid_fingerprint());
   w.value("fdm.medium", medium_fingerprint());
   for (const auto& [name, a] : state_fields(*this)) w.array(name, a->data);
   for (std::size_t r = 0; r < rec_ux_.size(); ++r) {
@@ -884,9 +888,7 @@ void FdmSimulation::save_solver_state(StateWriter& w) const {
 }
 
 void FdmSimulation::load_solver_state(StateReader& r) {
-  const Grid& g = model_.grid;
-  r.same("fdm.grid", fnv1a(model_.material.data(), sizeof(std::int32_t) * model_.material.size(),
-                           fnv1a(&g, sizeof g)), "the grid");
+  r.same("fdm.grid", grid_fingerprint(), "the grid");
   r.same("fdm.medium", medium_fingerprint(), "the medium on the grid");
   for (const auto& [name, a] : state_fields(*this)) r.array(name, a->data);
   for (std::size_t k = 0; k < rec_ux_.size(); ++k) {

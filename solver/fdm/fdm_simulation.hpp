@@ -151,6 +151,7 @@ class FdmSimulation final : public Simulation {
   void save_solver_state(StateWriter& w) const override;
   void load_solver_state(StateReader& r) override;
   std::uint64_t medium_fingerprint() const;  ///< moduli and buoyancies on the grid
+  std::uint64_t grid_fingerprint() const;    ///< size, origin, spacing, materials per node
   /// The grids a checkpoint holds (name, array), for save (const) and load alike.
   template <class Self>
   static auto state_fields(Self& s) {

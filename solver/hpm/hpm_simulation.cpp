@@ -164,6 +164,13 @@ void HpmSimulation::set_initial_state(const std::vector<double>& ux, const std::
   reset_active_region();
 }
 
+std::uint64_t HpmSimulation::particles_fingerprint() const {
+  const std::size_t bytes = sizeof(double) * model_.size();
+  std::uint64_t h = fnv1a(model_.ref_x.data(), bytes);
+  h = fnv1a(model_.ref_y.data(), bytes, h);
+  return fnv1a(model_.inv_mass.data(), bytes, h);
+}
+
 std::uint64_t HpmSimulation::medium_fingerprint() const {
   const std::size_t bytes = sizeof(double) * model_.size();
   std::uint64_t h = fnv1a(model_.vol_lambda.data(), bytes);
@@ -172,10 +179,7 @@ std::uint64_t HpmSimulation::medium_fingerprint() const {
 }
 
 void HpmSimulation::save_solver_state(StateWriter& w) const {
-  std::uint64_t geometry = fnv1a(model_.ref_x.data(), sizeof(double) * model_.size());
-  geometry = fnv1a(model_.ref_y.data(), sizeof(double) * model_.size(), geometry);
-  geometry = fnv1a(model_.inv_mass.data(), sizeof(double) * model_.size(), geometry);
-  w.value("hpm.particles", geometry);
+  w.value("hpm.particles", particles_fingerprint());
   w.value("hpm.medium", medium_fingerprint());
   w.array("hpm.ux", ux_);
   w.array("hpm.uy", uy_);
@@ -192,22 +196,11 @@ void HpmSimulation::save_solver_state(StateWriter& w) const {
   if (pml_) pml_->save(w);
   w.value("hpm.active_region", active_.has_value());
   if (active_) active_->save(w);
-  // The non-affine guard (so a resumed run neither repeats its warning nor forgets the growth).
-  w.value("hpm.guard.last_nonaffine", last_nonaffine_);
-  w.value("hpm.guard.last_fraction", last_fraction_);
-  w.value("hpm.guard.max_fraction", max_fraction_);
-  w.value("hpm.guard.max_fraction_time", max_fraction_time_);
-  w.value("hpm.guard.max_energy", max_energy_);
-  w.value("hpm.guard.fraction_at_warning", fraction_at_warning_);
-  w.value("hpm.guard.warned", warned_);
-  w.value("hpm.guard.growing_checks", growing_checks_);
+  guard_records(w, *this);
 }
 
 void HpmSimulation::load_solver_state(StateReader& r) {
-  std::uint64_t geometry = fnv1a(model_.ref_x.data(), sizeof(double) * model_.size());
-  geometry = fnv1a(model_.ref_y.data(), sizeof(double) * model_.size(), geometry);
-  geometry = fnv1a(model_.inv_mass.data(), sizeof(double) * model_.size(), geometry);
-  r.same("hpm.particles", geometry, "the particle set (positions or masses)");
+  r.same("hpm.particles", particles_fingerprint(), "the particle set (positions or masses)");
   r.same("hpm.medium", medium_fingerprint(), "the medium (the particles' moduli or artificial force)");
   r.array("hpm.ux", ux_);
   r.array("hpm.uy", uy_);
@@ -228,14 +221,7 @@ void HpmSimulation::load_solver_state(StateReader& r) {
   if (pml_) pml_->load(r);
   r.same("hpm.active_region", active_.has_value(), "hpm.active_region");
   if (active_) active_->load(r);
-  r.value("hpm.guard.last_nonaffine", last_nonaffine_);
-  r.value("hpm.guard.last_fraction", last_fraction_);
-  r.value("hpm.guard.max_fraction", max_fraction_);
-  r.value("hpm.guard.max_fraction_time", max_fraction_time_);
-  r.value("hpm.guard.max_energy", max_energy_);
-  r.value("hpm.guard.fraction_at_warning", fraction_at_warning_);
-  r.value("hpm.guard.warned", warned_);
-  r.value("hpm.guard.growing_checks", growing_checks_);
+  guard_records(r, *this);
 }
 
 void HpmSimulation::compute_acceleration(double t) {

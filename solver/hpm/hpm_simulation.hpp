@@ -87,6 +87,20 @@ class HpmSimulation final : public Simulation {
   void save_solver_state(StateWriter& w) const override;
   void load_solver_state(StateReader& r) override;
   std::uint64_t medium_fingerprint() const;  ///< the particles' moduli and artificial force
+  std::uint64_t particles_fingerprint() const;  ///< positions and masses
+  /// The non-affine guard's records (so a resumed run neither repeats its warning nor forgets
+  /// the growth), for save (StateWriter, const) and load (StateReader) alike.
+  template <class Io, class Self>
+  static void guard_records(Io& io, Self& s) {
+    io.value("hpm.guard.last_nonaffine", s.last_nonaffine_);
+    io.value("hpm.guard.last_fraction", s.last_fraction_);
+    io.value("hpm.guard.max_fraction", s.max_fraction_);
+    io.value("hpm.guard.max_fraction_time", s.max_fraction_time_);
+    io.value("hpm.guard.max_energy", s.max_energy_);
+    io.value("hpm.guard.fraction_at_warning", s.fraction_at_warning_);
+    io.value("hpm.guard.warned", s.warned_);
+    io.value("hpm.guard.growing_checks", s.growing_checks_);
+  }
   void compute_acceleration(double t);  ///< a^{n}, and the closing half kick of v
   void apply_sources(double t, bool kick);
   double source_power(double t) const;  ///< sum over force sources of F(t) . v(x_src)
