@@ -24,7 +24,7 @@ struct RunOptions : CommonOptions {
 /// hpmseis run: simulate and write run.log, summary.json, seismograms, snapshots.
 int run_command(const RunOptions& options);
 
-/// hpmseis particlize: write the particle set (particles.vtp) and its diagnostics.
+/// hpmseis particlize: write the particle set (particles.vtu) and its diagnostics.
 int particlize_command(const CommonOptions& options);
 
 struct ExactOptions : CommonOptions {
@@ -60,7 +60,8 @@ struct PlotOptions {
   std::string speeds;                     ///< section: arrival lines (m/s), comma-separated
   double t0 = 0.0;                        ///< section: time shift of the arrival lines (s)
   std::string field = "velocity_m_per_s"; ///< snapshot: point array
-  std::string field_component = "y";      ///< snapshot: x, y, magnitude or "" (scalar)
+  std::string field_component;            ///< snapshot: x, y, magnitude; "" = y (vector) or the value (scalar)
+  std::string normalize = "section";      ///< section: one scale (section) or per trace (trace)
   std::optional<double> range;            ///< snapshot: colour scale +-range
   std::optional<double> time;             ///< snapshot of a .pvd: nearest this time (s)
   double spacing = 0.0;                   ///< snapshot: pixel size (m); 0 = the run's spacing

@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
 
   hpmseis::app::CommonOptions particlize;
   CLI::App* part_cmd =
-      app.add_subcommand("particlize", "fill the domain with particles and write particles.vtp");
+      app.add_subcommand("particlize", "fill the domain with particles and write particles.vtu");
   add_common(part_cmd, particlize);
 
   hpmseis::app::ExactOptions exact;
@@ -111,14 +111,15 @@ int main(int argc, char** argv) {
   sect->add_option("--window", plot.window, "time window t1,t2 in s");
   sect->add_option("--along", plot.along, "offset axis: x (default) or y");
   sect->add_option("--overlap", plot.overlap, "largest peak in receiver spacings (default 0.8)");
-  sect->add_option("--speeds", plot.speeds, "arrival lines |offset - source| / v + t0, e.g. 4000,2310,2124");
+  sect->add_option("--normalize", plot.normalize, "section (default: one scale for all traces) or trace (each to its own peak)");
+  sect->add_option("--speeds", plot.speeds, "arrival lines |receiver - source| / v + t0 (the source's own position, depth included), e.g. 4000,2310,2124");
   sect->add_option("--t0", plot.t0, "time shift of the arrival lines (s), e.g. the wavelet peak");
-  CLI::App* snap = plot_kind("snapshot", "image of a snapshot field with a symmetric colour scale and the domain outline",
-                             "a .vtp, .vti or .vtu snapshot, or a .pvd series with --time");
+  CLI::App* snap = plot_kind("snapshot", "image of a snapshot field (symmetric colour scale; sequential for a magnitude) and the domain outline",
+                             "a .vtu snapshot, or a .pvd series with --time");
   snap->add_option("--field", plot.field, "point array (default velocity_m_per_s)");
-  snap->add_option("--component", plot.field_component, "x, y (default), magnitude; '' for a scalar array");
+  snap->add_option("--component", plot.field_component, "of a vector array: x, y (default) or magnitude (sequential colour scale); none for a scalar array");
   snap->add_option("--range", plot.range, "colour scale +-RANGE (default: 99.5th percentile of |value|)");
-  snap->add_option("--time", plot.time, "for a .pvd: the snapshot nearest this time (s)");
+  snap->add_option("--time", plot.time, "for a .pvd: the snapshot nearest this time (s); a time outside the series is an error");
   snap->add_option("--spacing", plot.spacing, "pixel size in m (default: the run's spacing)");
 
   try {

@@ -80,9 +80,14 @@ int particlize_command(const CommonOptions& options) {
                      num(p.x[worst_i]).c_str(), num(p.y[worst_i]).c_str()));
 
   std::vector<double> material(p.size()), free_surface(p.size()), neighbours(p.size()),
-      distance(p.size()), cond_a(p.size());
+      distance(p.size()), cond_a(p.size()), vp(p.size()), vs(p.size()), rho(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) {
     material[i] = p.material[i];
+    // The medium the solver gives this particle (a gridded model: bilinear at the particle).
+    const solver::Material m = scene.materials[p.material[i]].at(p.x[i], p.y[i]);
+    vp[i] = m.vp;
+    vs[i] = m.vs;
+    rho[i] = m.rho;
     free_surface[i] = (p.flags[i] & particles::kFreeSurface) ? 1.0 : 0.0;
     neighbours[i] = count[i];
     distance[i] = std::isfinite(p.surface_distance[i]) ? p.surface_distance[i] : -1.0;
@@ -91,19 +96,19 @@ int particlize_command(const CommonOptions& options) {
 #ifdef HPMSEIS_WITH_VTK
   const std::vector<postproc::PointArray> arrays = {
       {"material_index", 1, material.data(), nullptr},
+      {"vp_m_per_s", 1, vp.data(), nullptr},
+      {"vs_m_per_s", 1, vs.data(), nullptr},
+      {"rho_kg_per_m3", 1, rho.data(), nullptr},
       {"volume_m2", 1, p.volume.data(), nullptr},
       {"neighbours", 1, neighbours.data(), nullptr},
       {"free_surface", 1, free_surface.data(), nullptr},
       {"surface_distance_m", 1, distance.data(), nullptr},
       {"surface_normal", 2, p.normal_x.data(), p.normal_y.data()},
       {"cond_A", 1, cond_a.data(), nullptr}};
-  const std::string vtp = (dir / "particles.vtp").string();
-  postproc::write_particles_vtp(vtp, p.size(), p.x.data(), p.y.data(), arrays);
-  // The same data as an unstructured grid of vertices: meshio (and other non-VTK readers)
-  // read .vtu but not .vtp.
+  // One file that ParaView and meshio both read (an unstructured grid of vertices, zlib).
   const std::string vtu = (dir / "particles.vtu").string();
   postproc::write_particles_vtu(vtu, p.size(), p.x.data(), p.y.data(), arrays);
-  log.line("  wrote        " + vtp + " (ParaView), " + vtu + " (meshio)");
+  log.line("  wrote        " + vtu + " (ParaView, meshio)");
 #endif
   postproc::Json j = postproc::Json::object();
   j["hpmseis_version"] = HPMSEIS_VERSION;

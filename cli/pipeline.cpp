@@ -173,11 +173,20 @@ Discretisation place_points(const Scene& scene) {
     check_inside(scene, d.domain, key, "the source", d.sources[k].position);
   }
   for (std::size_t k = 0; k < d.receivers.size(); ++k) {
-    const std::string key = strprintf("receiver.%zu.position", k);
-    if (scene.receiver_on_surface[k])
-      d.receivers[k].position = onto_surface(scene, d.domain, key, d.receivers[k].position);
-    check_inside(scene, d.domain, key, "receiver '" + d.receivers[k].name + "'",
-                 d.receivers[k].position);
+    const std::string key = k < scene.receiver_keys.size() ? scene.receiver_keys[k]
+                                                           : strprintf("receiver.%zu.position", k);
+    solver::Receiver& r = d.receivers[k];
+    if (scene.receiver_on_surface[k]) r.position = onto_surface(scene, d.domain, key, r.position);
+    check_inside(scene, d.domain, key, "receiver '" + r.name + "'", r.position);
+    if (r.quantities & solver::kReceiverPressure) {
+      // The medium at the receiver: K = lambda + 2 mu / 3 (p = -K div u, plane strain).
+      const std::string name = d.domain.material_at(r.position);
+      const solver::Material* m = &scene.materials.front();
+      for (const auto& cand : scene.materials)
+        if (!name.empty() && cand.name == name) m = &cand;
+      const solver::Material local = m->at(r.position.x, r.position.y);
+      r.bulk_modulus = local.lambda() + 2.0 * local.mu() / 3.0;
+    }
   }
 
   return d;

@@ -153,9 +153,9 @@ int plot_hodogram(const PlotOptions& o) {
   postproc::plot_hodograms(figure(o), panels);
   for (const auto& h : panels) {
     const postproc::RotationSense r = postproc::rotation_sense(h);
-    const std::string mode = !r.mode.empty()        ? ", " + r.mode
-                             : r.sense == "linear" ? std::string()
-                                                   : " (source position unknown)";
+    const std::string mode = !r.mode.empty()                                ? ", " + r.mode
+                             : r.sense == "linear" || r.sense == "no motion" ? std::string()
+                                                                           : " (source position unknown)";
     std::printf("%s: %s%s, minor/major axis %.3f, %zu samples in [%.6g, %.6g] s\n", h.name.c_str(),
                 r.sense.c_str(), mode.c_str(),
                 r.ellipticity, h.t.size(), h.t.front(), h.t.back());
@@ -203,6 +203,7 @@ int plot_section(const PlotOptions& o) {
     postproc::SectionTrace tr;
     tr.label = receiver_name(s);
     tr.offset = o.along == "x" ? rec->x : rec->y;
+    tr.position = *rec;
     tr.t = s.t;
     tr.v = s.component(o.component);
     t_min = std::max(t_min, s.t.front());
@@ -221,25 +222,44 @@ int plot_section(const PlotOptions& o) {
     } catch (const std::exception&) {
     }
     if (!(v > 0.0) || !std::isfinite(v)) throw InputError("--speeds " + o.speeds + ": positive speeds in m/s, e.g. 4000,2310,2124");
-    arrivals.push_back({strprintf("%g m/s", v), v, o.t0, o.along == "x" ? source->x : source->y});
+    arrivals.push_back({strprintf("%g m/s", v), v, o.t0, *source});
   }
+  postproc::SectionScaling scaling = postproc::SectionScaling::section;
+  if (o.normalize == "trace") scaling = postproc::SectionScaling::trace;
+  else if (o.normalize != "section")
+    throw InputError("--normalize " + o.normalize + ": use section (one scale for all traces, "
+                     "the default) or trace (each trace to its own peak)");
   const auto [t1, t2] = parse_window(o.window, t_min, t_max);
-  postproc::plot_record_section(figure(o), traces, o.component, t1, t2, o.overlap, arrivals);
-  std::printf("wrote %s (%zu traces)\n", o.output.c_str(), traces.size());
+  postproc::plot_record_section(figure(o), traces, o.component, t1, t2, o.overlap, scaling, arrivals);
+  const std::vector<double> gains = postproc::section_gains(traces, t1, t2, o.overlap, scaling);
+  std::printf("wrote %s (%zu traces, %s)\n", o.output.c_str(), traces.size(),
+              scaling == postproc::SectionScaling::trace ? "each trace scaled to its own peak"
+                                                         : "one scale for all traces");
+  for (std::size_t k = 0; k < traces.size(); ++k) {
+    std::printf("  %s at offset %s m, gain %.6g m per %s", traces[k].label.c_str(),
+                num(traces[k].offset).c_str(), gains[k], o.component[0] == 'u' ? "m" : "m/s");
+    for (const auto& a : arrivals)
+      std::printf(", %s at %.6g s", a.label.c_str(), postproc::arrival_time(a, traces, traces[k].offset));
+    std::printf("\n");
+  }
   return 0;
 }
 
-/// The file of a .pvd series closest to time t (s), and its time.
+/// The file of a .pvd series closest to time t (s), and its time. A time outside the series
+/// (more than half a snapshot interval before the first or after the last) is an InputError
+/// that gives the range.
 std::pair<std::string, double> series_file(const std::string& pvd, double t) {
   std::ifstream in(pvd);
   if (!in) throw InputError(pvd + ": cannot open");
   const std::regex entry("timestep=\"([^\"]+)\"[^>]*file=\"([^\"]+)\"");
   std::string line, best;
   double best_dt = INFINITY, best_t = 0.0;
+  std::vector<double> times;
   while (std::getline(in, line)) {
     std::smatch m;
     if (!std::regex_search(line, m, entry)) continue;
     const double ti = std::stod(m[1]);
+    times.push_back(ti);
     if (std::fabs(ti - t) < best_dt) {
       best_dt = std::fabs(ti - t);
       best_t = ti;
@@ -247,6 +267,14 @@ std::pair<std::string, double> series_file(const std::string& pvd, double t) {
     }
   }
   if (best.empty()) throw InputError(pvd + ": lists no snapshot");
+  const auto [lo, hi] = std::minmax_element(times.begin(), times.end());
+  const double half = times.size() > 1 ? 0.5 * (*hi - *lo) / static_cast<double>(times.size() - 1) : 0.0;
+  const double tol = half + 1e-9 * std::max(1.0, std::fabs(*hi));
+  if (t < *lo - tol || t > *hi + tol)
+    throw InputError(strprintf("--time %s: %s holds %zu snapshots from t = %s to %s s; give a "
+                               "time in that range",
+                               num(t).c_str(), pvd.c_str(), times.size(), num(*lo).c_str(),
+                               num(*hi).c_str()));
   return {best, best_t};
 }
 
@@ -264,7 +292,7 @@ double run_spacing(const std::string& snapshot) {
 }
 
 int plot_snapshot(const PlotOptions& o) {
-  if (o.inputs.size() != 1) throw InputError("plot snapshot takes one file (.vtp, .vti, .vtu or a .pvd with --time)");
+  if (o.inputs.size() != 1) throw InputError("plot snapshot takes one file (.vtu, or a .pvd with --time)");
   std::string file = o.inputs.front();
   std::optional<double> time;
   if (fs::path(file).extension() == ".pvd") {
@@ -274,10 +302,12 @@ int plot_snapshot(const PlotOptions& o) {
     throw InputError("--time applies to a .pvd series, not to " + file);
   }
   const double spacing = o.spacing > 0 ? o.spacing : run_spacing(file);
-  const std::string component = o.field_component;
-  postproc::Raster r = postproc::raster_snapshot(file, o.field, component, spacing);
+  postproc::Raster r = postproc::raster_snapshot(file, o.field, o.field_component, spacing);
+  const std::string& component = r.component;
+  // A magnitude is never negative: a sequential scale [0, range]; signed values: +-range.
+  const bool sequential = component == "magnitude";
   double range = o.range.value_or(0.0);
-  if (!o.range) {  // symmetric scale from the 99.5th percentile of |value| (a few hot pixels saturate)
+  if (!o.range) {  // the 99.5th percentile of |value| (a few hot pixels saturate)
     std::vector<double> a;
     for (double v : r.value)
       if (std::isfinite(v)) a.push_back(std::fabs(v));
@@ -293,11 +323,15 @@ int plot_snapshot(const PlotOptions& o) {
   postproc::Figure fig = figure(o);
   if (fig.title.empty()) {
     const std::string when = time ? strprintf("t = %.4g s", *time) : fs::path(file).filename().string();
-    fig.title = label + " at " + when + strprintf(", colour scale +-%.3g", range);
+    fig.title = label + " at " + when +
+                (sequential ? strprintf(", colour scale 0 to %.3g", range)
+                            : strprintf(", colour scale +-%.3g", range));
   }
-  postproc::plot_snapshot(fig, r, label, range);
-  std::printf("wrote %s from %s (%d x %d pixels of %.3g m, scale +-%.4g)\n", o.output.c_str(),
-              file.c_str(), r.nx, r.ny, r.dx, range);
+  postproc::plot_snapshot(fig, r, label, range, sequential);
+  std::printf("wrote %s from %s%s (%d x %d pixels of %.3g m, %s scale %s%.4g)\n", o.output.c_str(),
+              file.c_str(), time ? strprintf(" (t = %s s)", num(*time).c_str()).c_str() : "",
+              r.nx, r.ny, r.dx, sequential ? "sequential" : "symmetric", sequential ? "0 to " : "+-",
+              range);
   return 0;
 }
 

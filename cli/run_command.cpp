@@ -121,6 +121,26 @@ struct OutputState {
   }
 };
 
+/// The seismogram columns after t,vx,vy,ux,uy that a receiver asks for, with their units.
+std::vector<std::pair<std::string, std::string>> extra_columns(const solver::Receiver& r) {
+  std::vector<std::pair<std::string, std::string>> c;
+  if (r.quantities & solver::kReceiverAcceleration) {
+    c.emplace_back("ax", "acceleration dvx/dt (m/s^2), the method's own at the sample time");
+    c.emplace_back("ay", "acceleration dvy/dt (m/s^2)");
+  }
+  if (r.quantities & solver::kReceiverStrain) {
+    c.emplace_back("exx", "strain dux/dx (1)");
+    c.emplace_back("eyy", "strain duy/dy (1)");
+    c.emplace_back("exy", "shear strain (dux/dy + duy/dx) / 2 (1, tensor component)");
+  }
+  if (r.quantities & solver::kReceiverPressure)
+    c.emplace_back("pressure", strprintf("pressure -(sxx + syy + szz) / 3 = -K (exx + eyy) (Pa, "
+                                         "positive in compression; plane strain, K = lambda + "
+                                         "2 mu / 3 = %.10g Pa here)",
+                                         r.bulk_modulus));
+  return c;
+}
+
 /// When to checkpoint: every N steps and/or every M minutes of wall time, and on a signal.
 struct CheckpointPolicy {
   std::size_t every_steps = 0;
@@ -146,6 +166,8 @@ class RunOutput : public solver::Observer {
       info.scene = scene.path;
       info.sample_interval = sample_interval;
       info.notes.push_back(method.receiver_notes[r]);
+      info.extra_columns = extra_columns(disc.receivers[r]);
+      quantities_.push_back(disc.receivers[r].quantities);
       const std::string path = (dir / "seismograms" / (info.receiver + ".csv")).string();
       if (resume)
         csv_.emplace_back(path, static_cast<std::size_t>(resume->csv_bytes[r]));
@@ -241,7 +263,23 @@ class RunOutput : public solver::Observer {
   }
 
   void samples(double t, const std::vector<solver::ReceiverSample>& v) override {
-    for (std::size_t r = 0; r < v.size(); ++r) csv_[r].append(t, v[r].vx, v[r].vy, v[r].ux, v[r].uy);
+    for (std::size_t r = 0; r < v.size(); ++r) {
+      // The receiver's extra columns, in extra_columns' order (only those it asked for).
+      double extra[6];
+      std::size_t n = 0;
+      const unsigned q = quantities_[r];
+      if (q & solver::kReceiverAcceleration) {
+        extra[n++] = v[r].ax;
+        extra[n++] = v[r].ay;
+      }
+      if (q & solver::kReceiverStrain) {
+        extra[n++] = v[r].exx;
+        extra[n++] = v[r].eyy;
+        extra[n++] = v[r].exy;
+      }
+      if (q & solver::kReceiverPressure) extra[n++] = v[r].pressure;
+      csv_[r].append(t, v[r].vx, v[r].vy, v[r].ux, v[r].uy, extra, n);
+    }
     if (buffered_.empty()) return;
     for (std::size_t r = 0; r < v.size(); ++r) {
       buffered_[0][r].push_back(v[r].vx);
@@ -340,6 +378,7 @@ class RunOutput : public solver::Observer {
   std::vector<postproc::Json> warnings_;
   Scene::SnapshotFields fields_;
   std::vector<postproc::SeismogramCsvWriter> csv_;
+  std::vector<unsigned> quantities_;  ///< per receiver: solver::ReceiverQuantity flags
   // SU / SAC: every sample kept until close(), per component (vx, vy, ux, uy) and receiver.
   bool write_su_ = false, write_sac_ = false;
   fs::path dir_;

@@ -908,6 +908,20 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
                     c == '_' || c == '.' || c == '-';
            });
   };
+  // quantities = ["acceleration", "strain", "pressure"]: what a receiver records besides v, u.
+  auto quantities = [](TableReader& r) {
+    unsigned q = 0;
+    if (const auto list = r.strings("quantities"))
+      for (const std::string& name : *list) {
+        if (name == "acceleration") q |= solver::kReceiverAcceleration;
+        else if (name == "strain") q |= solver::kReceiverStrain;
+        else if (name == "pressure") q |= solver::kReceiverPressure;
+        else
+          r.fail("quantities", "unknown quantity \"" + name + "\"; use \"acceleration\" (ax, ay "
+                               "in m/s^2), \"strain\" (exx, eyy, exy) or \"pressure\" (Pa)");
+      }
+    return q;
+  };
   for (std::size_t k = 0; k < receivers.size(); ++k) {
     const std::string p = strprintf("receiver.%zu", k);
     TableReader r(ctx, *receivers[k], p, "[[receiver]] " + std::to_string(k));
@@ -925,11 +939,78 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     if (!pos) r.missing("position", "[x, y] in m");
     rec.position = *pos;
     scene.receiver_on_surface.push_back(r.boolean("on_surface").value_or(false) ? 1 : 0);
+    rec.quantities = quantities(r);
     r.finish();
     for (const solver::Receiver& other : scene.receivers)
       if (other.name == rec.name)
         ctx.fail(p + ".name", receivers[k], "receiver name '" + rec.name + "' is used twice");
     scene.receivers.push_back(rec);
+    scene.receiver_keys.push_back(p + ".position");
+  }
+
+  // [[receiver_line]]: `count` receivers (or one every `spacing` m) from `from` to `to`, named
+  // NAME01, NAME02, ... (zero-padded to the count's digits), after the [[receiver]] ones.
+  const auto lines = top.tables("receiver_line");
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    const std::string p = strprintf("receiver_line.%zu", k);
+    TableReader r(ctx, *lines[k], p, "[[receiver_line]] " + std::to_string(k));
+    const auto name = r.string("name");
+    if (!name) r.missing("name", "the prefix of the receivers' names: NAME01, NAME02, ...");
+    if (!name_ok(*name))
+      r.fail("name", "'" + *name + "' may only contain A-Z a-z 0-9 _ . - (it names files)");
+    const auto from = r.vec2("from");
+    if (!from) r.missing("from", "[x, y] in m: the first receiver");
+    const auto to = r.vec2("to");
+    if (!to) r.missing("to", "[x, y] in m: the last receiver");
+    const double length = std::hypot(to->x - from->x, to->y - from->y);
+    if (!(length > 0.0)) r.fail("to", "is the same point as `from`; a line needs two ends");
+    const auto count = r.number("count");
+    const auto spacing = r.number("spacing");
+    if (count && spacing)
+      r.fail("spacing", "give either count (receivers from `from` to `to`) or spacing (m between "
+                        "receivers), not both");
+    if (!count && !spacing)
+      r.missing("count", "the number of receivers from `from` to `to` (or spacing in m)");
+    constexpr double kMaxLineReceivers = 100000;
+    std::size_t n = 0;
+    if (count) {
+      if (!(*count >= 2 && *count <= kMaxLineReceivers) || *count != std::floor(*count))
+        r.fail("count", strprintf("must be a whole number from 2 to %g (one receiver: use "
+                                  "[[receiver]])", kMaxLineReceivers));
+      n = static_cast<std::size_t>(*count);
+    } else {
+      if (!(*spacing > 0.0)) r.fail("spacing", "must be > 0 m");
+      // Every `spacing` m from `from`; `to` itself when the length is a whole number of spacings.
+      const double steps = std::floor(length / *spacing * (1.0 + 1e-9) + 1e-9);
+      if (steps + 1.0 > kMaxLineReceivers)
+        r.fail("spacing", strprintf("gives %.0f receivers; at most %g: use a larger spacing",
+                                    steps + 1.0, kMaxLineReceivers));
+      n = static_cast<std::size_t>(steps) + 1;
+    }
+    const bool on_surface = r.boolean("on_surface").value_or(false);
+    const unsigned q = quantities(r);
+    r.finish();
+    const int digits = static_cast<int>(std::to_string(n).size());
+    for (std::size_t i = 0; i < n; ++i) {
+      solver::Receiver rec;
+      rec.name = strprintf("%s%0*zu", name->c_str(), digits, i + 1);
+      if (rec.name.size() > kMaxReceiverName)
+        r.fail("name", strprintf("the receivers' names have %zu characters; at most %zu",
+                                 rec.name.size(), kMaxReceiverName));
+      // Along the line: count: n - 1 equal steps from `from` to `to`; spacing: every spacing m.
+      const double s = count ? static_cast<double>(i) / static_cast<double>(n - 1)
+                             : static_cast<double>(i) * *spacing / length;
+      rec.position = {from->x + s * (to->x - from->x), from->y + s * (to->y - from->y)};
+      if (i + 1 == n && count) rec.position = *to;  // exactly the end given
+      rec.quantities = q;
+      for (const solver::Receiver& other : scene.receivers)
+        if (other.name == rec.name)
+          ctx.fail(p + ".name", lines[k], "receiver name '" + rec.name + "' of this line is used "
+                                          "twice; choose another name prefix");
+      scene.receivers.push_back(rec);
+      scene.receiver_on_surface.push_back(on_surface ? 1 : 0);
+      scene.receiver_keys.push_back(p + ".from");
+    }
   }
 
   // [boundary]

@@ -50,6 +50,9 @@ struct Scene {
   std::vector<solver::Receiver> receivers;
   /// Per source / receiver: `on_surface = true` puts it on the free surface above its x.
   std::vector<char> source_on_surface, receiver_on_surface;
+  /// Per receiver: the scene key of its position, for messages ("receiver.2.position", or
+  /// "receiver_line.0.from" for the receivers of a [[receiver_line]]).
+  std::vector<std::string> receiver_keys;
 
   std::optional<double> absorbing_width;  ///< [boundary] width (m)
   std::optional<double> absorbing_wavelengths;  ///< [boundary] width_wavelengths (vp_max / f0)

@@ -6,6 +6,8 @@
 #include <filesystem>
 
 #include <vtkAxis.h>
+#include <vtkCell.h>
+#include <vtkCellType.h>
 #include <vtkChartHistogram2D.h>
 #include <vtkChartLegend.h>
 #include <vtkChartXY.h>
@@ -27,6 +29,7 @@
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
+#include <vtkStringArray.h>
 #include <vtkTable.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
@@ -211,6 +214,10 @@ RotationSense rotation_sense(const Hodogram& h) {
   const double mean = 0.5 * (sxx + syy), dev = std::sqrt(0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy);
   r.ellipticity = mean + dev > 0 ? std::sqrt(std::max(0.0, mean - dev) / (mean + dev)) : 0.0;
   r.signed_area = area;
+  if (!(mean > 0.0)) {  // every sample zero: there is no path to call linear or elliptical
+    r.sense = "no motion";
+    return r;
+  }
   if (r.ellipticity < 0.05) {  // a line (a body wave): no sense of rotation to speak of
     r.sense = "linear";
     return r;
@@ -389,9 +396,56 @@ std::vector<double> plot_overlay(const Figure& figure, const std::vector<Wavefor
 // ---------------------------------------------------------------------------------------------
 // Record section
 
+double arrival_time(const ArrivalLine& a, const std::vector<SectionTrace>& traces, double offset) {
+  if (traces.empty()) throw InputError("no receivers for the arrival lines");
+  std::vector<const SectionTrace*> sorted;
+  for (const SectionTrace& s : traces) sorted.push_back(&s);
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [](const SectionTrace* p, const SectionTrace* q) { return p->offset < q->offset; });
+  // The segment of the receiver line holding `offset` (the first or last one beyond the ends);
+  // a single receiver: its own position.
+  Vec2 p = sorted.front()->position;
+  if (sorted.size() > 1) {
+    std::size_t k = 1;
+    while (k + 1 < sorted.size() && sorted[k]->offset < offset) ++k;
+    const SectionTrace *lo = sorted[k - 1], *hi = sorted[k];
+    const double span = hi->offset - lo->offset;
+    const double w = span > 0 ? (offset - lo->offset) / span : 0.0;
+    p = {lo->position.x + w * (hi->position.x - lo->position.x),
+         lo->position.y + w * (hi->position.y - lo->position.y)};
+  }
+  return std::hypot(p.x - a.source.x, p.y - a.source.y) / a.speed + a.t_shift;
+}
+
+std::vector<double> section_gains(const std::vector<SectionTrace>& traces, double t1, double t2,
+                                  double overlap, SectionScaling scaling) {
+  std::vector<double> offsets;
+  for (const SectionTrace& s : traces) offsets.push_back(s.offset);
+  std::sort(offsets.begin(), offsets.end());
+  std::vector<double> steps;
+  for (std::size_t k = 1; k < offsets.size(); ++k)
+    if (offsets[k] > offsets[k - 1]) steps.push_back(offsets[k] - offsets[k - 1]);
+  std::sort(steps.begin(), steps.end());
+  const double step = steps.empty() ? 1.0 : steps[steps.size() / 2];
+  std::vector<double> peaks;
+  double peak = 0.0;
+  for (const SectionTrace& s : traces) {
+    std::vector<double> wt, wv;
+    window(s.t, s.v, t1, t2, wt, wv);
+    peaks.push_back(max_abs(wv));
+    peak = std::max(peak, peaks.back());
+  }
+  std::vector<double> gains;
+  for (double p : peaks) {
+    const double ref = scaling == SectionScaling::trace ? p : peak;
+    gains.push_back(ref > 0 ? overlap * step / ref : 1.0);  // a silent trace: drawn flat
+  }
+  return gains;
+}
+
 void plot_record_section(const Figure& figure, const std::vector<SectionTrace>& traces,
                          const std::string& quantity, double t1, double t2, double overlap,
-                         const std::vector<ArrivalLine>& arrivals) {
+                         SectionScaling scaling, const std::vector<ArrivalLine>& arrivals) {
   check_figure_path(figure);
   const Figure fig = sized(figure, 1200, 900);
   if (traces.empty()) throw InputError("no receivers to plot");
@@ -404,29 +458,23 @@ void plot_record_section(const Figure& figure, const std::vector<SectionTrace>& 
     if (offsets[k] > offsets[k - 1]) steps.push_back(offsets[k] - offsets[k - 1]);
   std::sort(steps.begin(), steps.end());
   const double step = steps.empty() ? 1.0 : steps[steps.size() / 2];
-  double peak = 0.0;
-  for (const SectionTrace& s : traces) {
-    std::vector<double> wt, wv;
-    window(s.t, s.v, t1, t2, wt, wv);
-    peak = std::max(peak, max_abs(wv));
-  }
-  const double gain = peak > 0 ? overlap * step / peak : 1.0;
+  const std::vector<double> gains = section_gains(traces, t1, t2, overlap, scaling);
   auto view = new_view(fig);
   vtkNew<vtkChartXY> chart;
   style_chart(chart, fig.title.empty() ? quantity + " record section" : fig.title);
   for (std::size_t k = 0; k < traces.size(); ++k) {
     std::vector<double> wt, wv;
     window(traces[k].t, traces[k].v, t1, t2, wt, wv);
-    for (double& v : wv) v = traces[k].offset + gain * v;
+    for (double& v : wv) v = traces[k].offset + gains[k] * v;
     add_line(chart, wt, wv, {0, 0, 0}, 1.5f, "");
   }
   const double lo = offsets.front() - 1.2 * overlap * step, hi = offsets.back() + 1.2 * overlap * step;
   for (std::size_t a = 0; a < arrivals.size(); ++a) {
     const ArrivalLine& al = arrivals[a];
     std::vector<double> lt, lx;
-    for (int k = 0; k <= 200; ++k) {
-      const double x = lo + (hi - lo) * k / 200.0;
-      const double t = std::fabs(x - al.origin) / al.speed + al.t_shift;
+    for (int k = 0; k <= 400; ++k) {
+      const double x = lo + (hi - lo) * k / 400.0;
+      const double t = arrival_time(al, traces, x);
       if (t >= t1 && t <= t2) {
         lt.push_back(t);
         lx.push_back(x);
@@ -435,6 +483,23 @@ void plot_record_section(const Figure& figure, const std::vector<SectionTrace>& 
     // Orange, pink, blue, yellow: apart from each other and from the black traces.
     static constexpr std::size_t order[] = {1, 3, 0, 4, 2, 5};
     if (lt.size() > 1) add_line(chart, lt, lx, palette(order[a % 6]), 2.5f, al.label, true);
+  }
+  // The traces' names on the offset axis, at their offsets (every k-th when they would crowd:
+  // at least 16 pixels apart).
+  {
+    const double px_per_step = step / (hi - lo) * 0.85 * fig.height;
+    const std::size_t every = static_cast<std::size_t>(std::max(1.0, std::ceil(16.0 / std::max(px_per_step, 1e-9))));
+    std::vector<std::size_t> order(traces.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t p, std::size_t q) { return traces[p].offset < traces[q].offset; });
+    vtkNew<vtkDoubleArray> ticks;
+    vtkNew<vtkStringArray> names;
+    for (std::size_t k = 0; k < order.size(); k += every) {
+      ticks->InsertNextValue(traces[order[k]].offset);
+      names->InsertNextValue(traces[order[k]].label + "  " + num(traces[order[k]].offset));
+    }
+    chart->GetAxis(vtkAxis::LEFT)->SetCustomTickPositions(ticks, names);
   }
   chart->SetShowLegend(!arrivals.empty());
   if (!arrivals.empty()) {
@@ -445,8 +510,11 @@ void plot_record_section(const Figure& figure, const std::vector<SectionTrace>& 
   fixed_range(chart->GetAxis(vtkAxis::BOTTOM), t1, t2);
   fixed_range(chart->GetAxis(vtkAxis::LEFT), lo, hi);
   style_axis(chart->GetAxis(vtkAxis::BOTTOM), "t (s)");
+  const char* unit = quantity[0] == 'u' ? "m" : "m/s";
   style_axis(chart->GetAxis(vtkAxis::LEFT),
-             strprintf("offset (m); traces x %.3g m per %s", gain, quantity[0] == 'u' ? "m" : "m/s"));
+             scaling == SectionScaling::trace
+                 ? std::string("receiver, offset (m); each trace scaled to its own peak")
+                 : strprintf("receiver, offset (m); traces x %.3g m per %s", gains.front(), unit));
   view->GetScene()->AddItem(chart);
   save_png(view, fig.path);
 }
@@ -490,13 +558,15 @@ Raster raster_snapshot(const std::string& path, const std::string& array,
     throw InputError(path + ": no point array '" + array + "'; it has: " + list);
   }
   const int nc = values->GetNumberOfComponents();
+  if (nc == 1 && !component.empty())
+    throw InputError("--component " + component + ": '" + array + "' is a scalar array; drop "
+                     "--component (it applies to vector arrays)");
+  const std::string picked = nc == 1 ? "" : component.empty() ? "y" : component;
   int comp = -1;  // -1: magnitude
-  if (component == "x") comp = 0;
-  else if (component == "y") comp = 1;
-  else if (component == "" && nc == 1) comp = 0;
-  else if (component != "magnitude")
+  if (nc == 1 || picked == "x") comp = 0;
+  else if (picked == "y") comp = 1;
+  else if (picked != "magnitude")
     throw InputError("--component " + component + ": use x, y or magnitude (of a vector array)");
-  if (comp >= nc) throw InputError("--component " + component + ": '" + array + "' is a scalar");
   auto value_of = [&](vtkIdType k) {
     if (comp >= 0) return values->GetComponent(k, comp);
     const double a = values->GetComponent(k, 0), b = nc > 1 ? values->GetComponent(k, 1) : 0.0;
@@ -506,6 +576,18 @@ Raster raster_snapshot(const std::string& path, const std::string& array,
   data->GetBounds(b);
   const vtkIdType n = data->GetNumberOfPoints();
   Raster r;
+  r.component = picked;
+  if (!(spacing > 0) && data->GetNumberOfCells() > 0 && data->GetCellType(0) == VTK_QUAD) {
+    // Quads whose nodes fill a regular grid (FDM snapshots): the grid's own spacing, so each
+    // node is one pixel.
+    double cb[6];
+    data->GetCell(0)->GetBounds(cb);
+    const double h = cb[1] - cb[0];
+    if (h > 0 && std::fabs((cb[3] - cb[2]) - h) < 1e-9 * h) {
+      const double nx = std::round((b[1] - b[0]) / h) + 1, ny = std::round((b[3] - b[2]) / h) + 1;
+      if (nx * ny == static_cast<double>(n)) spacing = h;
+    }
+  }
   if (auto* image = vtkImageData::SafeDownCast(data)) {  // a grid: its own nodes are pixels
     int dims[3];
     double origin[3], sp[3];
@@ -570,7 +652,7 @@ Raster raster_snapshot(const std::string& path, const std::string& array,
 }
 
 void plot_snapshot(const Figure& figure, const Raster& raster, const std::string& field_label,
-                   double range) {
+                   double range, bool sequential) {
   check_figure_path(figure);
   // Default size: equal scales on x and y (the plot area is the figure less about 190 px of
   // axes and colour bar across and 110 px of title and axis down).
@@ -585,12 +667,20 @@ void plot_snapshot(const Figure& figure, const Raster& raster, const std::string
   image->AllocateScalars(VTK_DOUBLE, 1);
   auto* px = static_cast<double*>(image->GetScalarPointer());
   std::copy(raster.value.begin(), raster.value.end(), px);
-  vtkNew<vtkColorTransferFunction> colours;  // symmetric blue - white - red
-  colours->AddRGBPoint(-range, 0.02, 0.19, 0.58);
-  colours->AddRGBPoint(-0.5 * range, 0.26, 0.58, 0.76);
-  colours->AddRGBPoint(0.0, 1.0, 1.0, 1.0);
-  colours->AddRGBPoint(0.5 * range, 0.84, 0.38, 0.30);
-  colours->AddRGBPoint(range, 0.40, 0.0, 0.12);
+  vtkNew<vtkColorTransferFunction> colours;
+  if (sequential) {  // [0, range]: white (at rest) - yellow - orange - red - dark red
+    colours->AddRGBPoint(0.0, 1.0, 1.0, 1.0);
+    colours->AddRGBPoint(0.25 * range, 1.0, 0.93, 0.50);
+    colours->AddRGBPoint(0.5 * range, 0.99, 0.62, 0.24);
+    colours->AddRGBPoint(0.75 * range, 0.89, 0.20, 0.11);
+    colours->AddRGBPoint(range, 0.50, 0.0, 0.15);
+  } else {  // symmetric blue - white - red
+    colours->AddRGBPoint(-range, 0.02, 0.19, 0.58);
+    colours->AddRGBPoint(-0.5 * range, 0.26, 0.58, 0.76);
+    colours->AddRGBPoint(0.0, 1.0, 1.0, 1.0);
+    colours->AddRGBPoint(0.5 * range, 0.84, 0.38, 0.30);
+    colours->AddRGBPoint(range, 0.40, 0.0, 0.12);
+  }
   colours->SetNanColor(0.85, 0.85, 0.85);
   colours->ClampingOn();
   auto view = new_view(fig);

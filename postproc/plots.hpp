@@ -28,7 +28,8 @@ struct Hodogram {
 struct RotationSense {
   double signed_area = 0.0;  ///< (1/2) sum (h dv - v dh) (unit^2); > 0 counter-clockwise
   double ellipticity = 0.0;  ///< minor / major axis of the best-fit ellipse (0 linear, 1 circle)
-  std::string sense;         ///< "counter-clockwise", "clockwise" (x right, y up) or "linear"
+  /// "counter-clockwise", "clockwise" (x right, y up), "linear", or "no motion" (all zero)
+  std::string sense;
   /// "retrograde" or "prograde" relative to the propagation direction (empty when unknown).
   std::string mode;
 };
@@ -52,36 +53,54 @@ std::vector<double> plot_overlay(const Figure& fig, const std::vector<Waveform>&
 struct SectionTrace {
   std::string label;
   double offset = 0.0;       ///< m, position along the line (vertical axis)
+  Vec2 position;             ///< m, the receiver's (used) position
   std::vector<double> t, v;  ///< s, unit
 };
 
-/// Traces drawn at their offsets, all scaled by one factor so the largest peak spans
-/// `overlap` times the median offset step; optional arrival lines offset / speed + t_shift.
+/// An arrival line: t = |p(offset) - source| / speed + t_shift, where p(offset) is the point of
+/// the receiver line at that offset (linear between the receivers' positions, extended
+/// straight beyond the first and last), so a buried source gives the hyperbola it should.
 struct ArrivalLine {
   std::string label;
   double speed = 0.0;     ///< m/s
   double t_shift = 0.0;   ///< s (e.g. the source's t0)
-  double origin = 0.0;    ///< offset of the source (m)
+  Vec2 source;            ///< m, the source position
 };
+/// The arrival time of `a` at `offset` along the line of `traces` (at least one).
+double arrival_time(const ArrivalLine& a, const std::vector<SectionTrace>& traces, double offset);
+
+/// How traces are scaled: one factor for all (true relative amplitudes; the largest peak spans
+/// `overlap` offset steps), or each trace to its own peak (every peak spans `overlap` steps).
+enum class SectionScaling { section, trace };
+/// The gain of each trace (offset units per trace unit) on [t1, t2].
+std::vector<double> section_gains(const std::vector<SectionTrace>& traces, double t1, double t2,
+                                  double overlap, SectionScaling scaling);
+
+/// Traces drawn at their offsets with their names on the offset axis, scaled as `scaling`
+/// says; optional arrival lines.
 void plot_record_section(const Figure& fig, const std::vector<SectionTrace>& traces,
                          const std::string& quantity, double t1, double t2, double overlap,
-                         const std::vector<ArrivalLine>& arrivals);
+                         SectionScaling scaling, const std::vector<ArrivalLine>& arrivals);
 
 /// A field sampled on a regular raster (NaN outside the domain) and the domain outline.
 struct Raster {
+  std::string component;  ///< what was rastered: "x", "y", "magnitude", or "" (a scalar array)
   int nx = 0, ny = 0;
   double x0 = 0.0, y0 = 0.0, dx = 1.0, dy = 1.0;  ///< pixel centres x0 + i dx, y0 + j dy (m)
   std::vector<double> value;                      ///< nx * ny, index i + nx j
   std::vector<std::vector<Vec2>> outline;         ///< polylines (m)
 };
 
-/// The image with a symmetric blue-white-red scale [-range, range] and its colour bar.
+/// The image and its colour bar: a symmetric blue-white-red scale [-range, range] for a signed
+/// field, or a sequential white-yellow-red scale [0, range] for a magnitude (never negative).
 void plot_snapshot(const Figure& fig, const Raster& raster, const std::string& field_label,
-                   double range);
+                   double range, bool sequential = false);
 
-/// Reads a snapshot file (.vtp, .vti, .vtu) and rasters one component ("x", "y", "magnitude"
-/// or "" for a scalar) of a point array at pixel size `spacing` (m; 0: the file's own grid
-/// spacing, or sqrt(bounding-box area / points)). Pixels with no point are NaN.
+/// Reads a snapshot file (.vtu; .vtp and .vti of older runs too) and rasters one component of a
+/// point array: "x", "y" or "magnitude" of a vector array, or the value of a scalar array;
+/// "" picks "y" for a vector and the value for a scalar (a component given for a scalar array
+/// is an InputError). Pixel size `spacing` (m; 0: the file's own grid spacing when its points
+/// form a regular grid, else sqrt(bounding-box area / points)). Pixels with no point are NaN.
 Raster raster_snapshot(const std::string& path, const std::string& array,
                        const std::string& component, double spacing);
 

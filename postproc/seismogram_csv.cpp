@@ -25,12 +25,20 @@ SeismogramCsvWriter::SeismogramCsvWriter(const std::string& path, const Seismogr
              "ux uy (displacement, m); x right, y up");
   file_.line(strprintf("# sample_interval_s: %.10g", info.sample_interval));
   for (const std::string& n : info.notes) file_.line("# " + n);
-  file_.line("t,vx,vy,ux,uy");
+  std::string header = "t,vx,vy,ux,uy";
+  for (const auto& [name, meaning] : info.extra_columns) {
+    file_.line("# column " + name + ": " + meaning);
+    header += "," + name;
+  }
+  file_.line(header);
   file_.flush();
 }
 
-void SeismogramCsvWriter::append(double t, double vx, double vy, double ux, double uy) {
-  file_.line(strprintf("%.12g,%.9e,%.9e,%.9e,%.9e", t, vx, vy, ux, uy));
+void SeismogramCsvWriter::append(double t, double vx, double vy, double ux, double uy,
+                                 const double* extra, std::size_t n_extra) {
+  std::string row = strprintf("%.12g,%.9e,%.9e,%.9e,%.9e", t, vx, vy, ux, uy);
+  for (std::size_t k = 0; k < n_extra; ++k) row += strprintf(",%.9e", extra[k]);
+  file_.line(row);
 }
 
 std::optional<std::string> Seismogram::comment(const std::string& key) const {
@@ -62,7 +70,11 @@ const std::vector<double>& Seismogram::component(const std::string& name) const 
   if (name == "vy") return vy;
   if (name == "ux") return ux;
   if (name == "uy") return uy;
-  throw InputError("unknown seismogram component '" + name + "'; use vx, vy, ux or uy");
+  for (std::size_t k = 0; k < extra_names.size(); ++k)
+    if (extra_names[k] == name) return extra[k];
+  std::string list = "vx, vy, ux, uy";
+  for (const std::string& e : extra_names) list += ", " + e;
+  throw InputError(path + ": no seismogram component '" + name + "'; it has " + list);
 }
 
 Seismogram read_seismogram_csv(const std::string& path) {
@@ -81,15 +93,21 @@ Seismogram read_seismogram_csv(const std::string& path) {
       continue;
     }
     if (!header_seen) {
-      if (line != "t,vx,vy,ux,uy")
+      const std::string base = "t,vx,vy,ux,uy";
+      if (line.compare(0, base.size(), base) != 0 || (line.size() > base.size() && line[base.size()] != ','))
         throw InputError(strprintf("%s:%zu: expected the header 't,vx,vy,ux,uy', found '%s'",
                                    path.c_str(), line_no, line.c_str()));
+      std::stringstream names(line.substr(base.size()));
+      for (std::string name; std::getline(names, name, ',');)
+        if (!name.empty()) s.extra_names.push_back(name);
+      s.extra.assign(s.extra_names.size(), {});
       header_seen = true;
       continue;
     }
-    double v[5];
+    const int columns = 5 + static_cast<int>(s.extra_names.size());
+    std::vector<double> v(static_cast<std::size_t>(columns));
     const char* p = line.c_str();
-    for (int k = 0; k < 5; ++k) {
+    for (int k = 0; k < columns; ++k) {
       char* end = nullptr;
       errno = 0;
       v[k] = std::strtod(p, &end);
@@ -99,16 +117,16 @@ Seismogram read_seismogram_csv(const std::string& path) {
         throw InputError(strprintf("%s:%zu: column %d is not a finite number", path.c_str(),
                                    line_no, k + 1));
       p = end;
-      if (k < 4) {
+      if (k < columns - 1) {
         if (*p != ',')
-          throw InputError(strprintf("%s:%zu: expected 5 comma-separated numbers", path.c_str(),
-                                     line_no));
+          throw InputError(strprintf("%s:%zu: expected %d comma-separated numbers", path.c_str(),
+                                     line_no, columns));
         ++p;
       }
     }
     if (*p != '\0')
-      throw InputError(strprintf("%s:%zu: trailing characters after 5 numbers", path.c_str(),
-                                 line_no));
+      throw InputError(strprintf("%s:%zu: trailing characters after %d numbers", path.c_str(),
+                                 line_no, columns));
     if (!s.t.empty() && !(v[0] > s.t.back()))
       throw InputError(strprintf("%s:%zu: times must increase", path.c_str(), line_no));
     s.t.push_back(v[0]);
@@ -116,6 +134,7 @@ Seismogram read_seismogram_csv(const std::string& path) {
     s.vy.push_back(v[2]);
     s.ux.push_back(v[3]);
     s.uy.push_back(v[4]);
+    for (std::size_t k = 0; k < s.extra.size(); ++k) s.extra[k].push_back(v[5 + k]);
   }
   if (!header_seen) throw InputError(path + ": no 't,vx,vy,ux,uy' header line; not a seismogram");
   if (s.t.size() < 2) throw InputError(path + ": fewer than 2 samples");

@@ -4,17 +4,14 @@
 #include <vtkCellType.h>
 #include <vtkDoubleArray.h>
 #include <vtkIdTypeArray.h>
-#include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
-#include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
 #include <vtkUnstructuredGrid.h>
-#include <vtkXMLPolyDataWriter.h>
-#include <vtkXMLImageDataWriter.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "core/atomic_file.hpp"
@@ -24,13 +21,6 @@
 namespace hpmseis::postproc {
 
 namespace {
-
-/// Points, vertex-cell connectivity and point-data arrays for n particles.
-struct VtkParticles {
-  vtkNew<vtkPoints> points;
-  vtkNew<vtkIdTypeArray> offsets, connectivity;
-  std::vector<vtkSmartPointer<vtkDoubleArray>> data;
-};
 
 /// A VTK array of n tuples from a PointArray (vectors get z = 0).
 vtkSmartPointer<vtkDoubleArray> make_array(const PointArray& a, std::size_t n) {
@@ -52,9 +42,15 @@ vtkSmartPointer<vtkDoubleArray> make_array(const PointArray& a, std::size_t n) {
   return arr;
 }
 
-void fill(VtkParticles& out, std::size_t n, const double* x, const double* y,
-          const std::vector<PointArray>& arrays) {
-  // Fill VTK's arrays through raw pointers: per-tuple calls cost more than the file write.
+/// Writes an unstructured grid of n points and n_cells cells of one type with `per_cell` nodes
+/// each (node(e, k) gives the k-th node of cell e) to `path`: written to `path`.tmp, renamed.
+/// VTK's arrays are filled through raw pointers: per-tuple calls cost more than the file write.
+/// zlib at level 1: meshio reads zlib and lzma only (not LZ4). Measured on 1e6 particles with
+/// velocity: 0.34-0.37 s and 5-7 MB per snapshot (LZ4: 0.14 s and 16 MB).
+template <class NodeOf>
+void write_unstructured(const std::string& path, std::size_t n, const double* x, const double* y,
+                        int cell_type, std::size_t n_cells, int per_cell, NodeOf node,
+                        const std::vector<PointArray>& arrays) {
   const auto nn = static_cast<vtkIdType>(n);
   vtkNew<vtkDoubleArray> coords;
   coords->SetNumberOfComponents(3);
@@ -65,19 +61,27 @@ void fill(VtkParticles& out, std::size_t n, const double* x, const double* y,
     c[3 * i + 1] = y[i];
     c[3 * i + 2] = 0.0;
   }
-  out.points->SetData(coords);
-  // One vertex cell per particle.
-  out.offsets->SetNumberOfTuples(nn + 1);
-  out.connectivity->SetNumberOfTuples(nn);
-  vtkIdType* off = out.offsets->GetPointer(0);
-  vtkIdType* con = out.connectivity->GetPointer(0);
-  for (vtkIdType i = 0; i <= nn; ++i) off[i] = i;
-  for (vtkIdType i = 0; i < nn; ++i) con[i] = i;
-  for (const PointArray& a : arrays) out.data.push_back(make_array(a, n));
-}
-
-/// Writes `tmp` with the configured writer and renames it to `path`.
-void write_then_rename(vtkXMLWriter* writer, const std::string& path) {
+  vtkNew<vtkPoints> points;
+  points->SetData(coords);
+  const auto nc = static_cast<vtkIdType>(n_cells);
+  vtkNew<vtkIdTypeArray> offsets, connectivity;
+  offsets->SetNumberOfTuples(nc + 1);
+  connectivity->SetNumberOfTuples(per_cell * nc);
+  vtkIdType* off = offsets->GetPointer(0);
+  vtkIdType* con = connectivity->GetPointer(0);
+  for (vtkIdType e = 0; e <= nc; ++e) off[e] = per_cell * e;
+  for (vtkIdType e = 0; e < nc; ++e)
+    for (int k = 0; k < per_cell; ++k) con[per_cell * e + k] = node(e, k);
+  vtkNew<vtkCellArray> cells;
+  cells->SetData(offsets, connectivity);
+  vtkNew<vtkUnstructuredGrid> grid;
+  grid->SetPoints(points);
+  grid->SetCells(cell_type, cells);
+  for (const PointArray& a : arrays) grid->GetPointData()->AddArray(make_array(a, n));
+  vtkNew<vtkXMLUnstructuredGridWriter> writer;
+  writer->SetInputData(grid);
+  writer->SetCompressorTypeToZLib();
+  writer->SetCompressionLevel(1);
   const std::string tmp = path + ".tmp";
   writer->SetFileName(tmp.c_str());
   writer->SetDataModeToAppended();
@@ -90,102 +94,74 @@ void write_then_rename(vtkXMLWriter* writer, const std::string& path) {
 
 }  // namespace
 
-void write_particles_vtp(const std::string& path, std::size_t n, const double* x,
-                         const double* y, const std::vector<PointArray>& arrays) {
-  VtkParticles vp;
-  fill(vp, n, x, y, arrays);
-  vtkNew<vtkCellArray> verts;
-  verts->SetData(vp.offsets, vp.connectivity);
-  vtkNew<vtkPolyData> poly;
-  poly->SetPoints(vp.points);
-  poly->SetVerts(verts);
-  for (auto& a : vp.data) poly->GetPointData()->AddArray(a);
-  vtkNew<vtkXMLPolyDataWriter> writer;
-  writer->SetInputData(poly);
-  writer->SetCompressorTypeToLZ4();  // zlib would dominate the run time of large snapshots
-  write_then_rename(writer, path);
-}
-
 void write_particles_vtu(const std::string& path, std::size_t n, const double* x,
                          const double* y, const std::vector<PointArray>& arrays) {
-  VtkParticles vp;
-  fill(vp, n, x, y, arrays);
-  vtkNew<vtkCellArray> cells;
-  cells->SetData(vp.offsets, vp.connectivity);
-  vtkNew<vtkUnstructuredGrid> grid;
-  grid->SetPoints(vp.points);
-  grid->SetCells(VTK_VERTEX, cells);
-  for (auto& a : vp.data) grid->GetPointData()->AddArray(a);
-  vtkNew<vtkXMLUnstructuredGridWriter> writer;
-  writer->SetInputData(grid);
-  writer->SetCompressorTypeToZLib();  // meshio reads zlib- and lzma-compressed data, not LZ4
-  write_then_rename(writer, path);
+  write_unstructured(path, n, x, y, VTK_VERTEX, n, 1,
+                     [](vtkIdType e, int) { return e; }, arrays);
 }
 
-void write_grid_vti(const std::string& path, int nx, int ny, double x0, double y0, double h,
+void write_grid_vtu(const std::string& path, int nx, int ny, double x0, double y0, double h,
                     const std::vector<PointArray>& arrays) {
-  vtkNew<vtkImageData> image;
-  image->SetDimensions(nx, ny, 1);
-  image->SetOrigin(x0, y0, 0.0);
-  image->SetSpacing(h, h, h);
   const std::size_t n = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
-  for (const PointArray& a : arrays) image->GetPointData()->AddArray(make_array(a, n));
-  vtkNew<vtkXMLImageDataWriter> writer;
-  writer->SetInputData(image);
-  writer->SetCompressorTypeToZLib();  // readable by meshio and every ParaView
-  write_then_rename(writer, path);
+  std::vector<double> x(n), y(n);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      x[static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) * j] = x0 + i * h;
+      y[static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) * j] = y0 + j * h;
+    }
+  // Cell (i, j), i < nx - 1 fastest: its corners counter-clockwise from (i, j).
+  const vtkIdType cx = nx - 1;
+  const std::size_t n_cells = static_cast<std::size_t>(std::max(nx - 1, 0)) *
+                              static_cast<std::size_t>(std::max(ny - 1, 0));
+  write_unstructured(path, n, x.data(), y.data(), VTK_QUAD, n_cells, 4,
+                     [cx, nx](vtkIdType e, int k) {
+                       const vtkIdType i = e % cx, j = e / cx;
+                       const vtkIdType base = i + static_cast<vtkIdType>(nx) * j;
+                       switch (k) {
+                         case 0: return base;
+                         case 1: return base + 1;
+                         case 2: return base + 1 + nx;
+                         default: return base + nx;
+                       }
+                     },
+                     arrays);
 }
 
 void write_quads_vtu(const std::string& path, std::size_t n, const double* x, const double* y,
                      const std::int32_t* cells, std::size_t n_cells,
                      const std::vector<PointArray>& arrays) {
-  VtkParticles vp;
-  fill(vp, n, x, y, arrays);
-  const auto nc = static_cast<vtkIdType>(n_cells);
-  vtkNew<vtkIdTypeArray> offsets, connectivity;
-  offsets->SetNumberOfTuples(nc + 1);
-  connectivity->SetNumberOfTuples(4 * nc);
-  vtkIdType* off = offsets->GetPointer(0);
-  vtkIdType* con = connectivity->GetPointer(0);
-  for (vtkIdType e = 0; e <= nc; ++e) off[e] = 4 * e;
-  for (vtkIdType k = 0; k < 4 * nc; ++k) con[k] = cells[k];
-  vtkNew<vtkCellArray> quads;
-  quads->SetData(offsets, connectivity);
-  vtkNew<vtkUnstructuredGrid> grid;
-  grid->SetPoints(vp.points);
-  grid->SetCells(VTK_QUAD, quads);
-  for (auto& a : vp.data) grid->GetPointData()->AddArray(a);
-  vtkNew<vtkXMLUnstructuredGridWriter> writer;
-  writer->SetInputData(grid);
-  writer->SetCompressorTypeToZLib();  // meshio reads zlib- and lzma-compressed data, not LZ4
-  write_then_rename(writer, path);
+  write_unstructured(path, n, x, y, VTK_QUAD, n_cells, 4,
+                     [cells](vtkIdType e, int k) {
+                       return static_cast<vtkIdType>(cells[4 * e + k]);
+                     },
+                     arrays);
 }
 
 SnapshotSeries::SnapshotSeries(std::string directory, std::string name)
     : directory_(std::move(directory)), name_(std::move(name)) {}
 
-std::string SnapshotSeries::file_name(std::size_t index, const char* ext) const {
-  return strprintf("%s_%06zu.%s", name_.c_str(), index, ext);
+std::string SnapshotSeries::file_name(std::size_t index) const {
+  return strprintf("%s_%06zu.vtu", name_.c_str(), index);
 }
 
 void SnapshotSeries::write(std::size_t index, double t, std::size_t n, const double* x,
                            const double* y, const std::vector<PointArray>& arrays) {
-  const std::string file = file_name(index, "vtp");
-  write_particles_vtp(directory_ + "/" + file, n, x, y, arrays);
+  const std::string file = file_name(index);
+  write_particles_vtu(directory_ + "/" + file, n, x, y, arrays);
   add(t, file);
 }
 
 void SnapshotSeries::write_grid(std::size_t index, double t, int nx, int ny, double x0, double y0,
                                 double h, const std::vector<PointArray>& arrays) {
-  const std::string file = file_name(index, "vti");
-  write_grid_vti(directory_ + "/" + file, nx, ny, x0, y0, h, arrays);
+  const std::string file = file_name(index);
+  write_grid_vtu(directory_ + "/" + file, nx, ny, x0, y0, h, arrays);
   add(t, file);
 }
 
 void SnapshotSeries::write_quads(std::size_t index, double t, std::size_t n, const double* x,
                                  const double* y, const std::int32_t* cells, std::size_t n_cells,
                                  const std::vector<PointArray>& arrays) {
-  const std::string file = file_name(index, "vtu");
+  const std::string file = file_name(index);
   write_quads_vtu(directory_ + "/" + file, n, x, y, cells, n_cells, arrays);
   add(t, file);
 }

@@ -1,7 +1,9 @@
 #pragma once
-// ParaView output through VTK: particle sets as .vtp (one vertex per particle) and time series
-// indexed by a .pvd collection that is rewritten atomically after every snapshot, so a run that
-// dies leaves a loadable series up to its last completed snapshot.
+// ParaView output through VTK: particle sets, grids and meshes as .vtu files (unstructured grids:
+// one vertex cell per particle, one quad per grid or mesh cell, zlib-compressed) that ParaView
+// and meshio both read, and time series indexed by a .pvd collection that is rewritten
+// atomically after every snapshot, so a run that dies leaves a loadable series up to its last
+// completed snapshot.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -17,17 +19,14 @@ struct PointArray {
   const double* data_y = nullptr;  ///< ...or, for vectors, x in data and y in data_y (SoA)
 };
 
-/// Writes particles at positions (x, y) (m) with the given arrays to a .vtp file, atomically.
-void write_particles_vtp(const std::string& path, std::size_t n, const double* x,
-                         const double* y, const std::vector<PointArray>& arrays);
-
-/// The same as an unstructured grid of vertex cells (.vtu), which meshio can read.
+/// Writes particles at positions (x, y) (m) with the given arrays to a .vtu file (an
+/// unstructured grid of VTK_VERTEX cells, one per particle), atomically.
 void write_particles_vtu(const std::string& path, std::size_t n, const double* x,
                          const double* y, const std::vector<PointArray>& arrays);
 
 /// Writes a regular grid of nx x ny nodes at (x0 + i h, y0 + j h) (m), arrays per node with
-/// index i + nx j, to a .vti file (vtkImageData), atomically.
-void write_grid_vti(const std::string& path, int nx, int ny, double x0, double y0, double h,
+/// index i + nx j, to a .vtu file ((nx - 1) (ny - 1) VTK_QUAD cells), atomically.
+void write_grid_vtu(const std::string& path, int nx, int ny, double x0, double y0, double h,
                     const std::vector<PointArray>& arrays);
 
 /// Writes a quadrilateral mesh (n nodes at (x, y), n_cells x 4 counter-clockwise node indices)
@@ -36,15 +35,15 @@ void write_quads_vtu(const std::string& path, std::size_t n, const double* x, co
                      const std::int32_t* cells, std::size_t n_cells,
                      const std::vector<PointArray>& arrays);
 
-/// A ParaView time series: DIR/NAME.pvd listing DIR/NAME_000000.EXT, ... The .pvd is rewritten
+/// A ParaView time series: DIR/NAME.pvd listing DIR/NAME_000000.vtu, ... The .pvd is rewritten
 /// atomically after every file, so it always lists complete files only.
 class SnapshotSeries {
  public:
   SnapshotSeries(std::string directory, std::string name);
-  /// Particles (.vtp) at time t (s).
+  /// Particles (.vtu of vertex cells) at time t (s).
   void write(std::size_t index, double t, std::size_t n, const double* x, const double* y,
              const std::vector<PointArray>& arrays);
-  /// A regular grid (.vti) at time t (s).
+  /// A regular grid (.vtu of quads) at time t (s).
   void write_grid(std::size_t index, double t, int nx, int ny, double x0, double y0, double h,
                   const std::vector<PointArray>& arrays);
   /// A quadrilateral mesh (.vtu) at time t (s).
@@ -59,7 +58,7 @@ class SnapshotSeries {
   void restore(std::vector<std::pair<double, std::string>> entries);
 
  private:
-  std::string file_name(std::size_t index, const char* ext) const;
+  std::string file_name(std::size_t index) const;
   void add(double t, const std::string& file);
   void write_pvd() const;
   std::string directory_, name_;

@@ -58,6 +58,8 @@ from scipy.interpolate import CubicSpline
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent.parent
+sys.path.insert(0, str(REPO / "scripts"))
+import hpmseis_io as hio  # noqa: E402  the project's reader of seismograms and summaries
 
 # ------------------------------------------------------------------------------------------------
 # The study: edit these lists.
@@ -137,16 +139,8 @@ def write_json(path, obj):
 # ---------------------------------------------------------------- traces and misfits
 def read_trace(path):
     """t, vx, vy of a seismogram CSV ('#' comments, one header line)."""
-    rows = []
-    with open(path) as f:
-        for line in f:
-            if line.startswith("#") or not line.strip() or line[0].isalpha():
-                continue
-            rows.append([float(v) for v in line.split(",")[:3]])
-    a = np.array(rows)
-    if a.ndim != 2 or len(a) < 4:
-        raise ValueError(f"{path}: fewer than 4 samples")
-    return a[:, 0], a[:, 1], a[:, 2]
+    s = hio.read_seismogram(path, min_samples=4)
+    return s.t, s["vx"], s["vy"]
 
 
 def resample(trace, t_new):
@@ -427,7 +421,7 @@ class Study:
             d = self.work / case / run_name("fem", h)
             s = d / "summary.json"
             csv = d / "seismograms" / f"{RECEIVER}.csv"
-            if not (s.exists() and csv.exists() and json.loads(s.read_text()).get("status") == "completed"):
+            if not (s.exists() and csv.exists() and hio.read_summary(s).get("status") == "completed"):
                 return None
             out.append(read_trace(csv))
         return out
@@ -460,7 +454,7 @@ class Study:
         summary = {}
         if (out / "summary.json").exists():
             try:
-                summary = json.loads((out / "summary.json").read_text())
+                summary = hio.read_summary(out)
             except json.JSONDecodeError:
                 summary = {}
         if meas["returncode"] == 0 and summary.get("status") == "completed":

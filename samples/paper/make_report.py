@@ -20,6 +20,8 @@ import shutil
 import sys
 
 HERE = pathlib.Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent.parent / "scripts"))
+import hpmseis_io as hio  # noqa: E402  the project's reader of run summaries
 
 # Thresholds that turn the numbers into a verdict (stated in the report next to each verdict).
 NEEDED_FACTOR = 2.0      # (a) misfit without the artificial force at least this times that at 0.5 E
@@ -458,7 +460,7 @@ def main():
         n = dt = steps = "–"
         sj = out / "runs" / name / "summary.json"
         if kind in ("hpm", "fdm", "fem") and sj.exists():
-            d = json.loads(sj.read_text())
+            d = hio.read_summary(sj)
             n, dt, steps = f"{d.get('n_points', 0):.3g}", f"{d.get('dt', 0):.3g}", str(d.get("n_steps", "–"))
         w(f"| {name} | {kind} | {n} | {dt} | {steps} | {fsec(sec)} |")
     w("")

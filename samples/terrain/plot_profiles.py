@@ -23,13 +23,15 @@ from matplotlib.colors import LightSource  # noqa: E402
 
 sys.dont_write_bytecode = True  # no __pycache__ next to the samples
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
 import make_profiles as mp  # noqa: E402
+import hpmseis_io as hio  # noqa: E402  the project's reader of its CSV files
 
 
 def read_csv(path):
-    d = np.loadtxt(path, delimiter=",", comments="#", skiprows=0, dtype=str)
-    assert tuple(d[0]) == ("distance", "elevation")
-    return d[1:].astype(float).T
+    d = hio.read_table(path)
+    assert d.columns == ["distance", "elevation"], d.columns
+    return d["distance"], d["elevation"]
 
 
 def main():

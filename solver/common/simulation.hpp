@@ -36,9 +36,19 @@ struct PointSource {
   Wavelet wavelet;
 };
 
+/// What a receiver records besides v and u (bit flags, Receiver::quantities); a solver computes
+/// only what is asked.
+enum ReceiverQuantity : unsigned {
+  kReceiverAcceleration = 1u,  ///< ax, ay: the method's own a = dv/dt at t^n
+  kReceiverStrain = 2u,        ///< exx, eyy, exy of the displacement
+  kReceiverPressure = 4u,      ///< -(sxx + syy + szz) / 3 = -K (exx + eyy) (plane strain)
+};
+
 struct Receiver {
   std::string name;
   Vec2 position;  ///< m
+  unsigned quantities = 0;     ///< ReceiverQuantity flags
+  double bulk_modulus = 0.0;   ///< K = lambda + 2 mu / 3 at the receiver (Pa), for pressure
 };
 
 struct TimeSettings {
@@ -84,7 +94,20 @@ TimeStepInfo choose_time_step(const TimeSettings& settings, const StabilityEstim
 
 struct ReceiverSample {
   double vx, vy, ux, uy;  ///< m/s, m/s, m, m at the receiver position
+  // Only when the receiver asks for them (Receiver::quantities), else 0:
+  double ax = 0.0, ay = 0.0;               ///< acceleration (m/s^2)
+  double exx = 0.0, eyy = 0.0, exy = 0.0;  ///< strain (1): exy = (dux/dy + duy/dx) / 2
+  double pressure = 0.0;                   ///< Pa: -K (exx + eyy)
 };
+
+/// Strain and pressure of a sample from the displacement gradient at the receiver.
+inline void set_strain(ReceiverSample& s, const Receiver& r, double dux_dx, double dux_dy,
+                       double duy_dx, double duy_dy) {
+  s.exx = dux_dx;
+  s.eyy = duy_dy;
+  s.exy = 0.5 * (dux_dy + duy_dx);
+  if (r.quantities & kReceiverPressure) s.pressure = -r.bulk_modulus * (dux_dx + duy_dy);
+}
 
 struct EnergyRecord {
   double time = 0.0;

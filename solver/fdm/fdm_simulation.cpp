@@ -19,7 +19,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// 1D interpolation weights at the fractional node coordinate s on nodes 0..n-1: 4-point cubic
 /// Lagrange (order 4) when nodes floor(s) - 1 .. floor(s) + 2 exist, else linear between the
 /// two nearest nodes (which extrapolates linearly for s < 0 or s > n - 1).
-int weights_1d(double s, int n, int order, int* k0, double w[4]) {
+int weights_1d(double s, int n, int order, int* k0, double w[4], double dw[4]) {
+  // dw: d w / d s (per grid spacing), the derivative of the same Lagrange basis.
   const int k = static_cast<int>(std::floor(s));
   if (order == 4 && k - 1 >= 0 && k + 2 <= n - 1) {
     const double t = s - k;
@@ -28,6 +29,10 @@ int weights_1d(double s, int n, int order, int* k0, double w[4]) {
     w[1] = (t + 1.0) * (t - 1.0) * (t - 2.0) / 2.0;
     w[2] = -(t + 1.0) * t * (t - 2.0) / 2.0;
     w[3] = (t + 1.0) * t * (t - 1.0) / 6.0;
+    dw[0] = -(3.0 * t * t - 6.0 * t + 2.0) / 6.0;
+    dw[1] = (3.0 * t * t - 4.0 * t - 1.0) / 2.0;
+    dw[2] = -(3.0 * t * t - 2.0 * t - 2.0) / 2.0;
+    dw[3] = (3.0 * t * t - 1.0) / 6.0;
     return 4;
   }
   const int kl = std::clamp(k, 0, n - 2);
@@ -35,6 +40,8 @@ int weights_1d(double s, int n, int order, int* k0, double w[4]) {
   *k0 = kl;
   w[0] = 1.0 - t;
   w[1] = t;
+  dw[0] = -1.0;
+  dw[1] = 1.0;
   return 2;
 }
 
@@ -297,14 +304,16 @@ PointGridCoupling FdmSimulation::couple(Vec2 p, const std::string& name) const {
   const int order = model_.order == Order::fourth ? 4 : 2;
   auto grid_coupling = [&](double sx, double sy, int nxg, int nyg, const Array2& a) {
     int ix = 0, iy = 0;
-    double wx[4], wy[4];
-    const int cx = weights_1d(sx, nxg, order, &ix, wx);
-    const int cy = weights_1d(sy, nyg, order, &iy, wy);
+    double wx[4], wy[4], dwx[4], dwy[4];
+    const int cx = weights_1d(sx, nxg, order, &ix, wx, dwx);
+    const int cy = weights_1d(sy, nyg, order, &iy, wy, dwy);
     GridCoupling c;
     for (int b = 0; b < cy; ++b)
       for (int a2 = 0; a2 < cx; ++a2) {
         c.nodes[c.n] = a.index(ix + a2, iy + b);
         c.weights[c.n] = wx[a2] * wy[b];
+        c.grad_x[c.n] = dwx[a2] * wy[b] / h_;
+        c.grad_y[c.n] = wx[a2] * dwy[b] / h_;
         ++c.n;
       }
     return c;
@@ -782,22 +791,39 @@ double FdmSimulation::source_acc(const GridSources& gs, int i, int j) const {
 }
 
 template <int O>
-double FdmSimulation::sync_node(bool x, int i, int j) const {
+std::pair<double, double> FdmSimulation::node_acceleration(bool x, int i, int j) const {
   constexpr double c1 = O == 4 ? 9.0 / 8.0 : 1.0;
   constexpr double c2 = O == 4 ? -1.0 / 24.0 : 0.0;
-  const double inv_h = 1.0 / h_, half_dt = 0.5 * info_.dt;
+  const double inv_h = 1.0 / h_;
   if (x) {
     const double div = c1 * (sxx_(i + 1, j) - sxx_(i, j)) + c2 * (sxx_(i + 2, j) - sxx_(i - 1, j)) +
                        c1 * (sxy_(i, j) - sxy_(i, j - 1)) + c2 * (sxy_(i, j + 1) - sxy_(i, j - 2));
     const double psi = cpml_.enabled() ? psi_sxx_x_(i, j) + psi_sxy_y_(i, j) : 0.0;
-    const double a = bx_(i, j) * inv_h * (div + psi);
-    return vx_(i, j) - half_dt * a - half_dt * source_acc(src_x_, i, j);
+    return {bx_(i, j) * inv_h * (div + psi), source_acc(src_x_, i, j)};
   }
   const double div = c1 * (sxy_(i, j) - sxy_(i - 1, j)) + c2 * (sxy_(i + 1, j) - sxy_(i - 2, j)) +
                      c1 * (syy_(i, j + 1) - syy_(i, j)) + c2 * (syy_(i, j + 2) - syy_(i, j - 1));
   const double psi = cpml_.enabled() ? psi_sxy_x_(i, j) + psi_syy_y_(i, j) : 0.0;
-  const double a = by_(i, j) * inv_h * (div + psi);
-  return vy_(i, j) - half_dt * a - half_dt * source_acc(src_y_, i, j);
+  return {by_(i, j) * inv_h * (div + psi), source_acc(src_y_, i, j)};
+}
+
+template <int O>
+double FdmSimulation::sync_node(bool x, int i, int j) const {
+  const double half_dt = 0.5 * info_.dt;
+  const auto [a, src] = node_acceleration<O>(x, i, j);
+  return (x ? vx_(i, j) : vy_(i, j)) - half_dt * a - half_dt * src;
+}
+
+double FdmSimulation::interpolate_acceleration(bool x, const GridCoupling& c) const {
+  const std::size_t stride = x ? vx_.stride : vy_.stride;
+  const bool fourth = model_.order == Order::fourth;
+  double s = 0.0;
+  for (int k = 0; k < c.n; ++k) {
+    const int i = static_cast<int>(c.nodes[k] % stride) - 2, j = static_cast<int>(c.nodes[k] / stride) - 2;
+    const auto [a, src] = fourth ? node_acceleration<4>(x, i, j) : node_acceleration<2>(x, i, j);
+    s += c.weights[k] * (a + src);
+  }
+  return s;
 }
 
 double FdmSimulation::synchronised(bool x, std::size_t idx) const {
@@ -1085,8 +1111,27 @@ std::vector<ReceiverSample> FdmSimulation::sample_receivers() const {
     double ux = 0.0, uy = 0.0;
     for (int k = 0; k < c.vx.n; ++k) ux += c.vx.weights[k] * rec_ux_[r][static_cast<std::size_t>(k)];
     for (int k = 0; k < c.vy.n; ++k) uy += c.vy.weights[k] * rec_uy_[r][static_cast<std::size_t>(k)];
-    out.push_back({interpolate_synchronised(true, c.vx), interpolate_synchronised(false, c.vy), ux,
-                   uy});
+    ReceiverSample s{interpolate_synchronised(true, c.vx), interpolate_synchronised(false, c.vy),
+                     ux, uy};
+    const unsigned q = receivers_[r].quantities;
+    if (q & kReceiverAcceleration) {  // the leapfrog's a^n: v^{n+1/2} = v^n + (dt/2) a^n
+      s.ax = interpolate_acceleration(true, c.vx);
+      s.ay = interpolate_acceleration(false, c.vy);
+    }
+    if (q & (kReceiverStrain | kReceiverPressure)) {
+      // The gradient of the same interpolants of u on the vx and vy grids.
+      double xx = 0.0, xy = 0.0, yx = 0.0, yy = 0.0;
+      for (int k = 0; k < c.vx.n; ++k) {
+        xx += c.vx.grad_x[k] * rec_ux_[r][static_cast<std::size_t>(k)];
+        xy += c.vx.grad_y[k] * rec_ux_[r][static_cast<std::size_t>(k)];
+      }
+      for (int k = 0; k < c.vy.n; ++k) {
+        yx += c.vy.grad_x[k] * rec_uy_[r][static_cast<std::size_t>(k)];
+        yy += c.vy.grad_y[k] * rec_uy_[r][static_cast<std::size_t>(k)];
+      }
+      set_strain(s, receivers_[r], xx, xy, yx, yy);
+    }
+    out.push_back(s);
   }
   return out;
 }

@@ -98,6 +98,7 @@ struct GridCoupling {
   int n = 0;                                 ///< nodes used
   std::size_t nodes[kMaxNodes] = {};         ///< indices into the (padded) vx or vy array
   double weights[kMaxNodes] = {};            ///< sum 1, exact for linear fields (cubic for O4)
+  double grad_x[kMaxNodes] = {}, grad_y[kMaxNodes] = {};  ///< grad of the interpolant's weights (1/m)
   double interpolate(const double* f) const {
     double s = 0.0;
     for (int k = 0; k < n; ++k) s += weights[k] * f[nodes[k]];
@@ -217,6 +218,11 @@ class FdmSimulation final : public Simulation {
   double source_acc(const GridSources& gs, int i, int j) const;
   template <int O>
   double sync_node(bool x, int i, int j) const;
+  /// a^n at velocity node (i, j) of the vx (x) or vy grid: (stress divergence, source) parts.
+  template <int O>
+  std::pair<double, double> node_acceleration(bool x, int i, int j) const;
+  /// sum_k N_k a^n_k: the acceleration at a receiver (m/s^2).
+  double interpolate_acceleration(bool x, const GridCoupling& c) const;
   /// The synchronised velocity v^n = v^{n+1/2} - (dt/2) a^n at one node (padded index).
   double synchronised(bool x, std::size_t idx) const;
   double interpolate_synchronised(bool x, const GridCoupling& c) const;

@@ -518,9 +518,27 @@ EnergyRecord FemSimulation::energy() {
 std::vector<ReceiverSample> FemSimulation::sample_receivers() const {
   std::vector<ReceiverSample> out;
   out.reserve(receiver_coupling_.size());
-  for (const NodeCoupling& c : receiver_coupling_)
-    out.push_back({c.interpolate(vx_.data()), c.interpolate(vy_.data()),
-                   c.interpolate(ux_.data()), c.interpolate(uy_.data())});
+  for (std::size_t r = 0; r < receiver_coupling_.size(); ++r) {
+    const NodeCoupling& c = receiver_coupling_[r];
+    ReceiverSample s{c.interpolate(vx_.data()), c.interpolate(vy_.data()),
+                     c.interpolate(ux_.data()), c.interpolate(uy_.data())};
+    const unsigned q = receivers_[r].quantities;
+    if (q & kReceiverAcceleration) {  // a^n = M^-1 f^n (internal and source forces)
+      s.ax = c.interpolate(ax_.data());
+      s.ay = c.interpolate(ay_.data());
+    }
+    if (q & (kReceiverStrain | kReceiverPressure)) {  // grad N_a of the containing element
+      double xx = 0.0, xy = 0.0, yx = 0.0, yy = 0.0;
+      for (std::size_t a = 0; a < 4; ++a) {
+        xx += c.grad_x[a] * ux_[c.nodes[a]];
+        xy += c.grad_y[a] * ux_[c.nodes[a]];
+        yx += c.grad_x[a] * uy_[c.nodes[a]];
+        yy += c.grad_y[a] * uy_[c.nodes[a]];
+      }
+      set_strain(s, receivers_[r], xx, xy, yx, yy);
+    }
+    out.push_back(s);
+  }
   return out;
 }
 

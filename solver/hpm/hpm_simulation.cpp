@@ -33,8 +33,14 @@ HpmSimulation::HpmSimulation(const HpmModel& model, std::vector<PointSource> sou
     source_weights_.push_back({c.particles.data(), c.weights.data(), c.particles.size(),
                                c.grad_x.empty() ? nullptr : c.grad_x.data(),
                                c.grad_y.empty() ? nullptr : c.grad_y.data()});
-  for (const Receiver& r : receivers_)
+  for (const Receiver& r : receivers_) {
     receiver_coupling_.push_back(couple_point(model_, r.position, "receiver '" + r.name + "'"));
+    // Strain and pressure: the gradient of the interpolant (the particles' own MLS gradient
+    // operators), built only for the receivers that ask.
+    receiver_gradient_.push_back(r.quantities & (kReceiverStrain | kReceiverPressure)
+                                     ? couple_point(model_, r.position, "receiver '" + r.name + "'", true)
+                                     : PointCoupling{});
+  }
 
   // Time step from the stability limit of this particle set; where its fastest mode lives.
   std::vector<double> mode;
@@ -344,9 +350,29 @@ EnergyRecord HpmSimulation::energy() {
 std::vector<ReceiverSample> HpmSimulation::sample_receivers() const {
   std::vector<ReceiverSample> out;
   out.reserve(receiver_coupling_.size());
-  for (const PointCoupling& c : receiver_coupling_)
-    out.push_back({c.interpolate(vx_.data()), c.interpolate(vy_.data()),
-                   c.interpolate(ux_.data()), c.interpolate(uy_.data())});
+  for (std::size_t r = 0; r < receiver_coupling_.size(); ++r) {
+    const PointCoupling& c = receiver_coupling_[r];
+    ReceiverSample s{c.interpolate(vx_.data()), c.interpolate(vy_.data()),
+                     c.interpolate(ux_.data()), c.interpolate(uy_.data())};
+    const unsigned q = receivers_[r].quantities;
+    if (q & kReceiverAcceleration) {  // a^n = f^n / m (internal and source forces)
+      s.ax = c.interpolate(ax_.data());
+      s.ay = c.interpolate(ay_.data());
+    }
+    if (q & (kReceiverStrain | kReceiverPressure)) {
+      const PointCoupling& g = receiver_gradient_[r];
+      double xx = 0.0, xy = 0.0, yx = 0.0, yy = 0.0;
+      for (std::size_t k = 0; k < g.particles.size(); ++k) {
+        const std::size_t i = g.particles[k];
+        xx += g.grad_x[k] * ux_[i];
+        xy += g.grad_y[k] * ux_[i];
+        yx += g.grad_x[k] * uy_[i];
+        yy += g.grad_y[k] * uy_[i];
+      }
+      set_strain(s, receivers_[r], xx, xy, yx, yy);
+    }
+    out.push_back(s);
+  }
   return out;
 }
 

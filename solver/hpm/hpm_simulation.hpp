@@ -115,6 +115,7 @@ class HpmSimulation final : public Simulation {
   Sponge sponge_;
   std::vector<double> sponge_factor_;  ///< exp(-gamma dt)
   std::vector<PointCoupling> source_coupling_, receiver_coupling_;
+  std::vector<PointCoupling> receiver_gradient_;  ///< with grad N_k; empty unless strain is asked
   std::vector<NodalWeights> source_weights_;  ///< views of source_coupling_
 
   std::vector<double> ux_, uy_, vx_, vy_, ax_, ay_;

@@ -72,7 +72,7 @@ cli_test(run_too_many_steps ${EXPECT} 2 "time.duration: duration = 1e\\+07 s .* 
 cli_test(sample_interval_huge ${EXPECT} 2 "output.sample_interval: 858993 s .* puts the Nyquist frequency below"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set output.sample_interval=858993.4594)
 add_test(NAME cli.snapshot_interval_longer_than_run
-         COMMAND sh -c "rm -rf ${WORK}/snap_long && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/snap_long -q --set output.snapshot_interval=6e5 && test $(ls ${WORK}/snap_long/snapshots/*.vtp | wc -l) -eq 1")
+         COMMAND sh -c "rm -rf ${WORK}/snap_long && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/snap_long -q --set output.snapshot_interval=6e5 && test $(ls ${WORK}/snap_long/snapshots/*.vtu | wc -l) -eq 1")
 set_tests_properties(cli.snapshot_interval_longer_than_run PROPERTIES LABELS cli)
 cli_test(factor_out_of_range ${EXPECT} 2 "hpm.artificial_force_factor: must lie in .0, 10."
          -- ${HPMSEIS} run ${SCENES}/small.toml --set hpm.artificial_force_factor=1e300)
@@ -240,7 +240,7 @@ foreach(sample ${SAMPLES})
 endforeach()
 
 add_test(NAME cli.particlize_writes_particles
-         COMMAND sh -c "rm -rf ${WORK}/particlize && ${HPMSEIS} particlize ${SCENES}/small.toml --out ${WORK}/particlize -q && test -s ${WORK}/particlize/particles.vtp && grep -q '\"n_particles\": 40000' ${WORK}/particlize/summary.json && grep -q '\"n_free_surface\": 796' ${WORK}/particlize/summary.json")
+         COMMAND sh -c "rm -rf ${WORK}/particlize && ${HPMSEIS} particlize ${SCENES}/small.toml --out ${WORK}/particlize -q && test -s ${WORK}/particlize/particles.vtu && ! test -e ${WORK}/particlize/particles.vtp && grep -q '\"n_particles\": 40000' ${WORK}/particlize/summary.json && grep -q '\"n_free_surface\": 796' ${WORK}/particlize/summary.json")
 set_tests_properties(cli.particlize_writes_particles PROPERTIES LABELS cli)
 
 # The reference solvers through the command line: their input errors, and one run of each

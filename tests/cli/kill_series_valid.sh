@@ -1,6 +1,6 @@
 #!/bin/sh
 # A run killed with SIGKILL leaves valid outputs: the .pvd parses and lists only complete files
-# (no .tmp), each loads in VTK/meshio (check_series_meshio.py --killed) and in ParaView
+# (no .tmp), each loads with meshio (check_series_meshio.py --killed) and in ParaView
 # (pvbatch, when installed), the seismograms parse, summary.json is valid JSON saying "running".
 #   kill_series_valid.sh EXE SCENE WORK METHOD PYTHON TESTS_PYTHON_DIR
 # The kill comes >= 2 s after the start, once 2 snapshots are listed, at the moment a .tmp file
@@ -66,7 +66,7 @@ fail=0
 [ "$watch" -eq 0 ] || { echo "the watcher failed"; fail=1; }
 [ "$status" -eq 137 ] || { echo "exit status $status, expected 137 (SIGKILL)"; cat "$work.err"; fail=1; }
 [ "$fail" -eq 0 ] || exit 1
-# The .pvd, every file it lists, summary.json: VTK's readers (.vtp, .vti) and meshio (.vtu).
+# The .pvd, every file it lists (.vtu), summary.json: meshio.
 "$python" "$pydir/check_series_meshio.py" "$work" --killed || fail=1
 # The seismograms are complete, parseable files (compare reads them strictly).
 for csv in "$work"/seismograms/*.csv; do
@@ -78,7 +78,7 @@ steps=$(grep -c '<DataSet ' "$work/snapshots/$name.pvd")
 "$pydir/run_pvbatch.sh" "$pydir/pvbatch_series.py" "$work/snapshots/$name.pvd" --steps "$steps" --nonzero
 pv=$?
 if [ "$pv" -eq 77 ]; then
-  echo "(ParaView is not installed: the series was checked with VTK's Python readers only)"
+  echo "(ParaView is not installed: the series was checked with meshio only)"
 elif [ "$pv" -ne 0 ]; then
   fail=1
 fi

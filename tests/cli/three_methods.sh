@@ -1,7 +1,7 @@
 #!/bin/sh
 # One scene, three methods: hpm, fdm and fem write the same output layout (seismogram CSV with
-# the same header, summary.json with the method, a ParaView series of their own file type that
-# meshio reads, listing every file at its physical time), and `hpmseis compare` reads any pair.
+# the same header, summary.json with the method, a ParaView series of .vtu files that meshio
+# reads, listing every file at its physical time), and `hpmseis compare` reads any pair.
 # The small scene (f0 100 Hz, h = 1 m: 9 points per S wavelength) is coarse, so the methods
 # are only required to agree in the body-wave window to 15 % (measured 3-9 %); the accuracy of each method is
 # measured in the verification tests.
@@ -15,15 +15,16 @@ done
 import json, os, sys, xml.etree.ElementTree as ET
 import re
 import meshio
+import numpy as np
 w = sys.argv[1]
 
 def xml_header(path):
     """The XML text before VTK's appended binary block, and the whole file."""
     data = open(path, "rb").read()
     return data.split(b"<AppendedData")[0].decode(), data
-series = {"hpm": ("particles", ".vtp"), "fdm": ("grid", ".vti"), "fem": ("mesh", ".vtu")}
+series = {"hpm": ("particles", "vertex"), "fdm": ("grid", "quad"), "fem": ("mesh", "quad")}
 header = None
-for m, (name, ext) in series.items():
+for m, (name, cell) in series.items():
     s = json.load(open(f"{w}/{m}/summary.json"))
     assert s["method"] == m and s["status"] == "completed", (m, s["method"], s["status"])
     lines = [l for l in open(f"{w}/{m}/seismograms/A.csv") if not l.startswith("#")]
@@ -40,29 +41,27 @@ for m, (name, ext) in series.items():
     assert all(abs(t - k * every) < 1e-9 for k, t in enumerate(times)), (m, times)
     for d in sets:
         f = d.get("file")
-        assert f.endswith(ext), f
+        assert f.endswith(".vtu"), f
         path = f"{w}/{m}/snapshots/{f}"
         head, data = xml_header(path)
         names = set(re.findall(r'DataArray type="Float64" Name="([^"]+)"', head))
         assert {"velocity_m_per_s", "displacement_m"} <= names, (path, names)
         assert data.rstrip().endswith(b"</VTKFile>"), path  # complete, not cut off
-        if ext == ".vtp":
-            assert int(re.search(r'NumberOfPoints="(\d+)"', head).group(1)) == s["n_points"], path
-        if ext == ".vtu":  # meshio reads .vtu (not .vtp or .vti)
-            mesh = meshio.read(path)
-            assert len(mesh.points) == s["n_points"], (m, len(mesh.points), s["n_points"])
-            assert "quad" in mesh.cells_dict, mesh.cells_dict.keys()
-            v = mesh.point_data["velocity_m_per_s"]
-    print(f"{m}: {len(sets)} snapshots {ext}, {s['n_points']} {s['points']}")
-assert abs(v).max() > 0  # the last FEM snapshot holds the wave
-# The grid series: vtkImageData with the grid's extent and both arrays.
+        mesh = meshio.read(path)
+        assert len(mesh.points) == s["n_points"], (m, len(mesh.points), s["n_points"])
+        assert list(mesh.cells_dict) == [cell], (m, list(mesh.cells_dict))
+        v = mesh.point_data["velocity_m_per_s"]
+    assert abs(v).max() > 0, (m, "the last snapshot holds no wave")
+    print(f"{m}: {len(sets)} snapshots .vtu ({cell} cells), {s['n_points']} {s['points']}")
+# The grid series: the grid's nodes, origin and spacing; one quad per grid cell.
 s = json.load(open(f"{w}/fdm/summary.json"))
-head, _ = xml_header(f"{w}/fdm/snapshots/grid_000002.vti")
-ext = [int(x) for x in re.search(r'WholeExtent="([^"]+)"', head).group(1).split()]
-assert ext == [0, s["fdm"]["nx"], 0, s["fdm"]["ny"], 0, 0], ext
-origin = [float(x) for x in re.search(r'Origin="([^"]+)"', head).group(1).split()]
-spacing = [float(x) for x in re.search(r'Spacing="([^"]+)"', head).group(1).split()]
-assert origin[:2] == [0.0, -200.0] and spacing[:2] == [s["fdm"]["spacing"]] * 2, (origin, spacing)
+mesh = meshio.read(f"{w}/fdm/snapshots/grid_000002.vtu")
+nx, ny, h = s["fdm"]["nx"], s["fdm"]["ny"], s["fdm"]["spacing"]
+assert len(mesh.cells_dict["quad"]) == nx * ny, (len(mesh.cells_dict["quad"]), nx, ny)
+x, y = mesh.points[:, 0], mesh.points[:, 1]
+assert (x.min(), x.max(), y.min(), y.max()) == (0.0, nx * h, -200.0, -200.0 + ny * h), (x.min(), y.min())
+q = mesh.cells_dict["quad"][nx + 1]  # cell (1, 1): corners counter-clockwise, one spacing apart
+assert np.allclose(x[q] - x[q[0]], [0, h, h, 0]) and np.allclose(y[q] - y[q[0]], [0, 0, h, h]), mesh.points[q]
 PY
 # Any pair compares (body waves at receiver A, before any edge reflection).
 for pair in "hpm fdm" "fem fdm" "hpm fem"; do

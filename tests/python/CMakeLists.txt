@@ -8,6 +8,10 @@ set_tests_properties(python.particlize_fixture PROPERTIES FIXTURES_SETUP particl
 add_test(NAME python.meshio_reads_particles
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_particles_meshio.py ${WORK}/particles)
 set_tests_properties(python.meshio_reads_particles PROPERTIES FIXTURES_REQUIRED particles LABELS python)
+# vp, vs, rho per particle in particlize's .vtu: a gridded model's bilinear values (meshio).
+add_test(NAME python.particle_media_gridded
+         COMMAND sh -c "rm -rf ${WORK}/particles_basin && $<TARGET_FILE:hpmseis> particlize ${PROJECT_SOURCE_DIR}/samples/gridded/basin.toml --set particles.spacing=4 --out ${WORK}/particles_basin -q && ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_particle_media.py ${WORK}/particles_basin ${PROJECT_SOURCE_DIR}/samples/gridded/basin_model.txt")
+set_tests_properties(python.particle_media_gridded PROPERTIES LABELS python TIMEOUT 120)
 add_test(NAME python.mesh_to_geo_roundtrip
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mesh_roundtrip.sh ${Python3_EXECUTABLE} $<TARGET_FILE:hpmseis>
                  ${PROJECT_SOURCE_DIR} ${WORK}/roundtrip)
@@ -69,3 +73,13 @@ add_test(NAME python.exact_half_space_is_lamb
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_exact_half_space.py
                  ${WORK}/exact_half_space/exact/R250.csv)
 set_tests_properties(python.exact_half_space_is_lamb PROPERTIES FIXTURES_REQUIRED exact_half_space LABELS python)
+
+# Receiver lines ([[receiver_line]]) and receiver quantities (acceleration, strain, pressure)
+# for each method: names, places, columns with units, acceleration consistent with dv/dt,
+# pressure = -K div u (every time step sampled).
+foreach(method hpm fdm fem)
+  add_test(NAME python.receiver_quantities_${method}
+           COMMAND sh -c "rm -rf ${WORK}/rq_${method} && $<TARGET_FILE:hpmseis> run ${PROJECT_SOURCE_DIR}/tests/cli/scenes/receiver_quantities.toml --method ${method} --out ${WORK}/rq_${method} -q && ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_receiver_quantities.py ${WORK}/rq_${method}")
+  set_tests_properties(python.receiver_quantities_${method} PROPERTIES LABELS python TIMEOUT 300
+                       ENVIRONMENT OMP_WAIT_POLICY=passive)
+endforeach()

@@ -6,14 +6,16 @@ the peak of |vy| arrives at x / c_R + t0 (c_R = 0.91937 vs = 2123.74 m/s) and th
 vertical amplitude ratio of the pulse is 0.681 (Viktorov 1967). The full-space answer has
 neither (its largest pulse is the S wave at x / vs + t0, 9 ms earlier, with vx = 0 on this
 axis)."""
+import os
 import sys
 
 import numpy as np
 
-csv = sys.argv[1]
-rows = [l for l in open(csv) if l[:1].isdigit() or l[:1] == "-"]
-d = np.array([[float(v) for v in l.split(",")] for l in rows])
-t, vx, vy = d[:, 0], d[:, 1], d[:, 2]
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+import hpmseis_io as hio  # noqa: E402
+
+s = hio.read_seismogram(sys.argv[1])
+t, vx, vy = s.t, s["vx"], s["vy"]
 vs, f0, x = 2310.0, 30.0, 250.0
 t_rayleigh = x / (0.91937 * vs) + 1.2 / f0
 k = int(np.argmax(np.abs(vy)))

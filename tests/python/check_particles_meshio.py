@@ -4,19 +4,21 @@ it against summary.json: point count, the arrays and their sizes, the sum of vol
 material counts and the number of free-surface particles.
   check_particles_meshio.py OUTDIR
 """
-import json
+import os
 import sys
 
-import meshio
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+import hpmseis_io as hio  # noqa: E402
+
 out = sys.argv[1]
-summary = json.load(open(f"{out}/summary.json"))
-mesh = meshio.read(f"{out}/particles.vtu")
+summary = hio.read_summary(out)
+mesh = hio.read_snapshot(f"{out}/particles.vtu")  # meshio
 n = summary["n_particles"]
 assert mesh.points.shape == (n, 3), (mesh.points.shape, n)
 assert sum(len(c.data) for c in mesh.cells if c.type == "vertex") == n, "one vertex cell per particle"
-for name in ["material_index", "volume_m2", "neighbours", "free_surface", "surface_distance_m",
+for name in ["material_index", "vp_m_per_s", "vs_m_per_s", "rho_kg_per_m3", "volume_m2", "neighbours", "free_surface", "surface_distance_m",
              "surface_normal", "cond_A"]:
     assert name in mesh.point_data, f"missing array {name}: {sorted(mesh.point_data)}"
     assert len(mesh.point_data[name]) == n, name

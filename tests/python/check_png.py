@@ -3,7 +3,10 @@
 signature, IHDR size WIDTHxHEIGHT, 8-bit RGB(A), the image data decodes, and the picture is
 not blank: at least 2 % of the pixels differ from the background (the most common colour)
 and there are at least 3 distinct colours.
-  check_png.py WIDTHxHEIGHT FILE.png [FILE.png ...]   (WIDTHxHEIGHT = "any" skips the size)
+  check_png.py WIDTHxHEIGHT FILE.png [FILE.png ...] [--blue present|absent]
+(WIDTHxHEIGHT = "any" skips the size). --blue: at least 0.5 % of the pixels are blue (blue
+above red by more than 60 of 255: the negative half of the diverging snapshot scale), or none
+is (a sequential white-yellow-red scale).
 """
 import struct
 import sys
@@ -55,8 +58,15 @@ def read_png(path):
     return w, h, bpp, rows
 
 
-size = sys.argv[1]
-for path in sys.argv[2:]:
+args = sys.argv[1:]
+blue = None
+if "--blue" in args:
+    k = args.index("--blue")
+    blue = args[k + 1]
+    assert blue in ("present", "absent"), f"--blue {blue}: use present or absent"
+    del args[k:k + 2]
+size = args[0]
+for path in args[1:]:
     w, h, bpp, rows = read_png(path)
     if size != "any":
         ew, eh = (int(v) for v in size.split("x"))
@@ -70,4 +80,10 @@ for path in sys.argv[2:]:
     background = max(counts.values())
     assert len(counts) >= 3, f"{path}: only {len(counts)} colours: blank"
     assert total - background >= 0.02 * total, f"{path}: {100 * (total - background) / total:.2f} % of the pixels differ from the background: nearly blank"
-    print(f"{path}: {w}x{h}, {len(counts)} colours, {100 * (total - background) / total:.1f} % non-background")
+    bluish = sum(n for px, n in counts.items() if px[2] - px[0] > 60)
+    if blue == "present":
+        assert bluish >= 0.005 * total, f"{path}: {bluish} blue pixels of {total}, expected a diverging scale"
+    if blue == "absent":
+        assert bluish == 0, f"{path}: {bluish} blue pixels of {total}, expected none (a sequential scale)"
+    print(f"{path}: {w}x{h}, {len(counts)} colours, {100 * (total - background) / total:.1f} % non-background"
+          + ("" if blue is None else f", {100 * bluish / total:.2f} % blue"))

@@ -1,42 +1,28 @@
 #!/usr/bin/python3
 """The P/S split of a snapshot: for an x-force in a full space at t = 0.1 s, the divergence of
 the velocity must sit in the P ring and the curl in the S ring (div of the S part and curl of
-the P part vanish identically). Reads the last snapshot of DIR/snapshots/*.pvd with VTK's own
-Python readers and checks that only the requested arrays were written.
+the P part vanish identically). Reads the last snapshot of DIR/snapshots/*.pvd with meshio
+(scripts/hpmseis_io.py) and checks that only the requested arrays were written.
   check_ps_split.py DIR SOURCE_X SOURCE_Y
 """
-import re
+import os
 import sys
-import xml.etree.ElementTree as ET
 
 import numpy as np
-from vtkmodules.util.numpy_support import vtk_to_numpy
-from vtkmodules.vtkIOXML import vtkXMLImageDataReader, vtkXMLPolyDataReader, vtkXMLUnstructuredGridReader
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+import hpmseis_io as hio  # noqa: E402
 
 out, sx, sy = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
 vp, vs, t0, f0 = 4000.0, 2310.0, 0.024, 50.0
-pvd = next(p for p in ["particles", "grid", "mesh"] if __import__("os").path.exists(f"{out}/snapshots/{p}.pvd"))
-entries = ET.parse(f"{out}/snapshots/{pvd}.pvd").getroot().find("Collection").findall("DataSet")
-t = float(entries[-1].get("timestep"))
-path = f"{out}/snapshots/" + entries[-1].get("file")
-reader = {"vtp": vtkXMLPolyDataReader, "vti": vtkXMLImageDataReader, "vtu": vtkXMLUnstructuredGridReader}[path[-3:]]()
-reader.SetFileName(path)
-reader.Update()
-data = reader.GetOutput()
-pd = data.GetPointData()
-names = sorted(pd.GetArrayName(k) for k in range(pd.GetNumberOfArrays()))
+t, path = hio.read_series(hio.series_path(out))[-1]
+mesh = hio.read_snapshot(path)
+names = sorted(mesh.point_data)
 expected = sorted(["velocity_m_per_s", "divergence_velocity_1_per_s", "curl_velocity_1_per_s"])
 assert names == expected, f"arrays {names}, expected only {expected}"
-if hasattr(data, "GetPoints"):
-    pts = vtk_to_numpy(data.GetPoints().GetData())
-else:  # image data: points from origin and spacing
-    nx, ny, _ = data.GetDimensions()
-    ox, oy, _ = data.GetOrigin()
-    h = data.GetSpacing()[0]
-    gx, gy = np.meshgrid(ox + h * np.arange(nx), oy + h * np.arange(ny))
-    pts = np.column_stack([gx.ravel(), gy.ravel()])
-div = vtk_to_numpy(pd.GetArray("divergence_velocity_1_per_s"))
-curl = vtk_to_numpy(pd.GetArray("curl_velocity_1_per_s"))
+pts = mesh.points
+div = mesh.point_data["divergence_velocity_1_per_s"]
+curl = mesh.point_data["curl_velocity_1_per_s"]
 r = np.hypot(pts[:, 0] - sx, pts[:, 1] - sy)
 # Ricker support |t - t0 - r/c| < 1/f0 (amplitude below 3e-4 of the peak beyond).
 half = 1.0 / f0

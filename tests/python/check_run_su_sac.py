@@ -5,7 +5,6 @@ same seismograms as its CSV files: read with the independent numpy/struct reader
 whole-microsecond resampling, against a cubic spline of the CSV at the SU times).
   check_run_su_sac.py RUN_DIR
 """
-import glob
 import os
 import struct
 import sys
@@ -14,14 +13,13 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
 from read_su_sac import SAC_FLOATS, SAC_HEADER_BYTES, SAC_INTS, SAC_TEXT, SU_HEADER_BYTES, SU_WORDS  # noqa: E402
+import hpmseis_io as hio  # noqa: E402
 
 run = sys.argv[1]
-csv = {}
-for path in sorted(glob.glob(f"{run}/seismograms/*.csv")):
-    name = os.path.basename(path)[:-4]
-    rows = [l for l in open(path) if l.strip() and not l.startswith("#")][1:]  # after "t,vx,..."
-    csv[name] = np.array([[float(v) for v in l.split(",")] for l in rows])
+seismograms = hio.read_seismograms(run)
+csv = {name: s.data for name, s in seismograms.items()}  # columns t, vx, vy, ux, uy
 assert csv, "no CSV seismograms"
 names = sorted(csv)
 checked = 0
@@ -41,9 +39,7 @@ for comp_index, comp in enumerate(["vx", "vy", "ux", "uy"], start=1):
         gy = struct.unpack_from("<i", data, start + SU_WORDS["gy"][0])[0] / 1000.0
         ref = None
         for n in names:
-            head = open(f"{run}/seismograms/{n}.csv").read().split("\n")
-            used = [l for l in head if l.startswith("# used_position_m:")][0].split(":")[1]
-            ux, uy = (float(v) for v in used.split(","))
+            ux, uy = seismograms[n].position("used_position_m")
             if abs(ux - gx) < 1e-3 and abs(uy - gy) < 1e-3:
                 ref = csv[n]
         assert ref is not None, f"no CSV at ({gx}, {gy})"

@@ -9,20 +9,20 @@ every snapshot file on disk, and no .tmp file is left. With --killed (the run wa
 summary.json must say "running", the .pvd at least 2 files, and the only unlisted files allowed
 are *.tmp (a write in progress) and the file after the last listed one (written, not yet listed).
 
-Readers (Debian 12, /usr/bin/python3): meshio (python3-meshio 7.0.0, which calls itself 5.0.0)
-reads .vtu, zlib or lzma compressed. It has no reader for .vtp or .vti at all (measured:
-meshio.extension_to_filetypes has .vtk and .vtu only), and HPM's .vtp are LZ4-compressed anyway,
-so .vtp (HPM particles) and .vti (FDM grid) are read with VTK 9.1's XML readers from
-python3-vtk9 (vtkmodules), a client of the format independent of hpmseis's C++ writer code.
+Every file is read with Debian 12's meshio (python3-meshio 7.0.0, which calls itself 5.0.0,
+through scripts/hpmseis_io.py), a reader independent of VTK: it reads .vtu with zlib or lzma
+compression only (no .vtp, no .vti, no LZ4), which is what the series are. Cells: one vertex per
+particle (HPM), (nx - 1) (ny - 1) quads on the grid (FDM), n_elements quads (FEM).
 """
-import json
 import os
 import sys
-import xml.etree.ElementTree as ET
 
 import numpy as np
 
-SERIES = {"hpm": ("particles", ".vtp"), "fdm": ("grid", ".vti"), "fem": ("mesh", ".vtu")}
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+import hpmseis_io as hio  # noqa: E402
+
+SERIES = {"hpm": "particles", "fdm": "grid", "fem": "mesh"}
 ARRAYS = ("velocity_m_per_s", "displacement_m")
 
 
@@ -33,31 +33,23 @@ def fail(message):
 
 def read_meshio(path):
     """(number of points, {array: values}, {cell type: count}) via meshio."""
-    import meshio
     try:
-        mesh = meshio.read(path)
+        mesh = hio.read_snapshot(path)
     except Exception as e:  # meshio raises many types for a damaged file
         fail(f"{path}: meshio cannot read it: {type(e).__name__}: {e}")
-    return len(mesh.points), dict(mesh.point_data), {c.type: len(c.data) for c in mesh.cells}
+    cells = {}
+    for c in mesh.cells:
+        cells[c.type] = cells.get(c.type, 0) + len(c.data)
+    return len(mesh.points), dict(mesh.point_data), cells
 
 
-def read_vtk(path):
-    """The same via VTK's XML readers; any VTK error (truncated file, bad data) is a failure."""
-    from vtkmodules import vtkIOXML
-    from vtkmodules.util.numpy_support import vtk_to_numpy
-    reader = {".vtp": vtkIOXML.vtkXMLPolyDataReader, ".vti": vtkIOXML.vtkXMLImageDataReader,
-              ".vtu": vtkIOXML.vtkXMLUnstructuredGridReader}[os.path.splitext(path)[1]]()
-    errors = []
-    reader.AddObserver("ErrorEvent", lambda obj, event: errors.append(event))
-    reader.SetFileName(path)
-    reader.Update()
-    if errors:
-        fail(f"{path}: VTK's {reader.GetClassName()} reported an error (truncated or damaged file)")
-    data = reader.GetOutput()
-    pd = data.GetPointData()
-    arrays = {pd.GetArrayName(i): vtk_to_numpy(pd.GetArray(i)) for i in range(pd.GetNumberOfArrays())}
-    cells = {"vertex": data.GetNumberOfVerts()} if path.endswith(".vtp") else {}
-    return data.GetNumberOfPoints(), arrays, cells
+def expected_cells(summary):
+    method, n = summary["method"], summary["n_points"]
+    if method == "hpm":
+        return {"vertex": n}
+    if method == "fdm":
+        return {"quad": summary["fdm"]["nx"] * summary["fdm"]["ny"]}
+    return {"quad": summary["n_elements"]}
 
 
 def main():
@@ -65,22 +57,22 @@ def main():
         fail("usage: check_series_meshio.py OUTDIR [--killed]")
     out, killed = sys.argv[1], len(sys.argv) == 3
     try:
-        summary = json.load(open(f"{out}/summary.json"))
+        summary = hio.read_summary(out)
     except (OSError, ValueError) as e:
         fail(f"{out}/summary.json: not valid JSON: {e}")
     want_status = "running" if killed else "completed"
     if summary.get("status") != want_status:
         fail(f"summary.json: status {summary.get('status')!r}, expected {want_status!r}")
     method = summary["method"]
-    name, ext = SERIES[method]
+    name, ext = SERIES[method], ".vtu"
     n = summary["n_points"]
     snaps = f"{out}/snapshots"
     try:
-        sets = ET.parse(f"{snaps}/{name}.pvd").getroot().findall("./Collection/DataSet")
-    except (OSError, ET.ParseError) as e:
+        series = hio.read_series(f"{snaps}/{name}.pvd")
+    except (OSError, SyntaxError) as e:  # ET.ParseError is a SyntaxError
         fail(f"{snaps}/{name}.pvd: not a readable XML file: {e}")
-    files = [d.get("file") for d in sets]
-    times = [float(d.get("timestep")) for d in sets]
+    files = [os.path.basename(p) for _, p in series]
+    times = [t for t, _ in series]
     if killed and len(files) < 2:
         fail(f"{name}.pvd lists {len(files)} files, the kill came after at least 2")
     if not killed and len(files) != summary["snapshots"]:
@@ -98,7 +90,7 @@ def main():
 
     for f in files:
         path = f"{snaps}/{f}"
-        got_n, arrays, cells = read_meshio(path) if ext == ".vtu" else read_vtk(path)
+        got_n, arrays, cells = read_meshio(path)
         if got_n != n:
             fail(f"{path}: {got_n} points, summary.json n_points = {n}")
         for a in ARRAYS:
@@ -108,11 +100,9 @@ def main():
                 fail(f"{path}: {a} has shape {arrays[a].shape}, expected ({n}, 3)")
             if not np.isfinite(arrays[a]).all():
                 fail(f"{path}: {a} has non-finite values")
-        if ext == ".vtu" and cells != {"quad": summary["n_elements"]}:
-            fail(f"{path}: cells {cells}, expected {summary['n_elements']} quads")
-        if ext == ".vtp" and cells["vertex"] != n:
-            fail(f"{path}: {cells['vertex']} vertices, expected one per particle ({n})")
-    reader = "meshio" if ext == ".vtu" else "VTK 9.1 vtkmodules"
+        if cells != expected_cells(summary):
+            fail(f"{path}: cells {cells}, expected {expected_cells(summary)}")
+    reader = "meshio"
     peak = np.abs(arrays["velocity_m_per_s"]).max()
     note = f"; also on disk: {', '.join(unlisted)}" if unlisted else ""
     print(f"{out}: {method}, {len(files)} {ext} files read with {reader}, {n} points each, "

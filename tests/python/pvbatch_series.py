@@ -22,6 +22,9 @@ from vtkmodules.vtkCommonDataModel import vtkDataObject
 from vtkmodules.vtkIOImage import vtkPNGReader
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+import hpmseis_io as hio  # noqa: E402  the project's reader of .pvd series
+
 COMPONENTS = {"X": 0, "Y": 1, "Z": 2, "Magnitude": -1}
 
 
@@ -48,10 +51,9 @@ def parse_args():
 
 def pvd_times(path):
     try:
-        root = ET.parse(path).getroot()
+        return [t for t, _ in hio.read_series(path)]
     except (OSError, ET.ParseError) as e:
         fail(f"{path}: not a readable XML file: {e}")
-    return [float(d.get("timestep")) for d in root.findall("./Collection/DataSet")]
 
 
 def datasets(data):

@@ -6,7 +6,7 @@ function(hpmseis_unit_test name)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   # ctest -j 2 runs two 2-thread tests at a time: threads must not spin while they wait.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS unit ENVIRONMENT OMP_WAIT_POLICY=passive)
+                       PROPERTIES LABELS unit ENVIRONMENT OMP_WAIT_POLICY=passive TIMEOUT 300)
 endfunction()
 
 hpmseis_unit_test(test_hpm_kernel test_hpm_kernel.cpp)
@@ -16,6 +16,7 @@ hpmseis_unit_test(test_scene test_scene.cpp)
 hpmseis_unit_test(test_green2d test_green2d.cpp)
 hpmseis_unit_test(test_outputs test_outputs.cpp)
 target_link_libraries(test_outputs PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+hpmseis_unit_test(test_plots test_plots.cpp)
 hpmseis_unit_test(test_dem_profile test_dem_profile.cpp)
 target_link_libraries(test_dem_profile PRIVATE GDAL::GDAL PROJ::proj)
 hpmseis_unit_test(test_geometry test_geometry.cpp)

@@ -549,3 +549,59 @@ TEST(FdmEnergy, SourceWorkBalancesTheEnergy) {
   EXPECT_LT(e1, 1e-2);
   EXPECT_GT(e1 / e2, 3.0);
 }
+
+namespace {
+/// max |v^{n+1} - v^n - dt (a^n + a^{n+1}) / 2| over a run, and the largest |v^{n+1} - v^n|:
+/// the leapfrog's synchronised velocities obey the trapezoidal rule in its a^n exactly.
+template <class Sim>
+std::pair<double, double> acceleration_residual(Sim& sim, std::size_t n_receivers) {
+  const double dt = sim.time_step().dt;
+  auto s0 = sim.sample_receivers();
+  double worst = 0.0, peak = 0.0;
+  for (std::size_t k = 0; k < sim.time_step().n_steps; ++k) {
+    sim.step();
+    const auto s1 = sim.sample_receivers();
+    for (std::size_t r = 0; r < n_receivers; ++r) {
+      worst = std::max({worst, std::fabs(s1[r].vx - s0[r].vx - 0.5 * dt * (s0[r].ax + s1[r].ax)),
+                        std::fabs(s1[r].vy - s0[r].vy - 0.5 * dt * (s0[r].ay + s1[r].ay))});
+      peak = std::max({peak, std::fabs(s1[r].vx - s0[r].vx), std::fabs(s1[r].vy - s0[r].vy)});
+    }
+    s0 = s1;
+  }
+  return {worst, peak};
+}
+}  // namespace
+
+// Receiver strain and pressure: the gradient of the receivers' own interpolants of u on the vx
+// and vy grids, exact for a linear field (after one step from a linear velocity and sigma = 0,
+// u = dt v0 at every node); the acceleration is the leapfrog's a^n (the trapezoidal rule in
+// it gives the synchronised velocities exactly).
+TEST(FdmReceivers, StrainPressureAndAccelerationAtReceivers) {
+  for (Order order : {Order::second, Order::fourth}) {
+    const FdmModel m = box_model(40, 30, 2.0, order, 100.0, -60.0);
+    const double K = kRock.lambda() + 2.0 * kRock.mu() / 3.0;
+    const unsigned all = kReceiverAcceleration | kReceiverStrain | kReceiverPressure;
+    const std::vector<Receiver> rec = {{"A", {137.3, -31.1}, all, K}, {"B", {151.1, -22.9}, all, K},
+                                       {"plain", {140.0, -30.0}}};
+    FdmSimulation sim(m, {}, rec, time_settings(0.002));
+    const double a = 1e-3, b = -3e-4, c = 2e-4, d = -7e-4;  // v0 = (a x + b y, c x + d y) + const
+    sim.set_initial_velocity([&](Vec2 p) { return Vec2{0.1 + a * p.x + b * p.y, -0.2 + c * p.x + d * p.y}; });
+    sim.step();
+    const double dt = sim.time_step().dt;
+    const auto s = sim.sample_receivers();
+    for (std::size_t r = 0; r < 2; ++r) {
+      EXPECT_NEAR(s[r].exx, dt * a, 1e-12 * dt * std::fabs(a)) << rec[r].name;
+      EXPECT_NEAR(s[r].eyy, dt * d, 1e-12 * dt * std::fabs(d)) << rec[r].name;
+      EXPECT_NEAR(s[r].exy, dt * 0.5 * (b + c), 1e-12 * dt * std::fabs(d)) << rec[r].name;
+      EXPECT_NEAR(s[r].pressure, -K * dt * (a + d), 1e-12 * K * dt * std::fabs(a + d)) << rec[r].name;
+    }
+    EXPECT_EQ(s[2].exx, 0.0);  // not asked: not computed
+    EXPECT_EQ(s[2].ax, 0.0);
+
+    FdmSimulation run(m, {ricker_force({141.0, -29.0}, {0.6, 0.8}, 150.0, 0.008)}, rec,
+                      time_settings(0.012));
+    const auto [worst, peak] = acceleration_residual(run, 2);  // A and B ask for it
+    EXPECT_GT(peak, 0.0);
+    EXPECT_LT(worst, 1e-9 * peak) << "O" << static_cast<int>(order);
+  }
+}

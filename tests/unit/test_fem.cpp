@@ -756,3 +756,59 @@ TEST(FemInputErrors, InvertedElementAndPointsOutsideTheMesh) {
   FemSimulation ok(m, {}, {{"R", {5.5, 0.0}}}, ts);
   EXPECT_EQ(ok.receiver_couplings()[0].distance, 0.0);
 }
+
+// Receiver strain and pressure: the gradient of the shape functions of the receiver's element
+// (exact for a linear field, distorted elements included: after one step from a linear
+// velocity and u = 0, u = dt v0); the acceleration is the nodal a = M^-1 f interpolated, whose
+// trapezoidal rule gives the kick-drift-kick velocities exactly.
+TEST(FemSimulation, StrainPressureAndAccelerationAtReceivers) {
+  const FemModel m(quad_grid(30, 24, 2.0, 0.0, -48.0, distorted(2.0, 60.0, 48.0)), {kRock});
+  const double K = kRock.lambda() + 2.0 * kRock.mu() / 3.0;
+  const unsigned all = kReceiverAcceleration | kReceiverStrain | kReceiverPressure;
+  const std::vector<Receiver> rec = {{"A", {21.3, -17.7}, all, K}, {"top", {40.1, 0.0}, all, K},
+                                     {"plain", {30.0, -20.0}}};
+  TimeSettings ts;
+  ts.duration = 0.002;
+  FemSimulation sim(m, {}, rec, ts);
+  const double a = 1e-3, b = -3e-4, c = 2e-4, d = -7e-4;
+  std::vector<double> vx(m.n_nodes()), vy(m.n_nodes());
+  for (std::size_t i = 0; i < m.n_nodes(); ++i) {
+    vx[i] = 0.1 + a * m.x[i] + b * m.y[i];
+    vy[i] = -0.2 + c * m.x[i] + d * m.y[i];
+  }
+  sim.set_initial_velocity(vx, vy);
+  sim.step();
+  const double dt = sim.time_step().dt;
+  const auto s = sim.sample_receivers();
+  for (std::size_t r = 0; r < 2; ++r) {
+    EXPECT_NEAR(s[r].exx, dt * a, 1e-12 * dt * std::fabs(a)) << rec[r].name;
+    EXPECT_NEAR(s[r].eyy, dt * d, 1e-12 * dt * std::fabs(d)) << rec[r].name;
+    EXPECT_NEAR(s[r].exy, dt * 0.5 * (b + c), 1e-12 * dt * std::fabs(d)) << rec[r].name;
+    EXPECT_NEAR(s[r].pressure, -K * dt * (a + d), 1e-12 * K * dt * std::fabs(a + d)) << rec[r].name;
+  }
+  EXPECT_EQ(s[2].exx, 0.0);
+  EXPECT_EQ(s[2].ax, 0.0);
+
+  PointSource src;
+  src.position = {29.0, -23.0};
+  src.direction = {0.6, 0.8};
+  src.amplitude = 1e6;
+  src.wavelet = {WaveletType::ricker, 150.0, 0.008};
+  ts.duration = 0.012;
+  FemSimulation run(m, {src}, rec, ts);
+  const double step = run.time_step().dt;
+  auto s0 = run.sample_receivers();
+  double worst = 0.0, peak = 0.0;
+  for (std::size_t k = 0; k < run.time_step().n_steps; ++k) {
+    run.step();
+    const auto s1 = run.sample_receivers();
+    for (std::size_t r = 0; r < 2; ++r) {
+      worst = std::max({worst, std::fabs(s1[r].vx - s0[r].vx - 0.5 * step * (s0[r].ax + s1[r].ax)),
+                        std::fabs(s1[r].vy - s0[r].vy - 0.5 * step * (s0[r].ay + s1[r].ay))});
+      peak = std::max({peak, std::fabs(s1[r].vx - s0[r].vx), std::fabs(s1[r].vy - s0[r].vy)});
+    }
+    s0 = s1;
+  }
+  EXPECT_GT(peak, 0.0);
+  EXPECT_LT(worst, 1e-9 * peak);
+}

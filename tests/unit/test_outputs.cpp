@@ -1,11 +1,14 @@
-// Output files read back by independent readers: VTK's own XML reader for .vtp/.pvd, and the
-// strict seismogram CSV reader; JSON text.
+// Output files read back by independent readers: VTK's own XML reader for the .vtu snapshots
+// and the .pvd text, and the strict seismogram CSV reader; JSON text. (meshio reads the same
+// files in tests/python/check_series_meshio.py.)
 #include <gtest/gtest.h>
 #include <vtkDataArray.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
-#include <vtkPolyData.h>
-#include <vtkXMLPolyDataReader.h>
+#include <vtkCell.h>
+#include <vtkCellType.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLUnstructuredGridReader.h>
 
 #include <filesystem>
 #include <fstream>
@@ -52,18 +55,22 @@ TEST(Outputs, SnapshotSeriesIsReadableByVtkAfterEverySnapshot) {
     const std::string text = ss.str();
     for (std::size_t j = 0; j <= k; ++j) {
       char entry[96];
-      std::snprintf(entry, sizeof entry, "timestep=\"%g\" group=\"\" part=\"0\" file=\"particles_%06zu.vtp\"",
+      std::snprintf(entry, sizeof entry, "timestep=\"%g\" group=\"\" part=\"0\" file=\"particles_%06zu.vtu\"",
                     0.01 * j, j);
       EXPECT_NE(text.find(entry), std::string::npos) << text;
     }
-    EXPECT_EQ(text.find(std::to_string(k + 1) + ".vtp"), std::string::npos);
+    EXPECT_EQ(text.find(std::to_string(k + 1) + ".vtu"), std::string::npos);
   }
-  vtkNew<vtkXMLPolyDataReader> reader;
-  reader->SetFileName((dir / "particles_000002.vtp").c_str());
+  vtkNew<vtkXMLUnstructuredGridReader> reader;
+  reader->SetFileName((dir / "particles_000002.vtu").c_str());
   reader->Update();
-  vtkPolyData* poly = reader->GetOutput();
+  vtkUnstructuredGrid* poly = reader->GetOutput();
   ASSERT_EQ(poly->GetNumberOfPoints(), static_cast<vtkIdType>(n));
-  EXPECT_EQ(poly->GetNumberOfVerts(), static_cast<vtkIdType>(n));
+  ASSERT_EQ(poly->GetNumberOfCells(), static_cast<vtkIdType>(n));
+  for (vtkIdType c = 0; c < poly->GetNumberOfCells(); ++c) {
+    ASSERT_EQ(poly->GetCellType(c), VTK_VERTEX);
+    ASSERT_EQ(poly->GetCell(c)->GetPointId(0), c);
+  }
   double p[3];
   poly->GetPoint(37, p);
   EXPECT_DOUBLE_EQ(p[0], x[37]);
@@ -77,6 +84,39 @@ TEST(Outputs, SnapshotSeriesIsReadableByVtkAfterEverySnapshot) {
   ASSERT_NE(u, nullptr);
   EXPECT_DOUBLE_EQ(u->GetComponent(12, 1), uy[12]);
   for (const auto& e : fs::directory_iterator(dir)) EXPECT_NE(e.path().extension(), ".tmp");
+}
+
+TEST(Outputs, GridSnapshotIsAVtuOfQuadsAtTheGridNodes) {
+  // The FDM layout: nx x ny nodes at (x0 + i h, y0 + j h), index i + nx j.
+  const fs::path dir = scratch("grid");
+  const int nx = 4, ny = 3;
+  const double x0 = -10.0, y0 = -200.0, h = 2.5;
+  std::vector<double> vx(nx * ny), vy(nx * ny);
+  for (int k = 0; k < nx * ny; ++k) {
+    vx[k] = k;
+    vy[k] = -0.5 * k;
+  }
+  postproc::SnapshotSeries series(dir.string(), "grid");
+  series.write_grid(0, 0.0, nx, ny, x0, y0, h, {{"velocity_m_per_s", 2, vx.data(), vy.data()}});
+  vtkNew<vtkXMLUnstructuredGridReader> reader;
+  reader->SetFileName((dir / "grid_000000.vtu").c_str());
+  reader->Update();
+  vtkUnstructuredGrid* g = reader->GetOutput();
+  ASSERT_EQ(g->GetNumberOfPoints(), nx * ny);
+  ASSERT_EQ(g->GetNumberOfCells(), (nx - 1) * (ny - 1));
+  double p[3];
+  g->GetPoint(2 + nx * 1, p);  // node (2, 1)
+  EXPECT_DOUBLE_EQ(p[0], x0 + 2 * h);
+  EXPECT_DOUBLE_EQ(p[1], y0 + 1 * h);
+  // Cell (1, 1): nodes (1,1), (2,1), (2,2), (1,2), counter-clockwise.
+  const vtkIdType cell = 1 + (nx - 1) * 1;
+  ASSERT_EQ(g->GetCellType(cell), VTK_QUAD);
+  const vtkIdType want[4] = {1 + nx, 2 + nx, 2 + 2 * nx, 1 + 2 * nx};
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(g->GetCell(cell)->GetPointId(k), want[k]) << k;
+  vtkDataArray* v = g->GetPointData()->GetArray("velocity_m_per_s");
+  ASSERT_NE(v, nullptr);
+  EXPECT_DOUBLE_EQ(v->GetComponent(7, 0), 7.0);
+  EXPECT_DOUBLE_EQ(v->GetComponent(7, 1), -3.5);
 }
 
 TEST(Outputs, SeismogramCsvRoundTripsAndKeepsOnlyCompleteLines) {

@@ -13,7 +13,7 @@ using namespace hpmseis;
 
 namespace {
 
-app::Scene profile_scene(const std::vector<std::string>& sets) {
+app::Scene profile_scene(const std::vector<std::string>& sets, const std::string& extra = "") {
   const std::string prof = hpmseis::testing::write_temp_file(
       "pipeline", "terrain.csv", "distance,elevation\n0,0\n100,10\n200,0\n300,-5\n400,0\n");
   const std::string scene = hpmseis::testing::write_temp_file("pipeline", "scene.toml", R"(
@@ -41,7 +41,7 @@ position = [250.0, 0.0]
 on_surface = true
 [boundary]
 width = 40.0
-)");
+)" + extra);
   (void)prof;
   return app::load_scene(scene, sets);
 }
@@ -97,4 +97,51 @@ TEST(Pipeline, WidthWithoutAbsorbingBoundaryIsRefused) {
     EXPECT_NE(std::string(e.what()).find("boundary.width: is set but no side is absorbing"), std::string::npos)
         << e.what();
   }
+}
+
+// [[receiver_line]]: count receivers evenly from `from` to `to` (or one every `spacing` m),
+// named PREFIX01 ..., with their quantities; on_surface moves each onto the terrain above its x;
+// pressure gets the bulk modulus of the medium at the receiver.
+TEST(Pipeline, ReceiverLinePlacesNamedReceiversOnTheSurface) {
+  const app::Scene s = profile_scene({}, R"(
+[[receiver_line]]
+name = "L"
+from = [40.0, 0.0]
+to = [360.0, 0.0]
+count = 9
+on_surface = true
+quantities = ["pressure", "acceleration"]
+[[receiver_line]]
+name = "D"
+from = [100.0, -100.0]
+to = [100.0, -20.0]
+spacing = 25.0
+)");
+  ASSERT_EQ(s.receivers.size(), 1u + 9u + 4u);  // R, L1..L9, D1..D4 (-100, -75, -50, -25)
+  EXPECT_EQ(s.receivers[1].name, "L1");
+  EXPECT_EQ(s.receivers[9].name, "L9");
+  EXPECT_EQ(s.receivers[10].name, "D1");
+  EXPECT_EQ(s.receivers[13].name, "D4");
+  EXPECT_EQ(s.receivers[13].position.y, -25.0);
+  EXPECT_EQ(s.receivers[0].quantities, 0u);
+  EXPECT_EQ(s.receivers[5].quantities, solver::kReceiverPressure | solver::kReceiverAcceleration);
+  EXPECT_EQ(s.receivers[11].quantities, 0u);
+  const app::Discretisation d = app::place_points(s);
+  // The profile: 0 at x = 0, 10 at 100, 0 at 200, -5 at 300, 0 at 400 (linear between).
+  auto ground = [](double x) {
+    const double xs[] = {0, 100, 200, 300, 400}, zs[] = {0, 10, 0, -5, 0};
+    for (int k = 0; k < 4; ++k)
+      if (x <= xs[k + 1]) return zs[k] + (zs[k + 1] - zs[k]) * (x - xs[k]) / (xs[k + 1] - xs[k]);
+    return 0.0;
+  };
+  for (int k = 0; k < 9; ++k) {
+    const solver::Receiver& r = d.receivers[1 + k];
+    EXPECT_DOUBLE_EQ(r.position.x, 40.0 + 40.0 * k) << r.name;
+    EXPECT_NEAR(r.position.y, ground(r.position.x), 1e-9) << r.name;
+    // K = lambda + 2 mu / 3 of vp 4000, vs 2310, rho 2700.
+    const double mu = 2700.0 * 2310.0 * 2310.0, lambda = 2700.0 * 4000.0 * 4000.0 - 2.0 * mu;
+    EXPECT_DOUBLE_EQ(r.bulk_modulus, lambda + 2.0 * mu / 3.0) << r.name;
+  }
+  EXPECT_EQ(d.receivers[10].position.y, -100.0);  // not on_surface: where the line puts it
+  EXPECT_EQ(d.receivers[11].bulk_modulus, 0.0);   // no pressure asked
 }

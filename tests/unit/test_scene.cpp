@@ -169,3 +169,27 @@ TEST(Scene, OtherValuesAreChecked) {
                 .find("is used twice"),
             std::string::npos);
 }
+
+TEST(Scene, ReceiverLineAndQuantitiesErrorsNameTheKey) {
+  const std::string line = "[[receiver_line]]\nname = \"L\"\nfrom = [10.0, -5.0]\nto = [90.0, -5.0]\n";
+  EXPECT_NE(error_of("rl_both", std::string(kGood) + line + "count = 5\nspacing = 10.0\n")
+                .find("receiver_line.0.spacing: give either count"),
+            std::string::npos);
+  EXPECT_NE(error_of("rl_none", std::string(kGood) + line).find("lacks the required key 'count'"),
+            std::string::npos);
+  EXPECT_NE(error_of("rl_one", std::string(kGood) + line + "count = 1\n")
+                .find("receiver_line.0.count: must be a whole number from 2"),
+            std::string::npos);
+  EXPECT_NE(error_of("rl_dup", std::string(kGood) + line + "count = 2\n" + line + "count = 3\n")
+                .find("receiver name 'L1' of this line is used twice"),
+            std::string::npos);
+  const std::string q = error_of("rl_q", std::string(kGood) + "quantities = [\"acceleration\", \"stress\"]\n");
+  EXPECT_NE(q.find("receiver.0.quantities: unknown quantity \"stress\""), std::string::npos) << q;
+  // 80 m every 10 m: both ends, 9 receivers L1 ... L9 at y = -5.
+  const Scene s = load_scene(write_scene("rl_ok", std::string(kGood) + line + "spacing = 10.0\n"), {});
+  ASSERT_EQ(s.receivers.size(), 10u);
+  EXPECT_EQ(s.receivers[9].name, "L9");
+  EXPECT_DOUBLE_EQ(s.receivers[9].position.x, 90.0);
+  EXPECT_DOUBLE_EQ(s.receivers[5].position.x, 50.0);
+  EXPECT_EQ(s.receivers[5].position.y, -5.0);
+}

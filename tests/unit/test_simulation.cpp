@@ -483,6 +483,74 @@ TEST(Simulation, SnapshotDivergenceAndCurlAreExactForALinearVelocity) {
   }
 }
 
+// Receiver strain and pressure come from the gradient of the receiver's interpolant built
+// from the particles' MLS operators: exact for a linear displacement on any particle set, at
+// the free surface too. Receivers that ask for nothing get nothing (zeros, no gradient).
+TEST(Simulation, ReceiverStrainAndPressureAreExactForALinearDisplacement) {
+  for (const double jitter : {0.0, 0.3}) {
+    const auto ps = hpmseis::testing::irregular_block(20, 16, 1.0, jitter);
+    const solver::HpmModel m(ps, {rock()}, params(0.5));
+    solver::TimeSettings ts;
+    ts.duration = 1e-3;
+    const double K = rock().lambda() + 2.0 * rock().mu() / 3.0;
+    const unsigned all = solver::kReceiverAcceleration | solver::kReceiverStrain | solver::kReceiverPressure;
+    const std::vector<solver::Receiver> rec = {{"inside", {6.3, 7.7}, all, K},
+                                               {"surface", {17.2, 16.0}, all, K},
+                                               {"strain_only", {9.9, 3.1}, solver::kReceiverStrain, K},
+                                               {"plain", {10.5, 5.5}}};
+    solver::HpmSimulation sim(m, {}, rec, ts);
+    const double a = 1e-4, b = -3e-5, c = 2e-5, d = -7e-5;  // u = (a x + b y, c x + d y)
+    std::vector<double> ux(m.size()), uy(m.size()), zero(m.size(), 0.0);
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      ux[i] = a * m.ref_x[i] + b * m.ref_y[i];
+      uy[i] = c * m.ref_x[i] + d * m.ref_y[i];
+    }
+    sim.set_initial_state(ux, uy, zero, zero);
+    const auto s = sim.sample_receivers();
+    for (std::size_t r = 0; r < 3; ++r) {
+      EXPECT_NEAR(s[r].exx, a, 1e-15) << rec[r].name << ", jitter " << jitter;
+      EXPECT_NEAR(s[r].eyy, d, 1e-15) << rec[r].name << ", jitter " << jitter;
+      EXPECT_NEAR(s[r].exy, 0.5 * (b + c), 1e-15) << rec[r].name << ", jitter " << jitter;
+    }
+    EXPECT_NEAR(s[0].pressure, -K * (a + d), 1e-15 * K) << "jitter " << jitter;
+    EXPECT_NEAR(s[1].pressure, -K * (a + d), 1e-15 * K) << "jitter " << jitter;
+    EXPECT_EQ(s[2].pressure, 0.0);  // not asked
+    EXPECT_EQ(s[3].exx, 0.0);
+    EXPECT_EQ(s[3].ax, 0.0);
+  }
+}
+
+// The receiver's acceleration is the method's a = f / m at the sample time: with a constant
+// force density, the interpolated a equals f / rho at the start; over a short run its time
+// integral is the velocity change (trapezoidal rule, the kick-drift-kick's own).
+TEST(Simulation, ReceiverAccelerationIntegratesToTheVelocity) {
+  const auto ps = lattice_box(60, 60, 1.0);
+  const solver::HpmModel m(ps, {rock()}, params(0.5));
+  solver::TimeSettings ts;
+  ts.duration = 0.01;
+  solver::PointSource src;
+  src.position = {30.2, 29.7};
+  src.direction = {0.6, 0.8};
+  src.amplitude = 1e6;
+  src.wavelet = {solver::WaveletType::ricker, 200.0, 0.006};
+  const std::vector<solver::Receiver> rec = {{"R", {34.0, 31.5}, solver::kReceiverAcceleration, 0.0}};
+  solver::HpmSimulation sim(m, {src}, rec, ts);
+  const double dt = sim.time_step().dt;
+  auto s0 = sim.sample_receivers()[0];
+  double worst = 0.0, peak = 0.0;
+  for (std::size_t k = 0; k < sim.time_step().n_steps; ++k) {
+    sim.step();
+    const auto s1 = sim.sample_receivers()[0];
+    // v^{n+1} - v^n = dt (a^n + a^{n+1}) / 2 exactly for Stormer-Verlet (no sponge here).
+    worst = std::max({worst, std::fabs(s1.vx - s0.vx - 0.5 * dt * (s0.ax + s1.ax)),
+                      std::fabs(s1.vy - s0.vy - 0.5 * dt * (s0.ay + s1.ay))});
+    peak = std::max({peak, std::fabs(s1.vx - s0.vx), std::fabs(s1.vy - s0.vy)});
+    s0 = s1;
+  }
+  EXPECT_GT(peak, 0.0);
+  EXPECT_LT(worst, 1e-9 * peak);
+}
+
 namespace {
 
 /// Everything a run produces, step by step: receiver samples, energies at every 10th step,
