@@ -83,3 +83,8 @@ foreach(method hpm fdm fem)
   set_tests_properties(python.receiver_quantities_${method} PROPERTIES LABELS python TIMEOUT 300
                        ENVIRONMENT OMP_WAIT_POLICY=passive)
 endforeach()
+
+# The pandas / numpy lines of docs/postproc.md on the receiver-quantities run's seismograms.
+add_test(NAME python.python_recipes
+         COMMAND sh -c "rm -rf ${WORK}/recipes && $<TARGET_FILE:hpmseis> run ${PROJECT_SOURCE_DIR}/tests/cli/scenes/receiver_quantities.toml --out ${WORK}/recipes -q --set time.duration=0.01 && ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_python_recipes.py ${WORK}/recipes")
+set_tests_properties(python.python_recipes PROPERTIES LABELS python TIMEOUT 120 ENVIRONMENT OMP_WAIT_POLICY=passive)

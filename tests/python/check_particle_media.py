@@ -46,7 +46,7 @@ for k in picked:
         want, got = bilinear(grid[name], x, y), mesh.point_data[array][k]
         err = abs(got - want) / want
         worst = max(worst, err)
-        assert err < 1e-12, f"particle {k} at ({x}, {y}): {array} {got}, the model's bilinear value {want}"
+        assert err < 2e-14, f"particle {k} at ({x}, {y}): {array} {got}, the model's bilinear value {want}"
 vs = mesh.point_data["vs_m_per_s"]
 # The model is not uniform and the file shows it: the particles span the model's vs range.
 assert vs.min() < 0.5 * vs.max(), (vs.min(), vs.max())
