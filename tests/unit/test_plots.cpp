@@ -120,4 +120,5 @@ TEST(Plots, SnapshotRasterNeedsNoComponentForAScalarAndUsesTheGridSpacing) {
   const postproc::Raster m = postproc::raster_snapshot(grid, "velocity_m_per_s", "magnitude", 0.0);
   EXPECT_EQ(m.component, "magnitude");
   EXPECT_DOUBLE_EQ(m.value[7], 5.0);
+  fs::remove_all(dir);
 }
