@@ -1,5 +1,5 @@
 # The scene parser on its own (the fuzz targets in fuzz/ link it without the solvers).
-add_library(hpmseis_scene scene.cpp)
+add_library(hpmseis_scene scene.cpp scene_keys.cpp)
 target_link_libraries(hpmseis_scene PUBLIC hpmseis_solver_common hpmseis_geometry hpmseis_core
                       PRIVATE hpmseis_warnings)
 if(HPMSEIS_FUZZ)
@@ -16,6 +16,7 @@ add_library(hpmseis_app
   pipeline.cpp
   run_log.cpp
   run_command.cpp
+  run_checks.cpp
   checkpoint.cpp
   method_hpm.cpp
   method_fdm.cpp

@@ -41,6 +41,9 @@ struct CompareOptions {
   std::string components = "vx,vy";
   double max_shift = 0.01;  ///< s
   bool json = false;
+  /// Compare even when the headers name different receivers or sources, or the times overlap
+  /// over less than half of the shorter trace.
+  bool force = false;
 };
 /// hpmseis compare: misfit of a seismogram against a reference.
 int compare_command(const CompareOptions& options);

@@ -68,6 +68,17 @@ int exact_command(const ExactOptions& options) {
                                  scene.where(strprintf("source.%zu.wavelet", k)).c_str(), k,
                                  solver::wavelet_name(s.wavelet.type)));
   }
+  // The exact solutions are of an unbounded medium: a box approximates it until its sides
+  // reflect; a terrain profile or a gmsh model does not (its free surface would be ignored).
+  // (--half-space checks for a box below.)
+  if (!options.half_space && scene.domain_type != "box")
+    throw InputError(strprintf(
+        "%s: domain.type = \"%s\": `hpmseis exact` computes the exact solution of an unbounded "
+        "homogeneous medium (or, with --half-space, of a half-space under the flat top of a "
+        "box), which a %s domain is not: its free surface would be ignored. Use a box domain, or "
+        "compare with a finer run of another method (--method fem)",
+        scene.where("domain.type").c_str(), scene.domain_type.c_str(),
+        scene.domain_type.c_str()));
   if (scene.materials.size() != 1)
     throw InputError(scene.path + ": the exact solution is for one homogeneous [[material]]; the "
                      "scene has " + std::to_string(scene.materials.size()));
@@ -90,6 +101,35 @@ int exact_command(const ExactOptions& options) {
   std::vector<double> times(n);
   for (std::size_t k = 0; k < n; ++k) times[k] = static_cast<double>(k) * dt;
 
+  // The solution at each receiver from each source, over two samples: a receiver it cannot
+  // be evaluated at (on a source) is an error that names it before anything is written.
+  auto exact_at = [&](std::size_t r, const solver::PointSource& s, const std::vector<double>& t) {
+    const Vec2 p = disc.receivers[r].position;
+    try {
+      return options.half_space
+                 ? postproc::lamb_line_force({m.vp, m.vs, m.rho, surface_y},
+                                             {s.position.x, surface_y - s.position.y, s.direction,
+                                              s.amplitude, s.wavelet.f0, s.wavelet.t0},
+                                             p.x, t)
+             : s.type == solver::SourceType::moment
+                 ? postproc::full_space_moment({m.vp, m.vs, m.rho},
+                                               {s.position, s.moment.xx, s.moment.yy, s.moment.xy,
+                                                s.wavelet.f0, s.wavelet.t0},
+                                               p, t)
+                 : postproc::full_space_line_force(
+                       {m.vp, m.vs, m.rho},
+                       {s.position, s.direction, s.amplitude, s.wavelet.f0, s.wavelet.t0}, p, t);
+    } catch (const InputError& e) {
+      throw InputError(strprintf("%s: receiver '%s' at (%s, %s) m: %s",
+                                 scene.where(strprintf("receiver.%zu.position", r)).c_str(),
+                                 disc.receivers[r].name.c_str(), num(p.x).c_str(),
+                                 num(p.y).c_str(), e.what()));
+    }
+  };
+  const std::vector<double> probe = {times.front(), times.back()};
+  for (std::size_t r = 0; r < disc.receivers.size(); ++r)
+    for (const auto& s : disc.sources) (void)exact_at(r, s, probe);
+
   const fs::path dir = fs::path(output_directory(options, scene.output_directory)) / "exact";
   create_output_directory(dir.string());
   const char* what = options.half_space ? "half-space (Lamb's problem)" : "full-space";
@@ -100,7 +140,8 @@ int exact_command(const ExactOptions& options) {
                      options.half_space
                          ? ("free surface y = " + num(surface_y) + " m, unbounded below").c_str()
                          : "unbounded"));
-  for (const solver::Receiver& rec : disc.receivers) {
+  for (std::size_t r = 0; r < disc.receivers.size(); ++r) {
+    const solver::Receiver& rec = disc.receivers[r];
     postproc::ExactSeismogram total;
     total.t = times;
     total.ux.assign(n, 0.0);
@@ -109,21 +150,7 @@ int exact_command(const ExactOptions& options) {
     total.vy.assign(n, 0.0);
     double first_reflection = INFINITY;
     for (const auto& s : disc.sources) {
-      const postproc::ExactSeismogram e =
-          options.half_space
-              ? postproc::lamb_line_force({m.vp, m.vs, m.rho, surface_y},
-                                          {s.position.x, surface_y - s.position.y, s.direction,
-                                           s.amplitude, s.wavelet.f0, s.wavelet.t0},
-                                          rec.position.x, times)
-              : s.type == solver::SourceType::moment
-                    ? postproc::full_space_moment({m.vp, m.vs, m.rho},
-                                                  {s.position, s.moment.xx, s.moment.yy,
-                                                   s.moment.xy, s.wavelet.f0, s.wavelet.t0},
-                                                  rec.position, times)
-                    : postproc::full_space_line_force(
-                          {m.vp, m.vs, m.rho},
-                          {s.position, s.direction, s.amplitude, s.wavelet.f0, s.wavelet.t0},
-                          rec.position, times);
+      const postproc::ExactSeismogram e = exact_at(r, s, times);
       for (std::size_t k = 0; k < n; ++k) {
         total.ux[k] += e.ux[k];
         total.uy[k] += e.uy[k];

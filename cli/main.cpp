@@ -65,6 +65,9 @@ int main(int argc, char** argv) {
   cmp_cmd->add_option("--components", compare.components, "comma-separated, of vx,vy,ux,uy");
   cmp_cmd->add_option("--max-shift", compare.max_shift, "largest time shift searched (s)");
   cmp_cmd->add_flag("--json", compare.json, "print JSON");
+  cmp_cmd->add_flag("--force", compare.force,
+                    "compare even when the headers name different receivers or sources, or the "
+                    "times overlap over less than half of the shorter trace");
 
   hpmseis::app::ProfileOptions profile;
   CLI::App* prof_cmd = app.add_subcommand(

@@ -4,23 +4,29 @@
 
 #include "cli/method_setup.hpp"
 #include "core/format.hpp"
+#include "core/round_divisors.hpp"
 #include "solver/fdm/fdm_model.hpp"
 #include "solver/fdm/fdm_simulation.hpp"
 
 namespace hpmseis::app {
 namespace {
 
-/// Cells of size h across [a, b], or an InputError naming fdm.spacing.
-int cells_across(const Scene& scene, double a, double b, double h, const char* axis) {
+/// Cells of size h across [a, b], or an InputError naming fdm.spacing; `sides` are both side
+/// lengths, for the suggestion of round spacings that divide them.
+int cells_across(const Scene& scene, double a, double b, double h, const char* axis,
+                 const std::vector<double>& sides) {
   const double n = (b - a) / h;
   const double rounded = std::round(n);
-  if (rounded < 1.0 || std::fabs(n - rounded) > 1e-6 * std::max(1.0, n))
+  if (rounded < 1.0 || std::fabs(n - rounded) > 1e-6 * std::max(1.0, n)) {
+    const std::string example = round_divisor_text(sides, h);
     throw InputError(strprintf(
         "%s: fdm.spacing: %s m does not divide the box's %s extent %s m (%.6g cells); the grid "
         "lines must lie on the box sides. Set fdm.spacing (default particles.spacing) to a "
-        "divisor of %s m",
+        "divisor of %s m x %s m%s",
         scene.where("fdm.spacing").c_str(), num(h).c_str(), axis, num(b - a).c_str(), n,
-        num(b - a).c_str()));
+        num(sides[0]).c_str(), num(sides[1]).c_str(),
+        example.empty() ? "" : (", e.g. " + example).c_str()));
+  }
   if (rounded > 2e9) throw InputError(scene.where("fdm.spacing") + ": fdm.spacing: too small");
   return static_cast<int>(rounded);
 }
@@ -53,8 +59,9 @@ MethodSetup setup_fdm(const Scene& scene, Discretisation& disc) {
   model->grid.x0 = d.xmin;
   model->grid.y0 = d.ymin;
   model->grid.h = h;
-  model->grid.nx = cells_across(scene, d.xmin, d.xmax, h, "x");
-  model->grid.ny = cells_across(scene, d.ymin, d.ymax, h, "y");
+  const std::vector<double> box_sides = {d.xmax - d.xmin, d.ymax - d.ymin};
+  model->grid.nx = cells_across(scene, d.xmin, d.xmax, h, "x", box_sides);
+  model->grid.ny = cells_across(scene, d.ymin, d.ymax, h, "y", box_sides);
   model->order = scene.fdm_order == 2 ? solver::fdm::Order::second : solver::fdm::Order::fourth;
   model->materials = scene.materials;
   const auto nxn = static_cast<std::size_t>(model->grid.nx) + 1;

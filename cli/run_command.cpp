@@ -13,6 +13,7 @@
 #include "cli/commands.hpp"
 #include "cli/method_setup.hpp"
 #include "cli/pipeline.hpp"
+#include "cli/run_checks.hpp"
 #include "cli/run_log.hpp"
 #include "cli/scene.hpp"
 #include "core/error.hpp"
@@ -286,6 +287,15 @@ class RunOutput : public solver::Observer {
     postproc::Json w = postproc::Json::object();
     w["time"] = t;
     w["text"] = text;
+    w["phase"] = "run";
+    warnings_.push_back(w);
+  }
+  /// A warning of the set-up (banner), already logged: summary.json "run_warnings" too.
+  void setup_warning(double t, const std::string& text) {
+    postproc::Json w = postproc::Json::object();
+    w["time"] = t;
+    w["text"] = text;
+    w["phase"] = "setup";
     warnings_.push_back(w);
   }
   /// The guards' warnings during the run (summary.json "run_warnings").
@@ -587,10 +597,12 @@ int run_command(const RunOptions& given) {
   // Slowest waves of the materials present (the first material fills what nothing claims).
   double vs_min = INFINITY, vp_min = INFINITY, vs_max = 0, vp_max = 0, rho_min = INFINITY, rho_max = 0;
   std::size_t n_present = 0;
+  std::vector<char> present(scene.materials.size(), 0);
   for (std::size_t m = 0; m < scene.materials.size(); ++m) {
     if (options.method == "hpm" && m < disc.fill.per_material.size() &&
         disc.fill.per_material[m] == 0)
       continue;
+    present[m] = 1;
     const auto& mt = scene.materials[m];
     ++n_present;
     const solver::MaterialGrid* g = mt.grid.get();  // gridded: the ranges over its nodes
@@ -632,20 +644,39 @@ int run_command(const RunOptions& given) {
                      "m/s at the wavelet band edge %s Hz; h = %s m)",
                      ppw_s, ppw_p, num(vs_min).c_str(), num(vp_min).c_str(), num(f_max).c_str(),
                      num(h).c_str()));
-  for (const auto& w : method.warnings) log.line("  warning      " + w);
+  // Banner warnings: run.log, and summary.json "run_warnings" with phase "setup".
+  std::vector<std::string> setup_warnings;
+  auto warn = [&](const std::string& w) {
+    log.line("  warning      " + w);
+    setup_warnings.push_back(w);
+  };
+  const SurfaceCheck surface =
+      check_free_surface(scene, disc, method.name, h, f_max, present, method.spacing_key);
+  if (!surface.banner.empty()) log.line(surface.banner);
+  if (surface.warning) warn(*surface.warning);
+  for (const auto& w : method.warnings) warn(w);
+  for (const auto& w : scene.warnings) warn(w);
   for (std::size_t k = 0; k < scene.sources.size(); ++k)
     if (scene.sources[k].wavelet.t0 > scene.time.duration)
-      log.line(strprintf("  warning      source %zu peaks at t0 = %s s, after the end of the run", k,
-                         num(scene.sources[k].wavelet.t0).c_str()));
+      warn(strprintf("source %zu peaks at t0 = %s s, after the end of the run", k,
+                     num(scene.sources[k].wavelet.t0).c_str()));
+  if (scene.sample_interval)
+    if (const auto w = interval_warning(scene, "output.sample_interval", *scene.sample_interval,
+                                        sample_every, ts.dt, ts.n_steps))
+      warn(*w);
+  if (snapshot_every)
+    if (const auto w = interval_warning(scene, "output.snapshot_interval", scene.snapshot_interval,
+                                        snapshot_every, ts.dt, ts.n_steps))
+      warn(*w);
   if (!ts.stability.converged)
     log.line("  note         the stability iteration did not settle; the dt limit keeps a 5 % margin");
   if (ts.dt > ts.stability.dt_limit)
-    log.line("  warning      dt is ABOVE the stability limit (time.allow_unstable = true): "
-             "expect a blow-up; this is for stability studies only");
+    warn("dt is ABOVE the stability limit (time.allow_unstable = true): "
+         "expect a blow-up; this is for stability studies only");
   if (ppw_s < 15.0)
-    log.line(strprintf("  warning      fewer than 15 points per S wavelength: expect dispersion "
-                       "of the S wave (docs/method.md); use %s <= %s m",
-                       method.spacing_key.c_str(), num(vs_min / f_max / 15.0).c_str()));
+    warn(strprintf("fewer than 15 points per S wavelength: expect dispersion "
+                   "of the S wave (docs/method.md); use %s <= %s m",
+                   method.spacing_key.c_str(), num(vs_min / f_max / 15.0).c_str()));
   log.line(strprintf("  memory       %s (%.0f bytes per %s)", mb(memory).c_str(),
                      memory / n_points,
                      method.points.substr(0, method.points.size() - 1).c_str()));
@@ -690,6 +721,12 @@ int run_command(const RunOptions& given) {
   summary["threads"] = threads;
   summary["memory_bytes"] = memory;
   summary["points_per_s_wavelength"] = ppw_s;
+  if (surface.has_free_surface) {  // null without a free surface (or with fluids only)
+    summary["points_per_rayleigh_wavelength"] = surface.points_per_rayleigh;
+    summary["rayleigh_speed_min"] = surface.rayleigh_speed_min;
+  } else {
+    summary["points_per_rayleigh_wavelength"] = postproc::Json();
+  }
   summary["seismogram_sample_interval"] = sample_every * ts.dt;
   if (const auto* members = method.summary.members())
     for (const auto& [key, value] : *members) summary[key] = value;
@@ -714,6 +751,7 @@ int run_command(const RunOptions& given) {
   const std::size_t first_step = sim.steps_done();
   RunOutput output(dir, scene, disc, method, sample_every * ts.dt, log,
                    resumed ? &*resumed : nullptr, policy, identity_records.bytes());
+  for (const std::string& w : setup_warnings) output.setup_warning(sim.time(), w);
   const std::string summary_path = (dir / "summary.json").string();
   write_file_atomically(summary_path, summary.dump());
 

@@ -10,34 +10,21 @@
 #include <fstream>
 #include <iterator>
 #include <set>
+#include <stdexcept>
 
+#include "cli/scene_keys.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 
 namespace hpmseis::app {
 namespace {
 
-/// Edit distance, for "did you mean" hints.
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> d(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t prev = d[0];
-    d[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t cur = d[j];
-      d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      prev = cur;
-    }
-  }
-  return d[b.size()];
-}
-
 /// Parsing context: file name and the keys set on the command line.
 struct Context {
   std::string file;
   std::map<std::string, std::string> overridden;  // dotted key -> "--set key=value"
   std::map<std::string, KeyOrigin>* origins = nullptr;
+  std::vector<std::string>* warnings = nullptr;  ///< Scene::warnings
 
   std::string where(const std::string& key, const toml::node* node) const {
     // An override of this key or of a table containing it.
@@ -52,12 +39,16 @@ struct Context {
                          const std::string& what) const {
     throw InputError(where(key, node) + ": " + key + ": " + what);
   }
-  /// As fail(), located at the key itself (for unknown keys).
+  /// As fail(), located at the key itself (for unknown keys): its line in the file, else the
+  /// --set that set it or created the table it names (--set foo.bar=1 for the key foo).
   [[noreturn]] void fail_at_key(const std::string& key, const toml::key& k,
                                 const std::string& what) const {
     std::string at = where(key, nullptr);
     if (overridden.count(key) == 0 && k.source().begin.line > 0)
       at = strprintf("%s:%u:%u", file.c_str(), k.source().begin.line, k.source().begin.column);
+    else if (at == file)
+      for (const auto& [set_key, set_text] : overridden)
+        if (set_key.rfind(key + ".", 0) == 0) at = set_text;
     throw InputError(at + ": " + key + ": " + what);
   }
 };
@@ -69,11 +60,30 @@ std::string join(const std::string& prefix, const std::string& key) {
 /// Reads the keys of one table; finish() rejects keys nobody asked for.
 class TableReader {
  public:
+  /// `schema` names the table in the key table (scene_keys.hpp): "" for the top level,
+  /// "material" for every [[material]]. Every key of the table must be listed there; a key
+  /// that is not is an error before any key is read, so that a typo (`Vs`, `[particle]`) is
+  /// reported as such, with the closest listed key, rather than as a missing key. Without a
+  /// schema (or for a table the key table does not list) the keys read are the known ones.
   TableReader(const Context& ctx, const toml::table& table, std::string path,
-              std::string display)
-      : ctx_(ctx), table_(table), path_(std::move(path)), display_(std::move(display)) {}
+              std::string display, const char* schema = nullptr)
+      : ctx_(ctx), table_(table), path_(std::move(path)), display_(std::move(display)),
+        schema_name_(schema ? schema : ""), schema_(schema ? keys_of(schema) : decltype(schema_){}) {
+    if (schema_.empty()) return;
+    std::vector<std::string> names;
+    for (const SceneKey* s : schema_) names.push_back(s->key);
+    for (auto&& [k, v] : table_) {
+      const std::string key(k.str());
+      if (std::find(names.begin(), names.end(), key) == names.end())
+        unknown(k, v, names);
+    }
+  }
 
   const toml::node* node(const std::string& key) {
+    if (!schema_.empty() && !find_scene_key(schema_name_, key))
+      throw std::logic_error("the scene parser reads '" + join(path_, key) + "', which the key "
+                             "table (cli/scene_keys.cpp) does not list; add it there and to "
+                             "docs/scene.md");
     known_.push_back(key);
     const toml::node* n = table_.get(key);
     if (n && ctx_.origins) (*ctx_.origins)[join(path_, key)] = {ctx_.where(join(path_, key), n)};
@@ -85,6 +95,12 @@ class TableReader {
   }
   [[noreturn]] void fail(const std::string& key, const std::string& what) {
     ctx_.fail(join(path_, key), table_.get(key), what);
+  }
+  /// A plausibility warning located like fail() (Scene::warnings).
+  void warn(const std::string& key, const std::string& what) {
+    if (ctx_.warnings)
+      ctx_.warnings->push_back(ctx_.where(join(path_, key), table_.get(key)) + ": " +
+                               join(path_, key) + ": " + what);
   }
 
   std::optional<double> number(const std::string& key) {
@@ -177,20 +193,23 @@ class TableReader {
     return out;
   }
 
-  /// Unknown keys are errors (with a spelling hint).
+  /// Keys nobody read are errors (with a spelling hint): keys of the key table that do not
+  /// apply here (xmin in a profile domain), or every unknown key of an unlisted table.
   void finish() const {
     for (auto&& [k, v] : table_) {
       const std::string key(k.str());
-      if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
-      std::string hint;
-      for (const std::string& cand : known_)
-        if (edit_distance(key, cand) <= 2) hint = " (did you mean '" + cand + "'?)";
-      std::string list;
-      for (const std::string& cand : known_) list += (list.empty() ? "" : ", ") + cand;
-      (void)v;
-      ctx_.fail_at_key(join(path_, key), k,
-                       "unknown key in " + display_ + hint + "; known keys: " + list);
+      if (std::find(known_.begin(), known_.end(), key) == known_.end()) unknown(k, v, known_);
     }
+  }
+  /// Number, string or boolean with the key table's default when absent.
+  double number_or_default(const std::string& key) {
+    return number(key).value_or(default_number(schema_name_, key));
+  }
+  std::string string_or_default(const std::string& key) {
+    return string(key).value_or(default_string(schema_name_, key));
+  }
+  bool boolean_or_default(const std::string& key) {
+    return boolean(key).value_or(default_boolean(schema_name_, key));
   }
 
   const std::string& path() const { return path_; }
@@ -207,16 +226,44 @@ class TableReader {
       default: return "a date/time";
     }
   }
+  /// "[name]" for a table key of the top level, "'name'" otherwise.
+  std::string shown(const std::string& key) const {
+    if (path_.empty())
+      if (const SceneKey* s = find_scene_key("", key); s && is_table_key(*s)) return key_display(*s);
+    return "'" + key + "'";
+  }
+  [[noreturn]] void unknown(const toml::key& k, const toml::node& v,
+                            const std::vector<std::string>& candidates) const {
+    const std::string key(k.str());
+    const std::string best = closest_word(key, candidates);
+    const std::string hint = best.empty() ? "" : " (did you mean " + shown(best) + "?)";
+    std::string list;
+    for (const std::string& cand : candidates) list += (list.empty() ? "" : ", ") + cand;
+    const std::string what = v.is_array_of_tables() ? "unknown table [[" + key + "]]"
+                             : v.is_table()         ? "unknown table [" + key + "]"
+                                                    : "unknown key";
+    ctx_.fail_at_key(join(path_, key), k,
+                     what + " in " + display_ + hint + "; known keys: " + list);
+  }
   const Context& ctx_;
   const toml::table& table_;
   std::string path_, display_;
+  std::string schema_name_;
+  std::vector<const SceneKey*> schema_;
   std::vector<std::string> known_;
 };
 
-// Plausibility bounds: far outside any ground model, and well inside double range.
-constexpr double kMaxSpeed = 1e6;       // m/s
-constexpr double kMinDensity = 1e-6;    // kg/m^3
-constexpr double kMaxDensity = 1e6;     // kg/m^3
+/// Stands in for an absent optional table, so that its defaults are read the same way.
+const toml::table kNoTable;
+
+// Plausible ground materials, far enough out that only a unit slip falls outside: the softest
+// soils have vs of some 20-50 m/s; nothing in the Earth is faster than about 14 km/s (vp at the
+// base of the mantle) or denser than its inner core (13 000 kg/m^3); water is 1000 kg/m^3.
+constexpr double kMinSpeed = 10.0;       // m/s
+constexpr double kMaxSpeed = 20000.0;    // m/s
+constexpr double kMinDensity = 100.0;    // kg/m^3
+constexpr double kMaxDensity = 25000.0;  // kg/m^3
+// Plausibility bounds for the rest: far outside any model, and well inside double range.
 constexpr double kMaxAmplitude = 1e20;  // N/m or m/s
 constexpr double kMaxTime = 1e6;        // s
 constexpr std::size_t kMaxReceiverName = 200;  // file names are at most 255 bytes
@@ -310,6 +357,35 @@ void check_toml_text(const std::string& text, Where where) {
   }
 }
 
+/// Why a speed or a density cannot be a ground material's, naming the likely unit slip; "" when
+/// it is plausible. `name` is "vp", "vs" or "rho"; vs = 0 (a fluid) is plausible.
+std::string implausible(const std::string& name, double v) {
+  const bool density = name == "rho";
+  const double lo = density ? kMinDensity : kMinSpeed, hi = density ? kMaxDensity : kMaxSpeed;
+  if ((v >= lo && v <= hi) || (name == "vs" && v == 0.0)) return "";
+  auto fits = [&](double scaled) { return scaled >= lo && scaled <= hi; };
+  if (density)
+    return strprintf("%s = %s kg/m^3 lies outside [%s, %s] kg/m^3, the densities of ground "
+                     "materials (water 1000, rocks 2000-3300 kg/m^3)%s",
+                     name.c_str(), num(v).c_str(), num(lo).c_str(), num(hi).c_str(),
+                     fits(1000.0 * v)
+                         ? ("; it looks like g/cm^3: use " + num(1000.0 * v) + " kg/m^3").c_str()
+                         : "; check the units (kg/m^3)");
+  if (v < lo)
+    return strprintf("%s = %s m/s is below %s m/s, slower than any ground (the softest soils "
+                     "have vs of some 20 m/s)%s",
+                     name.c_str(), num(v).c_str(), num(lo).c_str(),
+                     fits(1000.0 * v)
+                         ? ("; it looks like km/s: use " + num(1000.0 * v) + " m/s").c_str()
+                         : "; check the units (m/s)");
+  return strprintf("%s = %s m/s is above %s m/s, faster than anything in the Earth (at most "
+                   "about 14 km/s)%s",
+                   name.c_str(), num(v).c_str(), num(hi).c_str(),
+                   fits(v / 100.0)    ? ("; it looks like cm/s: use " + num(v / 100.0) + " m/s").c_str()
+                   : fits(v / 1000.0) ? ("; it looks like mm/s: use " + num(v / 1000.0) + " m/s").c_str()
+                                      : "; check the units (m/s)");
+}
+
 /// Why a file named in the scene cannot be read ("/" exists but is a folder, for instance).
 std::string not_a_file(const std::string& resolved) {
   return "'" + resolved + "' " +
@@ -326,7 +402,14 @@ void apply_override(toml::table& root, const std::string& text, Context& ctx) {
   const std::size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
     throw InputError("--set " + text + ": expected KEY=VALUE, e.g. --set particles.spacing=0.5");
-  const std::string key = text.substr(0, eq), value_text = text.substr(eq + 1);
+  // Blanks around the key and the value are not part of them (--set "time.dt = 1e-4").
+  auto trim = [](const std::string& t) {
+    const std::size_t b = t.find_first_not_of(" \t"), e = t.find_last_not_of(" \t");
+    return b == std::string::npos ? std::string() : t.substr(b, e - b + 1);
+  };
+  const std::string key = trim(text.substr(0, eq)), value_text = trim(text.substr(eq + 1));
+  if (key.empty())
+    throw InputError("--set " + text + ": expected KEY=VALUE, e.g. --set particles.spacing=0.5");
   std::vector<std::string> parts;
   for (std::size_t a = 0;;) {
     const std::size_t b = key.find('.', a);
@@ -411,12 +494,75 @@ void apply_override(toml::table& root, const std::string& text, Context& ctx) {
   ctx.overridden[key] = "--set " + text;
 }
 
+/// A wavelet that the run cannot use as meant: a file whose times look like milliseconds (it
+/// spans 100 times the run or more) or that never acts within the run are errors; a file
+/// longer than the run, one that starts well after t = 0 without a t0, and a wavelet of which
+/// a non-negligible part (more than 1e-3 of its peak) falls before t = 0 and is cut off (a
+/// Ricker with t0 = 0 starts at its peak) are warnings.
+void check_wavelet_timing(TableReader& r, const solver::Wavelet& w, double duration) {
+  double peak = 1.0;  // the analytic wavelets are scaled to peak 1
+  double first = w.t0 - 5.0 / w.f0;  // where an analytic wavelet is below 1e-10 of its peak
+  if (w.samples) {
+    const solver::SampledWavelet& f = *w.samples;
+    peak = 0.0;
+    for (double v : f.s) peak = std::max(peak, std::fabs(v));
+    first = f.t.front() + w.t0;
+    const double last = f.t.back() + w.t0, span = f.t.back() - f.t.front();
+    const std::string key = r.has("t0") ? "t0" : "wavelet_file";
+    if (span >= 100.0 * duration)
+      r.fail("wavelet_file", strprintf(
+          "%s spans %s s, %.0f times the run's %s s: its times look like milliseconds (or the "
+          "run is far too short to see the source act); give the times in s, or lengthen "
+          "time.duration",
+          f.origin.c_str(), num(span).c_str(), span / duration, num(duration).c_str()));
+    if (first >= duration)
+      r.fail(key, strprintf("the wavelet starts at t = %s s (its first sample at %s s + t0 = %s "
+                            "s), after the end of the run at %s s: the source would never act; "
+                            "subtract the first time from the file's times, or lower t0",
+                            num(first).c_str(), num(f.t.front()).c_str(), num(w.t0).c_str(),
+                            num(duration).c_str()));
+    if (last <= 0.0)
+      r.fail(key, strprintf("the wavelet ends at t = %s s, before the run starts: the source "
+                            "would never act; shift it with t0 = %s s",
+                            num(last).c_str(), num(-f.t.front()).c_str()));
+    if (span > duration)
+      r.warn("wavelet_file", strprintf(
+          "%s lasts %s s, longer than the run (%s s): the source still acts when the run "
+          "ends; lengthen time.duration (or check that its times are in s)",
+          f.origin.c_str(), num(span).c_str(), num(duration).c_str()));
+    if (first > 0.1 * duration && !r.has("t0"))
+      r.warn("wavelet_file", strprintf(
+          "%s starts at t = %s s (%.0f %% of the run): the source is silent until then; if its "
+          "times are absolute, subtract the first one (or give the delay as t0)",
+          f.origin.c_str(), num(first).c_str(), 100.0 * first / duration));
+  }
+  // The part before t = 0 is cut off: its largest value, sampled finely over its span.
+  if (first < 0.0 && peak > 0.0) {
+    double cut = 0.0;
+    const int n = 4000;
+    for (int k = 0; k <= n; ++k) cut = std::max(cut, std::fabs(w.value(first * (1.0 - double(k) / n))));
+    if (cut > 1e-3 * peak) {
+      if (w.samples)
+        r.warn(r.has("t0") ? "t0" : "wavelet_file", strprintf(
+            "the wavelet reaches %.3g of its peak before t = 0, where it is cut off: the run "
+            "starts it abruptly; shift it with t0 = %s s so that it starts at its first sample",
+            cut / peak, num(-w.samples->t.front()).c_str()));
+      else
+        r.warn("t0", strprintf(
+            "the \"%s\" wavelet reaches %.3g of its peak before t = 0 (t0 = %s s), where it is cut "
+            "off: the run starts it abruptly (a jump in force the seismograms and the energy "
+            "balance show); use t0 >= %s s (1.2 / f0, the default) so that it starts at rest",
+            solver::wavelet_name(w.type), cut, num(w.t0).c_str(), num(1.2 / w.f0).c_str()));
+    }
+  }
+}
+
 solver::WeightFunction parse_weight(TableReader& r) {
-  const auto w = r.string("weight");
-  if (!w || *w == "mps") return solver::WeightFunction::mps;
-  if (*w == "uniform") return solver::WeightFunction::uniform;
-  if (*w == "quadratic") return solver::WeightFunction::quadratic;
-  r.fail("weight", "unknown weight '" + *w + "'; use \"mps\" (re/r - 1, default), \"uniform\" "
+  const std::string w = r.string_or_default("weight");
+  if (w == "mps") return solver::WeightFunction::mps;
+  if (w == "uniform") return solver::WeightFunction::uniform;
+  if (w == "quadratic") return solver::WeightFunction::quadratic;
+  r.fail("weight", "unknown weight '" + w + "'; use \"mps\" (re/r - 1, default), \"uniform\" "
                    "or \"quadratic\"");
 }
 
@@ -451,16 +597,17 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   Context ctx;
   ctx.file = file;
   ctx.origins = &scene.origins;
+  ctx.warnings = &scene.warnings;
   for (const std::string& o : overrides) apply_override(root, o, ctx);
 
-  TableReader top(ctx, root, "", "the scene");
+  TableReader top(ctx, root, "", "the scene", "");
   scene.title = top.string("title").value_or(std::filesystem::path(path).stem().string());
 
   // [domain]
   const toml::table* domain = top.table("domain");
   if (!domain) top.missing("domain", "the [domain] table");
   {
-    TableReader r(ctx, *domain, "domain", "[domain]");
+    TableReader r(ctx, *domain, "domain", "[domain]", "domain");
     const auto type = r.string("type");
     if (!type) r.missing("type", "\"box\", \"profile\" or \"gmsh\"");
     scene.domain_type = *type;
@@ -490,7 +637,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
             f.elevation_column > 1000 || f.distance_column == f.elevation_column)
           t.fail("columns", "two different column numbers counted from 1");
       }
-      const std::string unit = t.string("distance_unit").value_or("m");
+      const std::string unit = t.string_or_default("distance_unit");
       if (unit == "km")
         f.distance_scale = 1000.0;
       else if (unit != "m")
@@ -516,7 +663,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       scene.profile.resample = r.number("resample");
       if (scene.profile.resample && !(*scene.profile.resample > 0.0))
         r.fail("resample", "must be a positive step in m");
-      const std::string interp = r.string("interpolation").value_or("linear");
+      const std::string interp = r.string_or_default("interpolation");
       if (interp == "spline")
         scene.profile.interpolation = geometry::Interpolation::spline;
       else if (interp != "linear")
@@ -533,7 +680,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     const auto layer_tables = top.tables("interface");
     for (std::size_t k = 0; k < layer_tables.size(); ++k) {
       const std::string lp = strprintf("interface.%zu", k);
-      TableReader lr(ctx, *layer_tables[k], lp, "[[interface]] " + std::to_string(k));
+      TableReader lr(ctx, *layer_tables[k], lp, "[[interface]] " + std::to_string(k), "interface");
       geometry::InterfaceSpec spec;
       spec.file = file_key(lr, "the interface profile file (distance, elevation)");
       spec.format = profile_format(lr);
@@ -554,7 +701,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   if (materials.empty()) top.missing("material", "at least one [[material]] table");
   for (std::size_t k = 0; k < materials.size(); ++k) {
     const std::string p = strprintf("material.%zu", k);
-    TableReader r(ctx, *materials[k], p, "[[material]] " + std::to_string(k));
+    TableReader r(ctx, *materials[k], p, "[[material]] " + std::to_string(k), "material");
     solver::Material m;
     m.name = r.string("name").value_or(strprintf("material%zu", k));
     if (const auto grid_file = r.string("grid")) {
@@ -588,24 +735,32 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
                                  "is 0.5");
     material_e_hat.push_back(e_hat);
     r.finish();
-    if (m.grid && (m.grid->vp_max > kMaxSpeed || m.grid->rho_min < kMinDensity ||
-                   m.grid->rho_max > kMaxDensity))
-      r.fail("grid", strprintf("the model has vp up to %s m/s and rho in [%s, %s] kg/m^3; "
-                               "expected vp <= %s m/s and rho in [%s, %s] kg/m^3: check the units",
-                               num(m.grid->vp_max).c_str(), num(m.grid->rho_min).c_str(),
-                               num(m.grid->rho_max).c_str(), num(kMaxSpeed).c_str(),
-                               num(kMinDensity).c_str(), num(kMaxDensity).c_str()));
+    if (m.grid) {
+      // Node by node, so that the message names the place (the reader checked each row).
+      const solver::MaterialGrid& g = *m.grid;
+      for (std::size_t n = 0; n < g.vp.size(); ++n)
+        for (const auto& [name, value] : {std::pair<std::string, double>{"vp", g.vp[n]},
+                                          {"vs", g.vs[n]}, {"rho", g.rho[n]}}) {
+          const std::string why = implausible(name, value);
+          if (!why.empty())
+            r.fail("grid", strprintf("%s: the node at (%s, %s) m has %s; fix the file's units "
+                                     "(columns x y vp vs rho in m, m, m/s, m/s, kg/m^3)",
+                                     g.file.c_str(),
+                                     num(g.x0 + static_cast<double>(n % static_cast<std::size_t>(g.nx)) * g.dx).c_str(),
+                                     num(g.y0 + static_cast<double>(n / static_cast<std::size_t>(g.nx)) * g.dy).c_str(),
+                                     why.c_str()));
+        }
+    }
     // Key by key, so that the message points at the offending value (a grid's rows are
     // checked by its reader).
     if (!m.grid) {
       if (!(m.vp > 0.0)) r.fail("vp", "vp = " + num(m.vp) + " m/s; the P-wave speed must be > 0");
-      if (m.vp > kMaxSpeed)
-        r.fail("vp", "vp = " + num(m.vp) + " m/s is above " + num(kMaxSpeed) + " m/s; check the units");
+      if (const std::string why = implausible("vp", m.vp); !why.empty()) r.fail("vp", why);
       if (!(m.rho > 0.0)) r.fail("rho", "rho = " + num(m.rho) + " kg/m^3; the density must be > 0");
-      if (m.rho < kMinDensity || m.rho > kMaxDensity)
-        r.fail("rho", "rho = " + num(m.rho) + " kg/m^3 lies outside [" + num(kMinDensity) + ", " +
-                          num(kMaxDensity) + "] kg/m^3; check the units");
+      if (const std::string why = implausible("rho", m.rho); !why.empty()) r.fail("rho", why);
       if (m.vs < 0.0) r.fail("vs", "vs = " + num(m.vs) + " m/s; the S-wave speed must be >= 0");
+      if (const std::string why = implausible("vs", m.vs); !why.empty() && m.vs < m.vp)
+        r.fail("vs", why);
       if (m.vs >= m.vp)
         r.fail("vs", "vs = " + num(m.vs) + " m/s is not below vp = " + num(m.vp) +
                          " m/s; an elastic solid needs vs < vp (check that the two are not swapped)");
@@ -641,11 +796,11 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   const toml::table* particles = top.table("particles");
   if (!particles) top.missing("particles", "the [particles] table with the spacing");
   {
-    TableReader r(ctx, *particles, "particles", "[particles]");
+    TableReader r(ctx, *particles, "particles", "[particles]", "particles");
     scene.spacing = r.required_number("spacing", "particle spacing h in m");
     if (!(scene.spacing > 0.0)) r.fail("spacing", "must be > 0 m");
-    scene.hpm.influence_radius = r.number("influence_radius").value_or(1.9);
-    const std::string surface = r.string("surface").value_or("staircase");
+    scene.hpm.influence_radius = r.number_or_default("influence_radius");
+    const std::string surface = r.string_or_default("surface");
     if (surface == "conforming")
       scene.surface = particles::SurfaceMode::conforming;
     else if (surface == "fitted")
@@ -662,18 +817,19 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   }
 
   // [hpm]
-  if (const toml::table* hpm = top.table("hpm")) {
-    TableReader r(ctx, *hpm, "hpm", "[hpm]");
-    scene.hpm.artificial_force_ratio = r.number("artificial_force").value_or(0.5);
+  {  // read also when absent, so that its defaults come from the key table
+    const toml::table* given = top.table("hpm");
+    TableReader r(ctx, given ? *given : kNoTable, "hpm", "[hpm]", "hpm");
+    scene.hpm.artificial_force_ratio = r.number_or_default("artificial_force");
     if (!(scene.hpm.artificial_force_ratio >= 0.0 && scene.hpm.artificial_force_ratio <= 10.0))
       r.fail("artificial_force", "must lie in [0, 10] (E_hat/E; 0.5 is the paper's best value, "
                                  "0 switches the artificial force off)");
-    scene.hpm.artificial_force_factor = r.number("artificial_force_factor").value_or(2.0);
+    scene.hpm.artificial_force_factor = r.number_or_default("artificial_force_factor");
     if (!(scene.hpm.artificial_force_factor > 0.0 && scene.hpm.artificial_force_factor <= 10.0))
       r.fail("artificial_force_factor", "must lie in (0, 10] (default 2, the spatial dimension d)");
-    scene.hpm.nonlinear = r.boolean("nonlinear").value_or(false);  // linear elastic media
+    scene.hpm.nonlinear = r.boolean_or_default("nonlinear");  // linear elastic media
     // Bitwise identical either way; false is for comparisons and benchmarks.
-    scene.hpm.active_region = r.boolean("active_region").value_or(true);
+    scene.hpm.active_region = r.boolean_or_default("active_region");
     if (const auto margin = r.number("active_region_margin")) {
       if (!(*margin >= 2.0 && *margin <= 1e6))
         r.fail("active_region_margin", "must be >= 2 spacings (the distance rule skips "
@@ -701,14 +857,14 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
 
   // [fdm] and [fem]: the reference solvers (used with --method fdm / fem).
   scene.fdm_spacing = scene.spacing;
-  if (const toml::table* fdm = top.table("fdm")) {
-    TableReader r(ctx, *fdm, "fdm", "[fdm]");
-    if (const auto order = r.number("order")) {
-      if (*order != 2.0 && *order != 4.0)
-        r.fail("order", num(*order) + ": use 2 or 4 (the spatial order of the staggered-grid "
-                                      "operators; default 4)");
-      scene.fdm_order = static_cast<int>(*order);
-    }
+  {  // read also when absent, so that its defaults come from the key table
+    const toml::table* given = top.table("fdm");
+    TableReader r(ctx, given ? *given : kNoTable, "fdm", "[fdm]", "fdm");
+    const double order = r.number_or_default("order");
+    if (order != 2.0 && order != 4.0)
+      r.fail("order", num(order) + ": use 2 or 4 (the spatial order of the staggered-grid "
+                                   "operators; default 4)");
+    scene.fdm_order = static_cast<int>(order);
     scene.fdm_spacing = r.number("spacing").value_or(scene.spacing);
     if (!(scene.fdm_spacing > 0.0)) r.fail("spacing", "must be > 0 m (default: particles.spacing)");
     if (const auto absorber = r.string("absorber")) {
@@ -721,7 +877,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   }
   scene.fem_element_size = scene.spacing;
   if (const toml::table* fem = top.table("fem")) {
-    TableReader r(ctx, *fem, "fem", "[fem]");
+    TableReader r(ctx, *fem, "fem", "[fem]", "fem");
     scene.fem_element_size = r.number("element_size").value_or(scene.spacing);
     if (!(scene.fem_element_size > 0.0))
       r.fail("element_size", "must be > 0 m (default: particles.spacing)");
@@ -732,18 +888,18 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   const toml::table* time = top.table("time");
   if (!time) top.missing("time", "the [time] table with the duration");
   {
-    TableReader r(ctx, *time, "time", "[time]");
+    TableReader r(ctx, *time, "time", "[time]", "time");
     scene.time.duration = r.required_number("duration", "simulated time in s");
     if (!(scene.time.duration > 0.0)) r.fail("duration", "must be > 0 s");
     scene.time.dt = r.number("dt");
     if (scene.time.dt && !(*scene.time.dt > 0.0)) r.fail("dt", "must be > 0 s");
-    scene.time.allow_unstable = r.boolean("allow_unstable").value_or(false);
+    scene.time.allow_unstable = r.boolean_or_default("allow_unstable");
     if (scene.time.allow_unstable && !scene.time.dt)
       r.fail("allow_unstable", "only makes sense with an explicit time.dt");
     const auto safety = r.number("safety");
     if (safety && scene.time.dt)
       r.fail("safety", "has no effect when time.dt is given; remove one of the two");
-    scene.time.safety = safety.value_or(0.8);
+    scene.time.safety = safety.value_or(default_number("time", "safety"));
     if (!(scene.time.safety > 0.0 && scene.time.safety <= 0.99))
       r.fail("safety", "must lie in (0, 0.99]: the default dt is safety x the stability limit, "
                        "and runs at the limit itself blow up (docs/stability.md)");
@@ -752,7 +908,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
 
   // [initial_wave]
   if (const toml::table* iw = top.table("initial_wave")) {
-    TableReader r(ctx, *iw, "initial_wave", "[initial_wave]");
+    TableReader r(ctx, *iw, "initial_wave", "[initial_wave]", "initial_wave");
     postproc::InitialWave w;
     const std::string type = r.string("type").value_or("");
     if (type == "rayleigh")
@@ -766,15 +922,15 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
                      "surface), \"plane_p\" or \"plane_s\" (a plane pulse travelling up)");
     w.f0 = r.required_number("f0", "centre frequency in Hz");
     if (!(w.f0 > 0.0)) r.fail("f0", "must be > 0 Hz");
-    w.amplitude = r.number("amplitude").value_or(1e-3);
+    w.amplitude = r.number_or_default("amplitude");
     if (!(std::fabs(w.amplitude) > 0.0 && std::fabs(w.amplitude) <= 1e3))
       r.fail("amplitude", "peak displacement in m: nonzero, at most 1e3 m in magnitude");
     if (w.type == postproc::InitialWaveType::rayleigh) {
       w.position = r.required_number("x0", "centre of the packet along x in m");
-      w.direction = r.number("direction").value_or(1.0);
+      w.direction = r.number_or_default("direction");
       if (w.direction != 1.0 && w.direction != -1.0)
         r.fail("direction", "1 (towards +x) or -1 (towards -x)");
-      w.cycles = r.number("cycles").value_or(2.0);
+      w.cycles = r.number_or_default("cycles");
       if (!(w.cycles >= 0.5 && w.cycles <= 50.0))
         r.fail("cycles", "the envelope half-width in wavelengths must lie in [0.5, 50]");
     } else {
@@ -790,13 +946,13 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     top.missing("source", "at least one [[source]] table (or an [initial_wave])");
   for (std::size_t k = 0; k < sources.size(); ++k) {
     const std::string p = strprintf("source.%zu", k);
-    TableReader r(ctx, *sources[k], p, "[[source]] " + std::to_string(k));
+    TableReader r(ctx, *sources[k], p, "[[source]] " + std::to_string(k), "source");
     solver::PointSource s;
     const auto pos = r.vec2("position");
     if (!pos) r.missing("position", "[x, y] in m");
     s.position = *pos;
-    scene.source_on_surface.push_back(r.boolean("on_surface").value_or(false) ? 1 : 0);
-    const std::string type = r.string("type").value_or("force");
+    scene.source_on_surface.push_back(r.boolean_or_default("on_surface") ? 1 : 0);
+    const std::string type = r.string_or_default("type");
     if (type == "force" || type == "velocity") {
       s.type = type == "force" ? solver::SourceType::force : solver::SourceType::velocity;
       if (r.has("moment"))
@@ -811,7 +967,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
                                       "[%.6g, %.6g]",
                                       len, len > 0 ? dir->x / len : 1.0, len > 0 ? dir->y / len : 0.0));
       s.direction = *dir;
-      s.amplitude = r.number("amplitude").value_or(1.0);
+      s.amplitude = r.number_or_default("amplitude");
       if (!(std::fabs(s.amplitude) <= kMaxAmplitude))
         r.fail("amplitude", "|amplitude| must be at most " + num(kMaxAmplitude) +
                                 " (N/m for a force, m/s for a velocity source)");
@@ -854,7 +1010,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     // Wavelets (solver/common/wavelet.hpp): t0 is the peak of the Ricker and the Gaussian, the
     // centre (zero crossing) of the Gaussian's derivative, a shift of a file; the analytic
     // ones start at rest with the default t0 = 1.2 / f0.
-    const std::string wavelet = r.string("wavelet").value_or("ricker");
+    const std::string wavelet = r.string_or_default("wavelet");
     if (wavelet == "file") {
       s.wavelet.type = solver::WaveletType::sampled;
       if (r.has("f0"))
@@ -894,6 +1050,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     if (s.wavelet.t0 > kMaxTime)
       r.fail("t0", strprintf("t0 = %s s is beyond %s s; give the time of the wavelet's peak in s",
                              num(s.wavelet.t0).c_str(), num(kMaxTime).c_str()));
+    check_wavelet_timing(r, s.wavelet, scene.time.duration);
     r.finish();
     scene.sources.push_back(s);
   }
@@ -910,7 +1067,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   };
   for (std::size_t k = 0; k < receivers.size(); ++k) {
     const std::string p = strprintf("receiver.%zu", k);
-    TableReader r(ctx, *receivers[k], p, "[[receiver]] " + std::to_string(k));
+    TableReader r(ctx, *receivers[k], p, "[[receiver]] " + std::to_string(k), "receiver");
     solver::Receiver rec;
     const auto name = r.string("name");
     if (!name) r.missing("name", "a name made of A-Z a-z 0-9 _ . -");
@@ -924,7 +1081,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     const auto pos = r.vec2("position");
     if (!pos) r.missing("position", "[x, y] in m");
     rec.position = *pos;
-    scene.receiver_on_surface.push_back(r.boolean("on_surface").value_or(false) ? 1 : 0);
+    scene.receiver_on_surface.push_back(r.boolean_or_default("on_surface") ? 1 : 0);
     r.finish();
     for (const solver::Receiver& other : scene.receivers)
       if (other.name == rec.name)
@@ -934,8 +1091,29 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
 
   // [boundary]
   if (const toml::table* boundary = top.table("boundary")) {
-    TableReader r(ctx, *boundary, "boundary", "[boundary]");
+    TableReader r(ctx, *boundary, "boundary", "[boundary]", "boundary");
     scene.absorbing = r.strings("absorbing");
+    if (scene.absorbing && scene.domain_type != "gmsh") {
+      // Checked here (not only by the geometry) so that the message has the file and line.
+      const std::vector<std::string> sides =
+          scene.domain_type == "box" ? std::vector<std::string>{"left", "right", "bottom", "top"}
+                                     : std::vector<std::string>{"left", "right", "bottom"};
+      std::string list;
+      for (const std::string& side : sides) list += (list.empty() ? "\"" : ", \"") + side + "\"";
+      for (std::size_t a = 0; a < scene.absorbing->size(); ++a) {
+        const std::string& side = (*scene.absorbing)[a];
+        if (std::find(sides.begin(), sides.end(), side) == sides.end()) {
+          const std::string best = closest_word(side, sides);
+          r.fail("absorbing", "'" + side + "' is not a side of a " + scene.domain_type +
+                                  " domain" + (best.empty() ? "" : " (did you mean \"" + best + "\"?)") +
+                                  "; use any of " + list +
+                                  (scene.domain_type == "profile"
+                                       ? " (the profile itself is the free surface)" : ""));
+        }
+        for (std::size_t b = 0; b < a; ++b)
+          if ((*scene.absorbing)[b] == side) r.fail("absorbing", "side '" + side + "' is listed twice");
+      }
+    }
     scene.absorbing_width = r.number("width");
     scene.absorbing_wavelengths = r.number("width_wavelengths");
     if (scene.absorbing_width && scene.absorbing_wavelengths)
@@ -963,12 +1141,12 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   // [output]
   scene.output_directory = "out/" + std::filesystem::path(path).stem().string();
   if (const toml::table* output = top.table("output")) {
-    TableReader r(ctx, *output, "output", "[output]");
+    TableReader r(ctx, *output, "output", "[output]", "output");
     if (const auto d = r.string("directory")) {
       if (d->empty()) r.fail("directory", "must not be empty");
       scene.output_directory = *d;
     }
-    scene.snapshot_interval = r.number("snapshot_interval").value_or(0.0);
+    scene.snapshot_interval = r.number_or_default("snapshot_interval");
     if (scene.snapshot_interval < 0.0) r.fail("snapshot_interval", "must be >= 0 s (0 = none)");
     scene.sample_interval = r.number("sample_interval");
     if (scene.sample_interval && !(*scene.sample_interval > 0.0))
@@ -1008,18 +1186,16 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   }
 
   // [checkpoint]
-  if (const toml::table* cp = top.table("checkpoint")) {
-    TableReader r(ctx, *cp, "checkpoint", "[checkpoint]");
-    if (const auto steps = r.number("every_steps")) {
-      if (!(*steps >= 0.0) || *steps != std::floor(*steps) || *steps > 1e12)
-        r.fail("every_steps", "must be a whole number of time steps >= 0 (0 = not by steps)");
-      scene.checkpoint_every_steps = static_cast<std::size_t>(*steps);
-    }
-    if (const auto minutes = r.number("every_minutes")) {
-      if (!(*minutes >= 0.0) || !std::isfinite(*minutes))
-        r.fail("every_minutes", "must be >= 0 minutes of wall time (0 = not by time)");
-      scene.checkpoint_every_minutes = *minutes;
-    }
+  {  // read also when absent, so that its defaults come from the key table
+    const toml::table* given = top.table("checkpoint");
+    TableReader r(ctx, given ? *given : kNoTable, "checkpoint", "[checkpoint]", "checkpoint");
+    const double steps = r.number_or_default("every_steps");
+    if (!(steps >= 0.0) || steps != std::floor(steps) || steps > 1e12)
+      r.fail("every_steps", "must be a whole number of time steps >= 0 (0 = not by steps)");
+    scene.checkpoint_every_steps = static_cast<std::size_t>(steps);
+    scene.checkpoint_every_minutes = r.number_or_default("every_minutes");
+    if (!(scene.checkpoint_every_minutes >= 0.0))
+      r.fail("every_minutes", "must be >= 0 minutes of wall time (0 = not by time)");
     r.finish();
   }
   top.finish();

@@ -69,6 +69,10 @@ struct Scene {
   std::size_t checkpoint_every_steps = 0;
   double checkpoint_every_minutes = 10.0;
 
+  /// Plausibility warnings ("file:line:col: key: text"; a Ricker whose t0 cuts it off, a
+  /// wavelet file longer than the run): the run prints them in its banner.
+  std::vector<std::string> warnings;
+
   /// Origin of each dotted key ("source.0.f0"), for later error messages.
   std::map<std::string, KeyOrigin> origins;
   /// "file:line" (or --set) of a dotted key; the scene path if unknown.

@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "core/round_divisors.hpp"
 #include "particlizer/conforming.hpp"
 #include "particlizer/fitted_surface.hpp"
 #include "particlizer/particle_grid.hpp"
@@ -16,15 +17,20 @@ namespace hpmseis::particles {
 namespace {
 
 /// Number of cells of size h along a box side of length L; L must be a multiple of h.
-long cells_along(double length, double h, const char* axis) {
+/// `sides` are both side lengths, for the suggestion of round spacings that divide them.
+long cells_along(double length, double h, const char* axis, const std::vector<double>& sides) {
   const double ratio = length / h;
   const double n = std::round(ratio);
   // At most 1e-6 of a cell off in total, so the lattice never overshoots the box noticeably.
-  if (std::fabs(ratio - n) > 1e-6)
+  if (std::fabs(ratio - n) > 1e-6) {
+    std::string example = round_divisor_text(sides, h);
+    if (example.empty()) example = num(length / std::ceil(ratio)) + " m";
     throw InputError(strprintf(
         "%s m does not divide the box %s-extent %s m (%.6g cells); "
-        "choose a spacing that divides it, e.g. %s m",
-        num(h).c_str(), axis, num(length).c_str(), ratio, num(length / std::ceil(ratio)).c_str()));
+        "choose a spacing that divides both sides (%s m x %s m), e.g. %s",
+        num(h).c_str(), axis, num(length).c_str(), ratio, num(sides[0]).c_str(),
+        num(sides[1]).c_str(), example.c_str()));
+  }
   return static_cast<long>(n);
 }
 
@@ -213,8 +219,9 @@ ParticleSet fill_lattice(const geometry::Domain& domain, const LatticeSpec& spec
     throw InputError("the spacing must be a positive number of metres");
   long nx, ny;
   if (domain.type == "box") {
-    nx = cells_along(domain.xmax - domain.xmin, h, "x");
-    ny = cells_along(domain.ymax - domain.ymin, h, "y");
+    const std::vector<double> sides = {domain.xmax - domain.xmin, domain.ymax - domain.ymin};
+    nx = cells_along(sides[0], h, "x", sides);
+    ny = cells_along(sides[1], h, "y", sides);
   } else {
     nx = static_cast<long>(std::ceil((domain.xmax - domain.xmin) / h - 1e-9));
     ny = static_cast<long>(std::ceil((domain.ymax - domain.ymin) / h - 1e-9));
