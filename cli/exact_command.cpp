@@ -47,6 +47,17 @@ double check_half_space(const Scene& scene, const Discretisation& disc) {
 int exact_command(const ExactOptions& options) {
   RunLog log(options.quiet);
   const Scene scene = load_scene(options.scene, options.sets);
+  // The exact solutions are of an unbounded medium: a box approximates it until its sides
+  // reflect; a terrain profile or a gmsh model does not (its free surface would be ignored).
+  // (--half-space checks for a box below.)
+  if (!options.half_space && scene.domain_type != "box")
+    throw InputError(strprintf(
+        "%s: domain.type = \"%s\": `hpmseis exact` computes the exact solution of an unbounded "
+        "homogeneous medium (or, with --half-space, of a half-space under the flat top of a "
+        "box), which a %s domain is not: its free surface would be ignored. Use a box domain, or "
+        "compare with a finer run of another method (--method fem)",
+        scene.where("domain.type").c_str(), scene.domain_type.c_str(),
+        scene.domain_type.c_str()));
   const Discretisation disc = place_points(scene);  // used positions; no particles needed
   if (scene.receivers.empty()) throw InputError(scene.path + ": the scene has no [[receiver]]");
   if (scene.initial_wave)
@@ -68,17 +79,6 @@ int exact_command(const ExactOptions& options) {
                                  scene.where(strprintf("source.%zu.wavelet", k)).c_str(), k,
                                  solver::wavelet_name(s.wavelet.type)));
   }
-  // The exact solutions are of an unbounded medium: a box approximates it until its sides
-  // reflect; a terrain profile or a gmsh model does not (its free surface would be ignored).
-  // (--half-space checks for a box below.)
-  if (!options.half_space && scene.domain_type != "box")
-    throw InputError(strprintf(
-        "%s: domain.type = \"%s\": `hpmseis exact` computes the exact solution of an unbounded "
-        "homogeneous medium (or, with --half-space, of a half-space under the flat top of a "
-        "box), which a %s domain is not: its free surface would be ignored. Use a box domain, or "
-        "compare with a finer run of another method (--method fem)",
-        scene.where("domain.type").c_str(), scene.domain_type.c_str(),
-        scene.domain_type.c_str()));
   if (scene.materials.size() != 1)
     throw InputError(scene.path + ": the exact solution is for one homogeneous [[material]]; the "
                      "scene has " + std::to_string(scene.materials.size()));

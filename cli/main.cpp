@@ -8,6 +8,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/profile_command.hpp"
+#include "cli/scene_keys.hpp"
 #include "core/error.hpp"
 
 namespace {
@@ -68,6 +69,9 @@ int main(int argc, char** argv) {
   cmp_cmd->add_flag("--force", compare.force,
                     "compare even when the headers name different receivers or sources, or the "
                     "times overlap over less than half of the shorter trace");
+
+  CLI::App* keys_cmd = app.add_subcommand(
+      "keys", "list every scene key: its table, type, unit, default and meaning (docs/scene.md)");
 
   hpmseis::app::ProfileOptions profile;
   CLI::App* prof_cmd = app.add_subcommand(
@@ -136,6 +140,10 @@ int main(int argc, char** argv) {
     if (*part_cmd) return hpmseis::app::particlize_command(particlize);
     if (*exact_cmd) return hpmseis::app::exact_command(exact);
     if (*cmp_cmd) return hpmseis::app::compare_command(compare);
+    if (*keys_cmd) {
+      std::fputs(hpmseis::app::scene_key_listing().c_str(), stdout);
+      return 0;
+    }
     if (*prof_cmd) return hpmseis::app::profile_command(profile);
     if (*plot_cmd) return hpmseis::app::plot_command(plot);
   } catch (const hpmseis::InputError& e) {

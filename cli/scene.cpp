@@ -496,7 +496,8 @@ void apply_override(toml::table& root, const std::string& text, Context& ctx) {
 
 /// A wavelet that the run cannot use as meant: a file whose times look like milliseconds (it
 /// spans 100 times the run or more) or that never acts within the run are errors; a file
-/// longer than the run, one that starts well after t = 0 without a t0, and a wavelet of which
+/// longer than the run, one that starts after a tenth of the run without a t0 (absolute
+/// times, or times in ms of a short file), and a wavelet of which
 /// a non-negligible part (more than 1e-3 of its peak) falls before t = 0 and is cut off (a
 /// Ricker with t0 = 0 starts at its peak) are warnings.
 void check_wavelet_timing(TableReader& r, const solver::Wavelet& w, double duration) {
@@ -530,7 +531,7 @@ void check_wavelet_timing(TableReader& r, const solver::Wavelet& w, double durat
           "%s lasts %s s, longer than the run (%s s): the source still acts when the run "
           "ends; lengthen time.duration (or check that its times are in s)",
           f.origin.c_str(), num(span).c_str(), num(duration).c_str()));
-    if (first > 0.1 * duration && !r.has("t0"))
+    if (first > 0.1 * duration && w.t0 == 0.0)
       r.warn("wavelet_file", strprintf(
           "%s starts at t = %s s (%.0f %% of the run): the source is silent until then; if its "
           "times are absolute, subtract the first one (or give the delay as t0)",

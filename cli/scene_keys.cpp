@@ -140,9 +140,9 @@ const std::vector<SceneKey>& scene_keys() {
       {"source", "type", "string", "", false, "\"force\"",
        "\"force\", \"velocity\", \"moment\", \"explosion\" or \"double_couple\""},
       {"source", "direction", "[dx, dy]", "", true, "", "force and velocity sources: unit vector"},
-      {"source", "amplitude", "number", "N/m or m/s", false, "1",
+      {"source", "amplitude", "number", "N/m, m/s", false, "1",
        "force (N/m) or velocity (m/s) peak"},
-      {"source", "moment", "number or [Mxx, Myy, Mxy]", "N m/m", true, "",
+      {"source", "moment", "number/[3]", "N m/m", true, "",
        "moment sources: M0, or the tensor for type \"moment\""},
       {"source", "fault_angle", "number", "degrees", true, "",
        "double_couple: the fault plane's angle from +x"},
@@ -262,7 +262,7 @@ std::string scene_key_listing() {
   std::string out =
       "# Every scene key (docs/scene.md): KEY TYPE UNIT DEFAULT MEANING; * = required (in its\n"
       "# table, or for the domain type / source kind it belongs to); N = the index of a [[table]]\n"
-      "# from 0, as --set takes it (--set source.0.f0=30)\n";
+      "# from 0, as --set takes it (--set source.0.f0=30); a table's keys follow its [name] line\n";
   std::string current = "-";
   for (const SceneKey& k : scene_keys()) {
     if (std::string(k.table).empty() && is_table_key(k)) continue;  // headed below
@@ -270,7 +270,7 @@ std::string scene_key_listing() {
       current = k.table;
       const SceneKey* t = find_scene_key("", current);
       out += "\n" + (t ? key_display(*t) + (t->required ? " *" : "") + "  " + t->meaning
-                       : std::string("top level")) + "\n";
+                       : std::string("(top level)")) + "\n";
     }
     const std::string table = k.table;
     std::string name = table.empty() ? k.key

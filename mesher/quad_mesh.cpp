@@ -307,7 +307,65 @@ QuadMesh collect_quads(const std::vector<int>& surfaces, const std::vector<std::
   return mesh;
 }
 
-QuadMesh mesh_layers(const Domain& d, const MeshOptions& o) {
+/// Meshes the surfaces of the current gmsh model with quadrilaterals of about h: Frontal-Delaunay
+/// triangles recombined by blossom full-quad, or, when a curve has an odd number of segments or
+/// triangles remain, twice as coarse with blossom and every element split into quads. Returns
+/// true in the first case. (Measured on Debian's gmsh 4.8.4:
+///  - Mesh.Algorithm 8, Frontal-Delaunay for quads, crashes (MElementOctree::find from
+///    backgroundMesh::getAngle), so it is not used;
+///  - plain blossom (1) is 10x slower than full-quad on two_layers.geo at h = 2 m, with worse
+///    elements;
+///  - full-quad halves the 1D mesh of each curve and throws inside an OpenMP region (which
+///    terminates the program) when a curve has an odd number of segments, e.g. a .geo
+///    "Transfinite Curve" with an even number of nodes. So the curves are meshed first and
+///    checked; with an odd curve, or if triangles remain, the model is meshed twice as coarse
+///    with blossom and every element split into quads (Mesh.SubdivisionAlgorithm = 1), which
+///    gives edges of about the same size.)
+bool mesh_recombined(double h) {
+  auto set_options = [&](bool subdivide) {
+    gmsh::option::setNumber("Mesh.Algorithm", 6);
+    gmsh::option::setNumber("Mesh.RecombineAll", 1);
+    gmsh::option::setNumber("Mesh.RecombinationAlgorithm", subdivide ? 1 : 3);
+    gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", subdivide ? 1 : 0);
+    gmsh::option::setNumber("Mesh.ElementOrder", 1);
+    gmsh::option::setNumber("Mesh.MeshSizeMax", subdivide ? 2.0 * h : h);
+  };
+  set_options(false);
+  gmsh::model::mesh::generate(1);
+  bool full_quad = true;
+  {
+    gmsh::vectorpair curves;
+    gmsh::model::getEntities(curves, 1);
+    for (const auto& c : curves) {
+      std::vector<int> types;
+      std::vector<std::vector<std::size_t>> etags, enodes;
+      gmsh::model::mesh::getElements(types, etags, enodes, 1, c.second);
+      std::size_t n = 0;
+      for (const auto& t : etags) n += t.size();
+      if (n % 2 != 0) full_quad = false;
+    }
+  }
+  bool all_quads = false;
+  if (full_quad) {
+    gmsh::model::mesh::generate(2);
+    std::vector<int> types;
+    std::vector<std::vector<std::size_t>> etags, enodes;
+    gmsh::model::mesh::getElements(types, etags, enodes, 2, -1);
+    all_quads = !types.empty();
+    for (std::size_t t = 0; t < types.size(); ++t) all_quads &= types[t] == 3 || etags[t].empty();
+  }
+  if (!all_quads) {
+    gmsh::model::mesh::clear();
+    set_options(true);
+    gmsh::model::mesh::generate(2);
+  }
+  return all_quads;
+}
+
+/// `structured`: one transfinite patch per layer; otherwise (the fallback where a patch folds:
+/// a near-vertical cliff, whose many nodes the patch's columns fan out from) each layer is a
+/// plane surface meshed by mesh_recombined, the layers sharing their boundary curves.
+QuadMesh mesh_layers(const Domain& d, const MeshOptions& o, bool structured) {
   const double h = o.element_size;
   std::vector<Vec2> bottom, top;
   split_outer(d, bottom, top);
@@ -343,6 +401,51 @@ QuadMesh mesh_layers(const Domain& d, const MeshOptions& o) {
     }
     ny[j] = std::max(1, static_cast<int>(std::ceil(g.max / h - 1e-9)));
   }
+  // The ground of layer j: the material below the interface on top of it; the top layer
+  // what the domain says at its centre (the first material unless a region claims it).
+  auto layer_material = [&](std::size_t j) {
+    if (j + 1 < n_layers) return material_index(hz[j + 1].material, o.materials, hz[j + 1].origin);
+    const double xc = 0.5 * (x0 + x1);
+    return material_index(
+        d.material_at({xc, 0.5 * (height_at(hz[j].line, xc) + height_at(hz[j + 1].line, xc))}),
+        o.materials, "the top layer of the " + d.type + " domain");
+  };
+  if (!structured) {
+    namespace geo = gmsh::model::geo;
+    gmsh::model::add("hpmseis_layers_unstructured");
+    std::vector<std::vector<int>> points(hz.size()), curves(hz.size());
+    for (std::size_t j = 0; j < hz.size(); ++j) {
+      for (const Vec2& v : hz[j].line) points[j].push_back(geo::addPoint(v.x, v.y, 0.0));
+      for (std::size_t k = 0; k + 1 < points[j].size(); ++k)
+        curves[j].push_back(geo::addLine(points[j][k], points[j][k + 1]));
+    }
+    std::vector<int> surfaces;
+    std::vector<std::int32_t> materials;
+    for (std::size_t j = 0; j < n_layers; ++j) {
+      const int left = geo::addLine(points[j].front(), points[j + 1].front());
+      const int right = geo::addLine(points[j].back(), points[j + 1].back());
+      std::vector<int> loop = curves[j];
+      loop.push_back(right);
+      for (auto it = curves[j + 1].rbegin(); it != curves[j + 1].rend(); ++it) loop.push_back(-*it);
+      loop.push_back(-left);
+      surfaces.push_back(geo::addPlaneSurface({geo::addCurveLoop(loop)}));
+      materials.push_back(layer_material(j));
+    }
+    geo::synchronize();
+    const bool all_quads = mesh_recombined(h);
+    QuadMesh mesh = collect_quads(surfaces, materials, d.type + " domain");
+    if (mesh.n_elements() == 0) {
+      std::string last;
+      gmsh::logger::getLastError(last);
+      throw InputError("gmsh made no quadrilaterals of the " + d.type + " domain" +
+                       (last.empty() ? "" : " (gmsh: " + last + ")"));
+    }
+    mesh.description = strprintf("unstructured recombined, %zu layer(s) (gmsh Frontal-Delaunay, "
+                                 "blossom%s)",
+                                 n_layers, all_quads ? " full-quad" : ", subdivided into quads");
+    return mesh;
+  }
+
   double longest = 0.0;
   for (const Horizon& z : hz) longest = std::max(longest, arc_length(z.line));
   const double nx_real = std::ceil(longest / h - 1e-9);
@@ -372,7 +475,7 @@ QuadMesh mesh_layers(const Domain& d, const MeshOptions& o) {
     }
   }
   std::vector<int> surfaces;
-  std::vector<std::int32_t> layer_material;
+  std::vector<std::int32_t> materials;
   for (std::size_t j = 0; j < n_layers; ++j) {
     const int bl = points[j].front(), br = points[j].back();
     const int tl = points[j + 1].front(), tr = points[j + 1].back();
@@ -387,23 +490,11 @@ QuadMesh mesh_layers(const Domain& d, const MeshOptions& o) {
     geo::mesh::setTransfiniteSurface(s, "Left", {bl, br, tr, tl});
     geo::mesh::setRecombine(2, s);
     surfaces.push_back(s);
-    // The ground of this layer: the material below the interface on top of it; the top layer
-    // what the domain says at its centre (the first material unless a region claims it).
-    std::string name;
-    std::string origin;
-    if (j + 1 < n_layers) {
-      name = hz[j + 1].material;
-      origin = hz[j + 1].origin;
-    } else {
-      const double xc = 0.5 * (x0 + x1);
-      name = d.material_at({xc, 0.5 * (height_at(hz[j].line, xc) + height_at(hz[j + 1].line, xc))});
-      origin = "the top layer of the " + d.type + " domain";
-    }
-    layer_material.push_back(material_index(name, o.materials, origin));
+    materials.push_back(layer_material(j));
   }
   geo::synchronize();
   gmsh::model::mesh::generate(2);
-  QuadMesh mesh = collect_quads(surfaces, layer_material, d.type + " domain");
+  QuadMesh mesh = collect_quads(surfaces, materials, d.type + " domain");
   std::size_t expected = 0;
   for (int v : ny) expected += static_cast<std::size_t>(nx) * static_cast<std::size_t>(v);
   if (mesh.n_elements() != expected) {
@@ -480,55 +571,7 @@ QuadMesh mesh_gmsh_model(const MeshOptions& o) {
     mesh.description = "unstructured, the quadrilaterals of " + file;
     return mesh;
   }
-  // Frontal-Delaunay triangles recombined into quads by blossom full-quad (Mesh.Algorithm 6,
-  // RecombinationAlgorithm 3). Measured on Debian's gmsh 4.8.4:
-  //  - Algorithm 8 (Frontal-Delaunay for quads) crashes (MElementOctree::find from
-  //    backgroundMesh::getAngle), so it is not used;
-  //  - plain blossom (1) is 10x slower than full-quad on two_layers.geo at h = 2 m, with worse
-  //    elements;
-  //  - full-quad halves the 1D mesh of each curve and throws inside an OpenMP region (which
-  //    terminates the program) when a curve has an odd number of segments, e.g. a .geo
-  //    "Transfinite Curve" with an even number of nodes. So the curves are meshed first and
-  //    checked; with an odd curve, or if triangles remain, the model is meshed twice as coarse
-  //    with blossom and every element split into quads (Mesh.SubdivisionAlgorithm = 1), which
-  //    gives edges of about the same size.
-  auto set_options = [&](bool subdivide) {
-    gmsh::option::setNumber("Mesh.Algorithm", 6);
-    gmsh::option::setNumber("Mesh.RecombineAll", 1);
-    gmsh::option::setNumber("Mesh.RecombinationAlgorithm", subdivide ? 1 : 3);
-    gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", subdivide ? 1 : 0);
-    gmsh::option::setNumber("Mesh.ElementOrder", 1);
-    gmsh::option::setNumber("Mesh.MeshSizeMax", subdivide ? 2.0 * o.element_size : o.element_size);
-  };
-  set_options(false);
-  gmsh::model::mesh::generate(1);
-  bool full_quad = true;
-  {
-    gmsh::vectorpair curves;
-    gmsh::model::getEntities(curves, 1);
-    for (const auto& c : curves) {
-      std::vector<int> types;
-      std::vector<std::vector<std::size_t>> etags, enodes;
-      gmsh::model::mesh::getElements(types, etags, enodes, 1, c.second);
-      std::size_t n = 0;
-      for (const auto& t : etags) n += t.size();
-      if (n % 2 != 0) full_quad = false;
-    }
-  }
-  bool all_quads = false;
-  if (full_quad) {
-    gmsh::model::mesh::generate(2);
-    std::vector<int> types;
-    std::vector<std::vector<std::size_t>> etags, enodes;
-    gmsh::model::mesh::getElements(types, etags, enodes, 2, -1);
-    all_quads = !types.empty();
-    for (std::size_t t = 0; t < types.size(); ++t) all_quads &= types[t] == 3 || etags[t].empty();
-  }
-  if (!all_quads) {
-    gmsh::model::mesh::clear();
-    set_options(true);
-    gmsh::model::mesh::generate(2);
-  }
+  const bool all_quads = mesh_recombined(o.element_size);
   QuadMesh mesh = collect_quads(surfaces, materials, file);
   if (mesh.n_elements() == 0) {
     std::string last;
@@ -566,7 +609,22 @@ QuadMesh mesh_domain(const Domain& domain, const MeshOptions& options) {
       geometry::check_geo_script(options.gmsh_file);
     geometry::GmshSession session;
     try {
-      mesh = domain.type == "gmsh" ? mesh_gmsh_model(options) : mesh_layers(domain, options);
+      if (domain.type == "gmsh") {
+        mesh = mesh_gmsh_model(options);
+      } else {
+        mesh = mesh_layers(domain, options, true);
+        // A transfinite patch folds where the profile is so steep (a near-vertical cliff) that
+        // its columns fan out from the nodes on the steep part: the same at any element size.
+        // Mesh the layers unstructured then.
+        Vec2 where;
+        if (!mesh_is_valid(mesh, &where)) {
+          gmsh::clear();
+          mesh = mesh_layers(domain, options, false);
+          mesh.description += strprintf(
+              "; the structured mesh folded near (%s, %s) m, where the surface is steep",
+              num(where.x).c_str(), num(where.y).c_str());
+        }
+      }
     } catch (const InputError&) {
       throw;
     } catch (const std::string& e) {
@@ -603,6 +661,22 @@ MeshQuality mesh_quality(const QuadMesh& mesh) {
   }
   if (mesh.n_elements() == 0) q.min_edge = q.min_angle = 0.0;
   return q;
+}
+
+bool mesh_is_valid(const QuadMesh& mesh, Vec2* where) {
+  for (std::size_t e = 0; e < mesh.n_elements(); ++e) {
+    bool ok = quad_area(mesh, e) > 0.0;
+    for (int c = 0; c < 4 && ok; ++c) {
+      const Vec2 p = node(mesh, e, c);
+      const Vec2 u = node(mesh, e, c + 1) - p, v = node(mesh, e, c - 1) - p;
+      ok = cross(u, v) > 1e-12 * norm(u) * norm(v);
+    }
+    if (!ok) {
+      if (where) *where = node(mesh, e, 0);
+      return false;
+    }
+  }
+  return true;
 }
 
 void check_mesh(const QuadMesh& mesh, const std::string& what) {

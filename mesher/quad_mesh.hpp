@@ -46,6 +46,8 @@ struct MeshOptions {
 /// quadrilaterals, inverted or degenerate elements.
 ///
 /// box / profile: one transfinite patch per layer (bottom, interfaces sorted by height, top),
+/// or, where such a patch folds (a near-vertical cliff: its columns fan out from the many nodes
+/// on the steep part, at any element size), each layer meshed unstructured like a .geo below,
 /// all with N_x = ceil(longest horizon arc length / element_size) elements across and
 /// ceil(layer's largest thickness / element_size) up. A horizon with at most N_x segments gets a
 /// node on every vertex (elements shared out to minimise the longest, so horizontal edges may
@@ -65,5 +67,9 @@ MeshQuality mesh_quality(const QuadMesh& mesh);
 /// Throws InputError unless every element has positive area with all four corners convex
 /// (a Q4 element with a reflex corner has a Jacobian that changes sign).
 void check_mesh(const QuadMesh& mesh, const std::string& what);
+
+/// The test of check_mesh without the message: false, and a corner of the first bad element in
+/// *where, when an element is inverted, degenerate or has a reflex corner.
+bool mesh_is_valid(const QuadMesh& mesh, Vec2* where = nullptr);
 
 }  // namespace hpmseis::mesher

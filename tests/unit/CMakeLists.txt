@@ -6,7 +6,7 @@ function(hpmseis_unit_test name)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   # ctest -j 2 runs two 2-thread tests at a time: threads must not spin while they wait.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS unit ENVIRONMENT OMP_WAIT_POLICY=passive)
+                       PROPERTIES LABELS unit ENVIRONMENT OMP_WAIT_POLICY=passive TIMEOUT 300)
 endfunction()
 
 hpmseis_unit_test(test_hpm_kernel test_hpm_kernel.cpp)
@@ -30,7 +30,7 @@ function(hpmseis_stage_test name source)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main hpmseis_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS unit ENVIRONMENT OMP_WAIT_POLICY=passive)
+                       PROPERTIES LABELS unit ENVIRONMENT OMP_WAIT_POLICY=passive TIMEOUT 300)
 endfunction()
 hpmseis_stage_test(test_fdm test_fdm.cpp hpmseis_fdm hpmseis_postproc)
 hpmseis_stage_test(test_fem test_fem.cpp hpmseis_fem hpmseis_postproc)

@@ -326,6 +326,41 @@ TEST(Mesher, ProfileWithTwoInterfacesIsThreeConformingLayers) {
   EXPECT_EQ(again.material, m.material);
 }
 
+TEST(Mesher, NearVerticalCliffFallsBackToAnUnstructuredMesh) {
+  // A 30 m cliff over 0.5 m: the transfinite patch's columns fan out from the many nodes on it
+  // and fold, at any element size. The layers are meshed unstructured instead, with the
+  // materials and the interface as in the structured mesh.
+  geometry::ProfileDomainSpec spec;
+  spec.file = write("cliff.csv", "0,0\n200,0\n200.5,30\n400,30\n");
+  spec.bottom = -200.0;
+  spec.spacing = 1.0;
+  const geometry::Domain d =
+      geometry::make_profile_domain(spec, {{write("cliff_layer.csv", "0,-60\n400,-80\n"), {}, "rock"}});
+  const std::vector<std::string> mats = {"soil", "rock"};
+  for (const double h : {4.0, 2.0}) {
+    const QuadMesh m = mesher::mesh_domain(d, options(h, mats));
+    print_quality(h == 4.0 ? "cliff, h = 4 m" : "cliff, h = 2 m", m);
+    EXPECT_EQ(m.description.rfind("unstructured recombined, 2 layer(s)", 0), 0u) << m.description;
+    EXPECT_NE(m.description.find("the structured mesh folded near (19"), std::string::npos)
+        << m.description;
+    EXPECT_TRUE(mesher::mesh_is_valid(m));
+    EXPECT_NEAR(mesher::mesh_quality(m).area, d.area(), 1e-9 * d.area());
+    check_conforming(m, d, 1e-9);
+    for (std::size_t e = 0; e < m.n_elements(); ++e)
+      ASSERT_EQ(m.material[e], d.material_at(centre(m, e)).empty() ? 0 : 1) << "element " << e;
+    // The cliff's corners are mesh nodes: the free surface is followed exactly.
+    for (const Vec2 corner : {Vec2{200.0, 0.0}, Vec2{200.5, 30.0}}) {
+      double best = INFINITY;
+      for (std::size_t n = 0; n < m.n_nodes(); ++n)
+        best = std::min(best, norm(at(m, static_cast<std::int32_t>(n)) - corner));
+      EXPECT_LT(best, 1e-9) << corner.x;
+    }
+    const QuadMesh again = mesher::mesh_domain(d, options(h, mats));
+    EXPECT_EQ(again.quads, m.quads);
+    EXPECT_EQ(again.x, m.x);
+  }
+}
+
 TEST(Mesher, GmshModelIsRecombinedIntoQuadsWithItsMaterials) {
   const std::vector<std::string> mats = {"rock", "sediment"};
   const geometry::Domain d = geometry::read_gmsh_domain(two_layers_geo(), mats, 1.0);
