@@ -537,11 +537,17 @@ void check_wavelet_timing(TableReader& r, const solver::Wavelet& w, double durat
           "times are absolute, subtract the first one (or give the delay as t0)",
           f.origin.c_str(), num(first).c_str(), 100.0 * first / duration));
   }
-  // The part before t = 0 is cut off: its largest value, sampled finely over its span.
+  // The part before t = 0 is cut off: its largest value (a file's samples there and its value
+  // at 0; an analytic wavelet sampled at 1/800 of a period over its span).
   if (first < 0.0 && peak > 0.0) {
-    double cut = 0.0;
-    const int n = 4000;
-    for (int k = 0; k <= n; ++k) cut = std::max(cut, std::fabs(w.value(first * (1.0 - double(k) / n))));
+    double cut = std::fabs(w.value(0.0));
+    if (w.samples) {
+      for (std::size_t k = 0; k < w.samples->t.size() && w.samples->t[k] + w.t0 < 0.0; ++k)
+        cut = std::max(cut, std::fabs(w.samples->s[k]));
+    } else {
+      const int n = 4000;
+      for (int k = 0; k < n; ++k) cut = std::max(cut, std::fabs(w.value(first * (1.0 - double(k) / n))));
+    }
     if (cut > 1e-3 * peak) {
       if (w.samples)
         r.warn(r.has("t0") ? "t0" : "wavelet_file", strprintf(
