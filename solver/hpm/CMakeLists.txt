@@ -3,6 +3,7 @@
 add_library(hpmseis_hpm
   neighbours.cpp
   hpm_model.cpp
+  stabiliser.cpp
   hpm_kernel.cpp
   stability.cpp
   point_coupling.cpp

@@ -326,6 +326,255 @@ void force_pass(const HpmModel& m, const double* ux, const double* uy, const Hpm
   }
 }
 
+// ---- The dispersion-free stabiliser (stabiliser.hpp): pair matrices P_ij, two passes ----
+//   pass 1, per i:  H_i;  R_ij = u_ij - H_i r0_ij;  T_i = sum_j w_ij P_ij R_ij (x) r0_ij
+//                   M_i = (V_i P_i - T_i) A_i^-1      (T_i: the stabiliser's dE/dH_i = -T_i)
+//   pass 2, per i:  f_i = sum_j w_ij [ (M_i + M_j) r0_ij + P_ij R_ij - P_ji R_ji ]
+// which is -dE/du for E = sum_i V_i W(H_i) + sum_i 1/2 sum_j w_ij R_ij^T P_ij R_ij. On the
+// lattice P_ij depends on the direction's shell and on i, and the terms P_ij H_i r0_ij of the
+// two opposite neighbours cancel, so pass 2 needs u, M and the stored H_j only.
+
+constexpr double kInvSqrt2 = 0.70710678118654752440;
+
+/// p = (kl n n^T + kt t t^T) r for the unit lattice direction n = (nx, ny), t = (-ny, nx).
+HPM_INLINE void apply_pair_matrix(double kl, double kt, double nx, double ny, double rx,
+                                  double ry, double& px, double& py) {
+  const double rn = rx * nx + ry * ny, rt = ry * nx - rx * ny;
+  px = kl * rn * nx - kt * rt * ny;
+  py = kl * rn * ny + kt * rt * nx;
+}
+
+template <bool Nonlinear>
+void stress_pass_df(const HpmModel& m, const double* ux, const double* uy, HpmScratch& s,
+                    const PassWork& work) {
+  const double* vlam = m.vol_lambda.data();
+  const double* vmu = m.vol_mu.data();
+  const double* al = m.st_axis_l.data();
+  const double* at = m.st_axis_t.data();
+  const double* dl = m.st_diag_l.data();
+  const double* dt = m.st_diag_t.data();
+  StressScalar* mxx = s.mxx.data();
+  StressScalar* mxy = s.mxy.data();
+  StressScalar* myx = s.myx.data();
+  StressScalar* myy = s.myy.data();
+  double* hxx = s.hxx.data();
+  double* hxy = s.hxy.data();
+  double* hyx = s.hyx.data();
+  double* hyy = s.hyy.data();
+  const LatticeStencil& st = m.stencil;
+  const SymmetricStencil sym(st);
+  const double h = m.spacing();
+  const std::ptrdiff_t n_runs = work.n_runs, n_irr = work.n_irr;
+#pragma omp parallel
+  {
+    flush_subnormals_to_zero();
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t r = 0; r < n_runs; ++r) {
+      const RegularRun run = work.runs[r];
+      const RunOffsets o(run);
+      const double ainv = st.ainv_xx;  // A = alpha I on the lattice
+      const double w1 = st.w[4], w2 = st.w[7];
+#pragma omp simd
+      for (std::ptrdiff_t i = run.begin; i < run.end; ++i) {
+        Grad g;
+        stencil_gradient(ux, i, o, sym, g.xx, g.xy);
+        stencil_gradient(uy, i, o, sym, g.yx, g.yy);
+        const double uxi = ux[i], uyi = uy[i];
+        double txx = 0.0, txy = 0.0, tyx = 0.0, tyy = 0.0;
+        auto pair = [&](std::ptrdiff_t k, double dx, double dy, double w, double kl, double kt,
+                        double nx, double ny) {
+          const double rx = (ux[i + k] - uxi) - h * (g.xx * dx + g.xy * dy);
+          const double ry = (uy[i + k] - uyi) - h * (g.yx * dx + g.yy * dy);
+          double px, py;
+          apply_pair_matrix(kl, kt, nx, ny, rx, ry, px, py);
+          const double wh = w * h;
+          txx += wh * px * dx;
+          txy += wh * px * dy;
+          tyx += wh * py * dx;
+          tyy += wh * py * dy;
+        };
+        const double kla = al[i], kta = at[i], kld = dl[i], ktd = dt[i];
+        pair(o.e, 1, 0, w1, kla, kta, 1, 0);
+        pair(o.w, -1, 0, w1, kla, kta, 1, 0);
+        pair(o.n, 0, 1, w1, kla, kta, 0, 1);
+        pair(o.s, 0, -1, w1, kla, kta, 0, 1);
+        pair(o.ne, 1, 1, w2, kld, ktd, kInvSqrt2, kInvSqrt2);
+        pair(o.sw, -1, -1, w2, kld, ktd, kInvSqrt2, kInvSqrt2);
+        pair(o.nw, -1, 1, w2, kld, ktd, -kInvSqrt2, kInvSqrt2);
+        pair(o.se, 1, -1, w2, kld, ktd, -kInvSqrt2, kInvSqrt2);
+        double a0, a1, a2, a3;
+        stress_matrix<Nonlinear, false>(g, vlam[i], vmu[i], 0.0, ainv, 0.0, ainv, a0, a1, a2,
+                                        a3);
+        mxx[i] = static_cast<StressScalar>(a0 - ainv * txx);
+        mxy[i] = static_cast<StressScalar>(a1 - ainv * txy);
+        myx[i] = static_cast<StressScalar>(a2 - ainv * tyx);
+        myy[i] = static_cast<StressScalar>(a3 - ainv * tyy);
+        hxx[i] = g.xx;
+        hxy[i] = g.xy;
+        hyx[i] = g.yx;
+        hyy[i] = g.yy;
+      }
+    }
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t p = 0; p < n_irr; ++p) {
+      const std::size_t pp = work.irregular(p);
+      const std::ptrdiff_t i = m.irregular[pp];
+      const PairNeighbours nb{m, m.pair_begin[pp], m.pair_begin[pp + 1]};
+      const Grad g = gradient_at(i, nb, ux, uy);
+      const double uxi = ux[i], uyi = uy[i];
+      double txx = 0.0, txy = 0.0, tyx = 0.0, tyy = 0.0;
+      for (std::int64_t q = nb.begin; q < nb.end; ++q) {
+        const auto qq = static_cast<std::size_t>(q);
+        const auto j = static_cast<std::ptrdiff_t>(m.pair_j[qq]);
+        const double w = m.pair_w[qq];
+        const double r0x = m.pair_wrx[qq] / w, r0y = m.pair_wry[qq] / w;
+        const double rx = (ux[j] - uxi) - (g.xx * r0x + g.xy * r0y);
+        const double ry = (uy[j] - uyi) - (g.yx * r0x + g.yy * r0y);
+        const double px = m.pair_pxx[qq] * rx + m.pair_pxy[qq] * ry;
+        const double py = m.pair_pxy[qq] * rx + m.pair_pyy[qq] * ry;
+        txx += m.pair_wrx[qq] * px;
+        txy += m.pair_wry[qq] * px;
+        tyx += m.pair_wrx[qq] * py;
+        tyy += m.pair_wry[qq] * py;
+      }
+      const double axx = m.irr_ainv_xx[pp], axy = m.irr_ainv_xy[pp], ayy = m.irr_ainv_yy[pp];
+      double a0, a1, a2, a3;
+      stress_matrix<Nonlinear, false>(g, vlam[i], vmu[i], 0.0, axx, axy, ayy, a0, a1, a2, a3);
+      mxx[i] = static_cast<StressScalar>(a0 - (txx * axx + txy * axy));
+      mxy[i] = static_cast<StressScalar>(a1 - (txx * axy + txy * ayy));
+      myx[i] = static_cast<StressScalar>(a2 - (tyx * axx + tyy * axy));
+      myy[i] = static_cast<StressScalar>(a3 - (tyx * axy + tyy * ayy));
+      hxx[i] = g.xx;
+      hxy[i] = g.xy;
+      hyx[i] = g.yx;
+      hyy[i] = g.yy;
+    }
+  }
+}
+
+/// Pass 2 at an interior particle with the dispersion-free stabiliser.
+HPM_INLINE void stencil_force_df(std::ptrdiff_t i, const RunOffsets& o, const SymmetricStencil& st,
+                                 double w1, double w2, double h, const HpmModel& m,
+                                 const double* ux, const double* uy, const HpmScratch& s,
+                                 double& fx, double& fy) {
+  double ax, ay, bx, by;
+  stencil_flux(s.mxx.data(), i, o, st, ax, ay);
+  stencil_flux(s.mxy.data(), i, o, st, bx, by);
+  double gx = ax + by;
+  stencil_flux(s.myx.data(), i, o, st, ax, ay);
+  stencil_flux(s.myy.data(), i, o, st, bx, by);
+  double gy = ax + by;
+  const double* al = m.st_axis_l.data();
+  const double* at = m.st_axis_t.data();
+  const double* dl = m.st_diag_l.data();
+  const double* dt = m.st_diag_t.data();
+  const double* hxx = s.hxx.data();
+  const double* hxy = s.hxy.data();
+  const double* hyx = s.hyx.data();
+  const double* hyy = s.hyy.data();
+  const double uxi = ux[i], uyi = uy[i];
+  // w [P_ij u_ij + P_ji (u_ij - H_j r0_ij)] over the 8 neighbours (P_ij H_i r0_ij cancels).
+  auto pair = [&](std::ptrdiff_t k, double dx, double dy, double w, double kli, double kti,
+                  double klj, double ktj, double nx, double ny) {
+    const std::ptrdiff_t j = i + k;
+    const double dux = ux[j] - uxi, duy = uy[j] - uyi;
+    const double rx = dux - h * (hxx[j] * dx + hxy[j] * dy);
+    const double ry = duy - h * (hyx[j] * dx + hyy[j] * dy);
+    double p1x, p1y, p2x, p2y;
+    apply_pair_matrix(kli, kti, nx, ny, dux, duy, p1x, p1y);
+    apply_pair_matrix(klj, ktj, nx, ny, rx, ry, p2x, p2y);
+    gx += w * (p1x + p2x);
+    gy += w * (p1y + p2y);
+  };
+  const double kla = al[i], kta = at[i], kld = dl[i], ktd = dt[i];
+  pair(o.e, 1, 0, w1, kla, kta, al[i + o.e], at[i + o.e], 1, 0);
+  pair(o.w, -1, 0, w1, kla, kta, al[i + o.w], at[i + o.w], 1, 0);
+  pair(o.n, 0, 1, w1, kla, kta, al[i + o.n], at[i + o.n], 0, 1);
+  pair(o.s, 0, -1, w1, kla, kta, al[i + o.s], at[i + o.s], 0, 1);
+  pair(o.ne, 1, 1, w2, kld, ktd, dl[i + o.ne], dt[i + o.ne], kInvSqrt2, kInvSqrt2);
+  pair(o.sw, -1, -1, w2, kld, ktd, dl[i + o.sw], dt[i + o.sw], kInvSqrt2, kInvSqrt2);
+  pair(o.nw, -1, 1, w2, kld, ktd, dl[i + o.nw], dt[i + o.nw], -kInvSqrt2, kInvSqrt2);
+  pair(o.se, 1, -1, w2, kld, ktd, dl[i + o.se], dt[i + o.se], -kInvSqrt2, kInvSqrt2);
+  fx = gx;
+  fy = gy;
+}
+
+/// Pass 2 at a particle with explicit pairs and the dispersion-free stabiliser.
+HPM_INLINE void pair_force_df(std::ptrdiff_t i, std::size_t pp, const HpmModel& m,
+                              const double* ux, const double* uy, const HpmScratch& s,
+                              double& fx, double& fy) {
+  const StressScalar* mxx = s.mxx.data();
+  const StressScalar* mxy = s.mxy.data();
+  const StressScalar* myx = s.myx.data();
+  const StressScalar* myy = s.myy.data();
+  const double mxxi = mxx[i], mxyi = mxy[i], myxi = myx[i], myyi = myy[i];
+  const double hxxi = s.hxx[static_cast<std::size_t>(i)], hxyi = s.hxy[static_cast<std::size_t>(i)];
+  const double hyxi = s.hyx[static_cast<std::size_t>(i)], hyyi = s.hyy[static_cast<std::size_t>(i)];
+  const double uxi = ux[i], uyi = uy[i];
+  double gx = 0.0, gy = 0.0;
+  for (auto q = static_cast<std::size_t>(m.pair_begin[pp]);
+       q < static_cast<std::size_t>(m.pair_begin[pp + 1]); ++q) {
+    const auto j = static_cast<std::ptrdiff_t>(m.pair_j[q]);
+    const auto js = static_cast<std::size_t>(j);
+    const double wrx = m.pair_wrx[q], wry = m.pair_wry[q], w = m.pair_w[q];
+    gx += (mxxi + mxx[j]) * wrx + (mxyi + mxy[j]) * wry;
+    gy += (myxi + myx[j]) * wrx + (myyi + myy[j]) * wry;
+    const double r0x = wrx / w, r0y = wry / w;
+    const double dux = ux[j] - uxi, duy = uy[j] - uyi;
+    // R_ij = u_ij - H_i r0 (own) and -R_ji = u_ij - H_j r0 (the neighbour's, seen from i)
+    const double rix = dux - (hxxi * r0x + hxyi * r0y), riy = duy - (hyxi * r0x + hyyi * r0y);
+    const double rjx = dux - (s.hxx[js] * r0x + s.hxy[js] * r0y);
+    const double rjy = duy - (s.hyx[js] * r0x + s.hyy[js] * r0y);
+    gx += w * (m.pair_pxx[q] * rix + m.pair_pxy[q] * riy + m.pair_qxx[q] * rjx + m.pair_qxy[q] * rjy);
+    gy += w * (m.pair_pxy[q] * rix + m.pair_pyy[q] * riy + m.pair_qxy[q] * rjx + m.pair_qyy[q] * rjy);
+  }
+  fx = gx;
+  fy = gy;
+}
+
+void force_pass_df(const HpmModel& m, const double* ux, const double* uy, const HpmScratch& s,
+                   double* ax, double* ay, double* vx, double* vy, double half_dt,
+                   const PassWork& work) {
+  const double* im = m.inv_mass.data();
+  const SymmetricStencil sym(m.stencil);
+  const double w1 = m.stencil.w[4], w2 = m.stencil.w[7], h = m.spacing();
+  const bool kick = half_dt != 0.0;
+  const std::ptrdiff_t n_runs = work.n_runs, n_irr = work.n_irr;
+#pragma omp parallel
+  {
+    flush_subnormals_to_zero();
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t r = 0; r < n_runs; ++r) {
+      const RegularRun run = work.runs[r];
+      const RunOffsets o(run);
+#pragma omp simd
+      for (std::ptrdiff_t i = run.begin; i < run.end; ++i) {
+        double fx, fy;
+        stencil_force_df(i, o, sym, w1, w2, h, m, ux, uy, s, fx, fy);
+        ax[i] = fx * im[i];
+        ay[i] = fy * im[i];
+        if (kick) {
+          vx[i] += half_dt * ax[i];
+          vy[i] += half_dt * ay[i];
+        }
+      }
+    }
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t p = 0; p < n_irr; ++p) {
+      const std::size_t pp = work.irregular(p);
+      const std::ptrdiff_t i = m.irregular[pp];
+      double fx, fy;
+      pair_force_df(i, pp, m, ux, uy, s, fx, fy);
+      ax[i] = fx * im[i];
+      ay[i] = fy * im[i];
+      if (kick) {
+        vx[i] += half_dt * ax[i];
+        vy[i] += half_dt * ay[i];
+      }
+    }
+  }
+}
+
 template <bool Nonlinear>
 void stress_pass_dispatch(const HpmModel& m, const double* ux, const double* uy, HpmScratch& s,
                           const PassWork& work) {
@@ -421,13 +670,99 @@ void energy_pass(const HpmModel& m, const double* ux, const double* uy, double* 
   }
 }
 
+/// Stabiliser energy density (x 2) of the dispersion-free stabiliser: sum_j w R^T P R.
+template <bool Nonlinear>
+void stabiliser_energy_pass_df(const HpmModel& m, const double* ux, const double* uy,
+                               double* e_st) {
+  const SymmetricStencil sym(m.stencil);
+  const double h = m.spacing(), w1 = m.stencil.w[4], w2 = m.stencil.w[7];
+  const auto n_runs = static_cast<std::ptrdiff_t>(m.runs.size());
+  const auto n_irr = static_cast<std::ptrdiff_t>(m.irregular.size());
+  const double* al = m.st_axis_l.data();
+  const double* at = m.st_axis_t.data();
+  const double* dl = m.st_diag_l.data();
+  const double* dt = m.st_diag_t.data();
+#pragma omp parallel
+  {
+    flush_subnormals_to_zero();
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t r = 0; r < n_runs; ++r) {
+      const RegularRun run = m.runs[static_cast<std::size_t>(r)];
+      const RunOffsets o(run);
+#pragma omp simd
+      for (std::ptrdiff_t i = run.begin; i < run.end; ++i) {
+        Grad g;
+        stencil_gradient(ux, i, o, sym, g.xx, g.xy);
+        stencil_gradient(uy, i, o, sym, g.yx, g.yy);
+        const double uxi = ux[i], uyi = uy[i];
+        double e = 0.0;
+        auto pair = [&](std::ptrdiff_t k, double dx, double dy, double w, double kl, double kt,
+                        double nx, double ny) {
+          const double rx = (ux[i + k] - uxi) - h * (g.xx * dx + g.xy * dy);
+          const double ry = (uy[i + k] - uyi) - h * (g.yx * dx + g.yy * dy);
+          double px, py;
+          apply_pair_matrix(kl, kt, nx, ny, rx, ry, px, py);
+          e += w * (rx * px + ry * py);
+        };
+        const double kla = al[i], kta = at[i], kld = dl[i], ktd = dt[i];
+        pair(o.e, 1, 0, w1, kla, kta, 1, 0);
+        pair(o.w, -1, 0, w1, kla, kta, 1, 0);
+        pair(o.n, 0, 1, w1, kla, kta, 0, 1);
+        pair(o.s, 0, -1, w1, kla, kta, 0, 1);
+        pair(o.ne, 1, 1, w2, kld, ktd, kInvSqrt2, kInvSqrt2);
+        pair(o.sw, -1, -1, w2, kld, ktd, kInvSqrt2, kInvSqrt2);
+        pair(o.nw, -1, 1, w2, kld, ktd, -kInvSqrt2, kInvSqrt2);
+        pair(o.se, 1, -1, w2, kld, ktd, -kInvSqrt2, kInvSqrt2);
+        e_st[i] = e;
+      }
+    }
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t p = 0; p < n_irr; ++p) {
+      const auto pp = static_cast<std::size_t>(p);
+      const std::ptrdiff_t i = m.irregular[pp];
+      const PairNeighbours nb{m, m.pair_begin[pp], m.pair_begin[pp + 1]};
+      const Grad g = gradient_at(i, nb, ux, uy);
+      double e = 0.0;
+      for (std::int64_t q = nb.begin; q < nb.end; ++q) {
+        const auto qq = static_cast<std::size_t>(q);
+        const auto j = static_cast<std::ptrdiff_t>(m.pair_j[qq]);
+        const double w = m.pair_w[qq];
+        const double r0x = m.pair_wrx[qq] / w, r0y = m.pair_wry[qq] / w;
+        const double rx = (ux[j] - ux[i]) - (g.xx * r0x + g.xy * r0y);
+        const double ry = (uy[j] - uy[i]) - (g.yx * r0x + g.yy * r0y);
+        e += w * (rx * (m.pair_pxx[qq] * rx + m.pair_pxy[qq] * ry) +
+                  ry * (m.pair_pxy[qq] * rx + m.pair_pyy[qq] * ry));
+      }
+      e_st[i] = e;
+    }
+  }
+}
+
 }  // namespace
+
+void HpmScratch::prepare(const HpmModel& m) {
+  if (mxx.size() != m.size()) resize(m.size());
+  if (m.dispersion_free() && hxx.size() != m.size()) {
+    hxx.resize(m.size());
+    hxy.resize(m.size());
+    hyx.resize(m.size());
+    hyy.resize(m.size());
+  }
+}
 
 void internal_acceleration(const HpmModel& m, const double* ux, const double* uy, double* ax,
                            double* ay, double* vx, double* vy, double half_dt, HpmScratch& s,
                            Strain strain, const ActiveWork* active) {
-  if (s.mxx.size() != m.size()) s.resize(m.size());
+  s.prepare(m);
   const PassWork work(m, active);
+  if (m.dispersion_free()) {
+    if (use_nonlinear(m, strain))
+      stress_pass_df<true>(m, ux, uy, s, work);
+    else
+      stress_pass_df<false>(m, ux, uy, s, work);
+    force_pass_df(m, ux, uy, s, ax, ay, vx, vy, half_dt, work);
+    return;
+  }
   if (use_nonlinear(m, strain))
     stress_pass_dispatch<true>(m, ux, uy, s, work);
   else
@@ -474,24 +809,36 @@ void displacement_gradient(const HpmModel& m, const std::vector<double>& ux,
 StrainEnergy strain_energy(const HpmModel& m, const double* ux, const double* uy,
                            HpmScratch& s, Strain strain, const double* nonaffine_weight,
                            std::vector<double>* residual) {
-  if (s.mxx.size() != m.size()) s.resize(m.size());
+  s.prepare(m);
 #ifdef HPMSEIS_MIXED_PRECISION
   s.e_el.resize(m.size());
   s.e_art.resize(m.size());
+  s.e_st.resize(m.size());
   double* e_el = s.e_el.data();
   double* e_art = s.e_art.data();
+  double* e_st = s.e_st.data();
 #else
   double* e_el = s.mxx.data();  // the M arrays are free between steps
   double* e_art = s.mxy.data();
+  double* e_st = s.myx.data();
 #endif
   if (use_nonlinear(m, strain))
     energy_pass<true>(m, ux, uy, e_el, e_art);
   else
     energy_pass<false>(m, ux, uy, e_el, e_art);
   StrainEnergy e;
-  const double* c = m.art_coeff.data();
   e.elastic = deterministic_sum(m.size(), [&](std::size_t i) { return e_el[i]; });
-  e.artificial = deterministic_sum(m.size(), [&](std::size_t i) { return 0.5 * c[i] * e_art[i]; });
+  if (m.dispersion_free()) {
+    if (use_nonlinear(m, strain))
+      stabiliser_energy_pass_df<true>(m, ux, uy, e_st);
+    else
+      stabiliser_energy_pass_df<false>(m, ux, uy, e_st);
+    e.artificial = deterministic_sum(m.size(), [&](std::size_t i) { return 0.5 * e_st[i]; });
+  } else {
+    const double* c = m.art_coeff.data();
+    e.artificial =
+        deterministic_sum(m.size(), [&](std::size_t i) { return 0.5 * c[i] * e_art[i]; });
+  }
   if (nonaffine_weight)
     e.nonaffine =
         deterministic_sum(m.size(), [&](std::size_t i) { return nonaffine_weight[i] * e_art[i]; });

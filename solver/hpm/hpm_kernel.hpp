@@ -26,10 +26,15 @@ using StressScalar = double;
 /// Per-particle matrices M_i of pass 1 (in double builds reused as energy-density scratch).
 struct HpmScratch {
   std::vector<StressScalar> mxx, mxy, myx, myy;
-  std::vector<double> e_el, e_art;  ///< energy densities (mixed-precision builds only)
+  /// H_i of pass 1, kept for pass 2 by the dispersion-free stabiliser (else empty).
+  std::vector<double> hxx, hxy, hyx, hyy;
+  std::vector<double> e_el, e_art, e_st;  ///< energy densities (mixed-precision builds only)
   void resize(std::size_t n);
+  /// Sizes the arrays the model's kernel needs (no-op when they have the size already).
+  void prepare(const HpmModel& m);
   std::size_t memory_bytes() const {
-    return 4 * sizeof(StressScalar) * mxx.size() + 2 * sizeof(double) * e_el.size();
+    return 4 * sizeof(StressScalar) * mxx.size() + 4 * sizeof(double) * hxx.size() +
+           3 * sizeof(double) * e_el.size();
   }
 };
 
@@ -81,7 +86,9 @@ void displacement_gradient(const HpmModel& model, const std::vector<double>& ux,
 
 struct StrainEnergy {
   double elastic = 0.0;     ///< sum_i V_i W(F_i) (J per m thickness)
-  double artificial = 0.0;  ///< sum_i (C_i/2) q_i, q_i = sum_j w_ij |u_ij - H_i r0_ij|^2
+  /// The stabiliser's energy: kondo sum_i (C_i/2) q_i, q_i = sum_j w_ij |u_ij - H_i r0_ij|^2;
+  /// dispersion_free sum_i 1/2 sum_j w_ij R_ij^T P_ij R_ij.
+  double artificial = 0.0;
   double nonaffine = 0.0;   ///< sum_i g_i q_i for the weights g given to strain_energy (else 0)
 };
 /// Potential energies of displacement u (deterministic sums). With `nonaffine_weight` (one

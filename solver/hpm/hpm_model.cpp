@@ -37,6 +37,10 @@ void validate(const HpmParameters& p) {
     throw InputError("[hpm] artificial_force_factor must be > 0 (default 2, the dimension)");
   if (!(p.max_condition_number > 1.0))
     throw InputError("[hpm] max_condition_number must be > 1");
+  if (p.stabiliser == Stabiliser::dispersion_free && !p.artificial_force_per_material.empty())
+    throw InputError("[[material]] artificial_force (E_hat of Kondo's artificial force) does not "
+                     "apply with hpm.stabiliser = \"dispersion_free\"; remove it or use "
+                     "hpm.stabiliser = \"kondo\"");
 }
 
 }  // namespace
@@ -117,7 +121,9 @@ HpmModel::HpmModel(const particles::ParticleSet& ps, const std::vector<Material>
                              : params.artificial_force_per_material.at(m);
     const double e_hat = ratio * mat.young();
     artificial_force_enabled_ = artificial_force_enabled_ || e_hat > 0.0;
-    art_coeff[i] = params.artificial_force_factor * v * e_hat / (a_mat[i].xx + a_mat[i].yy);
+    art_coeff[i] = params.stabiliser == Stabiliser::kondo
+                       ? params.artificial_force_factor * v * e_hat / (a_mat[i].xx + a_mat[i].yy)
+                       : 0.0;
     max_condition_number = std::max(max_condition_number, cond[i]);
     if (!std::isfinite(inv_mass[i]) || !std::isfinite(vol_lambda[i]) ||
         !std::isfinite(vol_mu[i]) || !std::isfinite(art_coeff[i]) || !(inv_mass[i] > 0.0))
@@ -126,6 +132,31 @@ HpmModel::HpmModel(const particles::ParticleSet& ps, const std::vector<Material>
           "finite (material '%s', volume %s m^2); the material constants or hpm parameters are "
           "out of range",
           i, num(ps.x[i]).c_str(), num(ps.y[i]).c_str(), mat.name.c_str(), num(v).c_str()));
+  }
+
+  // The dispersion-free stabiliser's per-particle coefficients s_i k(lambda_i / mu_i).
+  if (params.stabiliser == Stabiliser::dispersion_free) {
+    artificial_force_enabled_ = true;
+    PairStiffness k0, k1;
+    dispersion_free_coefficients(params.weight, params.influence_radius, k0, k1);
+    double tr_lattice = 0.0;  // tr(A) of the full 8-neighbour stencil
+    for (int k = 0; k < LatticeStencil::kSize; ++k) {
+      const double rx = LatticeStencil::dx[k] * h, ry = LatticeStencil::dy[k] * h;
+      tr_lattice += weight(params.weight, std::hypot(rx, ry), re) * (rx * rx + ry * ry);
+    }
+    st_axis_l.resize(n);
+    st_axis_t.resize(n);
+    st_diag_l.resize(n);
+    st_diag_t.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double mu_v = vol_mu[i], lam_v = vol_lambda[i];
+      const double ratio = mu_v > 0.0 ? lam_v / mu_v : 0.0;  // lambda / mu
+      const double s_i = mu_v / (h * h) * tr_lattice / (a_mat[i].xx + a_mat[i].yy);
+      st_axis_l[i] = s_i * (k0.axis_l + ratio * k1.axis_l);
+      st_axis_t[i] = s_i * (k0.axis_t + ratio * k1.axis_t);
+      st_diag_l[i] = s_i * (k0.diag_l + ratio * k1.diag_l);
+      st_diag_t[i] = s_i * (k0.diag_t + ratio * k1.diag_t);
+    }
   }
 
   // The interior lattice stencil.
@@ -244,6 +275,27 @@ HpmModel::HpmModel(const particles::ParticleSet& ps, const std::vector<Material>
     }
   }
 
+  if (dispersion_free()) {
+    pair_pxx.resize(n_pairs);
+    pair_pxy.resize(n_pairs);
+    pair_pyy.resize(n_pairs);
+    pair_qxx.resize(n_pairs);
+    pair_qxy.resize(n_pairs);
+    pair_qyy.resize(n_pairs);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t pp = 0; pp < static_cast<std::ptrdiff_t>(ni_irr); ++pp) {
+      const auto p = static_cast<std::size_t>(pp);
+      const auto i = static_cast<std::size_t>(irregular[p]);
+      for (auto q = static_cast<std::size_t>(pair_begin[p]);
+           q < static_cast<std::size_t>(pair_begin[p + 1]); ++q) {
+        const auto j = static_cast<std::size_t>(pair_j[q]);
+        const double rx = ps.x[j] - ps.x[i], ry = ps.y[j] - ps.y[i];
+        stabiliser_matrix(*this, i, rx, ry, pair_pxx[q], pair_pxy[q], pair_pyy[q]);
+        stabiliser_matrix(*this, j, -rx, -ry, pair_qxx[q], pair_qxy[q], pair_qyy[q]);
+      }
+    }
+  }
+
   min_neighbours = n ? nl.count(0) : 0;
   max_neighbours = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -253,10 +305,27 @@ HpmModel::HpmModel(const particles::ParticleSet& ps, const std::vector<Material>
   mean_neighbours = n ? static_cast<double>(nl.index.size()) / static_cast<double>(n) : 0.0;
 }
 
+void stabiliser_matrix(const HpmModel& m, std::size_t i, double rx, double ry, double& pxx,
+                       double& pxy, double& pyy) {
+  const double h = m.spacing();
+  const double r2 = (rx * rx + ry * ry) / (h * h);
+  const double t = std::clamp(r2 - 1.0, 0.0, 1.0);  // 0 on the axis shell, 1 on the diagonal
+  const double kl = (1.0 - t) * m.st_axis_l[i] + t * m.st_diag_l[i];
+  const double kt = (1.0 - t) * m.st_axis_t[i] + t * m.st_diag_t[i];
+  const double len = std::sqrt(rx * rx + ry * ry);
+  const double nx = rx / len, ny = ry / len;
+  // kl n n^T + kt t t^T with t = (-ny, nx)
+  pxx = kl * nx * nx + kt * ny * ny;
+  pxy = (kl - kt) * nx * ny;
+  pyy = kl * ny * ny + kt * nx * nx;
+}
+
 std::size_t HpmModel::memory_bytes() const {
   const std::size_t d = sizeof(double);
   return d * (ref_x.size() + ref_y.size() + inv_mass.size() + vol_lambda.size() +
-              vol_mu.size() + art_coeff.size()) +
+              vol_mu.size() + art_coeff.size() + st_axis_l.size() + st_axis_t.size() +
+              st_diag_l.size() + st_diag_t.size() + pair_pxx.size() + pair_pxy.size() +
+              pair_pyy.size() + pair_qxx.size() + pair_qxy.size() + pair_qyy.size()) +
          sizeof(RegularRun) * runs.size() + sizeof(std::int32_t) * irregular.size() +
          d * 3 * irr_ainv_xx.size() + sizeof(std::int64_t) * pair_begin.size() +
          (sizeof(std::int32_t) + 5 * d) * pair_j.size();

@@ -17,6 +17,7 @@
 #include "core/weights.hpp"
 #include "particlizer/particle_set.hpp"
 #include "solver/common/material.hpp"
+#include "solver/hpm/stabiliser.hpp"
 
 namespace hpmseis::solver {
 
@@ -27,7 +28,10 @@ using hpmseis::weight_name;
 struct HpmParameters {
   double influence_radius = 1.9;          ///< r_e in units of the spacing h
   WeightFunction weight = WeightFunction::mps;
-  double artificial_force_ratio = 0.5;    ///< E_hat / E (0 switches the artificial force off)
+  /// The stabiliser (stabiliser.hpp): Kondo's artificial force (E_hat below) or the
+  /// dispersion-free pair matrices.
+  Stabiliser stabiliser = Stabiliser::kondo;
+  double artificial_force_ratio = 0.5;    ///< kondo: E_hat / E (0 switches the artificial force off)
   /// Per material (index as in the materials list): E_hat / E of that material; empty: the
   /// ratio above for all.
   std::vector<double> artificial_force_per_material;
@@ -77,7 +81,11 @@ class HpmModel {
   std::vector<double> ref_x, ref_y;            ///< X_i (m)
   std::vector<double> inv_mass;                ///< 1 / (rho_i V_i) (1/kg per m thickness)
   std::vector<double> vol_lambda, vol_mu;      ///< V_i lambda_i, V_i mu_i (Pa m^2)
-  std::vector<double> art_coeff;               ///< C_i (N/m per m thickness, i.e. Pa)
+  std::vector<double> art_coeff;               ///< kondo: C_i (N/m per m thickness, i.e. Pa)
+  /// dispersion_free: s_i (kL, kT) of the axis and the diagonal neighbours (Pa), with
+  /// s_i = mu_i V_i / h^2 tr(A_lattice) / tr(A_i) and k from the particle's lambda/mu.
+  std::vector<double> st_axis_l, st_axis_t, st_diag_l, st_diag_t;
+  bool dispersion_free() const { return params_.stabiliser == Stabiliser::dispersion_free; }
 
   // Row runs of interior particles sharing `stencil`, sorted by begin.
   LatticeStencil stencil;
@@ -89,6 +97,9 @@ class HpmModel {
   std::vector<std::int64_t> pair_begin;                       ///< size irregular.size() + 1
   std::vector<std::int32_t> pair_j;
   std::vector<double> pair_wax, pair_way, pair_wrx, pair_wry, pair_w;
+  /// dispersion_free: per pair the stabiliser matrices P_ij of the owner (xx, xy, yy) and
+  /// P_ji of the neighbour (the pair seen from j), both symmetric 2x2 (Pa).
+  std::vector<double> pair_pxx, pair_pxy, pair_pyy, pair_qxx, pair_qxy, pair_qyy;
 
   /// Calls f(j, wax, way, wrx, wry, w) for each neighbour j of particle i (any particle).
   template <typename F>
@@ -107,6 +118,12 @@ class HpmModel {
   bool artificial_force_enabled_ = false;
   double spacing_ = 0.0;
 };
+
+/// The dispersion-free stabiliser matrix P of particle i for its neighbour at r (m): s_i (kL n n^T
+/// + kT t t^T) with (kL, kT) of the axis shell at |r| <= h, of the diagonal shell at |r| >=
+/// sqrt 2 h, linear in |r|^2 between (exact lattice offsets get exactly their shell's values).
+void stabiliser_matrix(const HpmModel& m, std::size_t i, double rx, double ry, double& pxx,
+                       double& pxy, double& pyy);
 
 template <typename F>
 void HpmModel::for_each_neighbour(std::size_t i, F&& f) const {

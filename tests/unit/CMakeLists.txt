@@ -10,6 +10,7 @@ function(hpmseis_unit_test name)
 endfunction()
 
 hpmseis_unit_test(test_hpm_kernel test_hpm_kernel.cpp)
+hpmseis_unit_test(test_stabiliser test_stabiliser.cpp)
 hpmseis_unit_test(test_simulation test_simulation.cpp)
 hpmseis_unit_test(test_checkpoint test_checkpoint.cpp)
 hpmseis_unit_test(test_scene test_scene.cpp)
