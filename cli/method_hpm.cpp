@@ -259,7 +259,14 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
         mt.grid ? "" : strprintf(", E %.4g Pa", mt.young()).c_str(),
         m < disc.fill.per_material.size() ? disc.fill.per_material[m] : std::size_t{0}));
   }
-  if (scene.hpm.artificial_force_per_material.empty()) {
+  if (scene.hpm.stabiliser == solver::Stabiliser::dispersion_free) {
+    const auto k = solver::dispersion_free_coefficients(scene.hpm.weight,
+                                                        scene.hpm.influence_radius, 1.0);
+    s.banner.push_back(strprintf(
+        "  stabiliser   dispersion_free: pair stiffnesses mu V / h^2 x (L, T) = axis (%.4g, "
+        "%.4g), diagonal (%.4g, %.4g) at lambda = mu, cancelling the O(h^2) dispersion",
+        k.axis_l, k.axis_t, k.diag_l, k.diag_t));
+  } else if (scene.hpm.artificial_force_per_material.empty()) {
     s.banner.push_back(
         scene.hpm.artificial_force_ratio > 0
             ? strprintf("  artificial   E_hat = %s E (Kondo et al. 2010; C_i = %s V_i E_hat / tr A_i)",
@@ -323,6 +330,7 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   s.summary["hpm"]["influence_radius"] = scene.hpm.influence_radius;
   s.summary["hpm"]["weight"] = solver::weight_name(scene.hpm.weight);
   s.summary["hpm"]["artificial_force"] = scene.hpm.artificial_force_ratio;
+  s.summary["hpm"]["stabiliser"] = solver::stabiliser_name(scene.hpm.stabiliser);
   s.summary["hpm"]["nonlinear"] = scene.hpm.nonlinear;
   s.summary["hpm"]["active_region"] = scene.hpm.active_region;
   describe_limiting_mode(*sim, *model, s);

@@ -846,6 +846,21 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       scene.hpm.active_region_margin = *margin;
     }
     scene.hpm.weight = parse_weight(r);
+    {
+      const std::string st = r.string_or_default("stabiliser");
+      if (st == "kondo")
+        scene.hpm.stabiliser = solver::Stabiliser::kondo;
+      else if (st == "dispersion_free")
+        scene.hpm.stabiliser = solver::Stabiliser::dispersion_free;
+      else
+        r.fail("stabiliser", "unknown stabiliser '" + st + "'; use \"kondo\" (the paper's "
+                             "artificial force, E_hat = hpm.artificial_force) or "
+                             "\"dispersion_free\" (docs/method.md)");
+      if (scene.hpm.stabiliser == solver::Stabiliser::dispersion_free && given &&
+          given->contains("artificial_force"))
+        r.fail("artificial_force", "applies to hpm.stabiliser = \"kondo\" only; remove it "
+                                   "(the dispersion-free stabiliser has no E_hat)");
+    }
     if (const auto absorber = r.string("absorber")) {
       if (*absorber != "sponge" && *absorber != "cpml")
         r.fail("absorber", "'" + *absorber + "': use \"sponge\" (default) or \"cpml\" "

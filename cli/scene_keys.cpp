@@ -106,7 +106,9 @@ const std::vector<SceneKey>& scene_keys() {
       {"particles", "surface", "string", "", false, "\"staircase\"",
        "\"staircase\", \"fitted\" or \"conforming\" free surface"},
 
-      {"hpm", "artificial_force", "number", "", false, "0.5", "E_hat / E, in [0, 10]; 0 = off"},
+      {"hpm", "stabiliser", "string", "", false, "\"kondo\"",
+       "\"kondo\" (the paper's artificial force) or \"dispersion_free\""},
+      {"hpm", "artificial_force", "number", "", false, "0.5", "kondo: E_hat / E, in [0, 10]; 0 = off"},
       {"hpm", "artificial_force_factor", "number", "", false, "2",
        "d in C_i = d V_i E_hat / tr(A_i), in (0, 10]"},
       {"hpm", "nonlinear", "boolean", "", false, "false",

@@ -181,6 +181,9 @@ std::uint64_t HpmSimulation::medium_fingerprint() const {
   const std::size_t bytes = sizeof(double) * model_.size();
   std::uint64_t h = fnv1a(model_.vol_lambda.data(), bytes);
   h = fnv1a(model_.vol_mu.data(), bytes, h);
+  for (const std::vector<double>* a : {&model_.st_axis_l, &model_.st_axis_t, &model_.st_diag_l,
+                                       &model_.st_diag_t})
+    h = fnv1a(a->data(), sizeof(double) * a->size(), h);
   return fnv1a(model_.art_coeff.data(), sizeof(double) * model_.art_coeff.size(), h);
 }
 
@@ -514,7 +517,9 @@ std::string HpmSimulation::check_guards(const EnergyRecord& e) {
     const std::vector<std::size_t> top = top_particles(q, 3);
     const HpmParameters& p = model_.parameters();
     std::string fix;
-    if (!p.artificial_force_per_material.empty())
+    if (p.stabiliser == Stabiliser::dispersion_free)
+      fix = "use hpm.stabiliser = \"kondo\" with a larger hpm.artificial_force (E_hat/E)";
+    else if (!p.artificial_force_per_material.empty())
       fix = "raise the artificial force of that material ([[material]] artificial_force, E_hat/E)";
     else if (p.artificial_force_ratio == 0.0)
       fix = "set hpm.artificial_force = 0.5 (the default; 0 leaves these modes undamped)";
