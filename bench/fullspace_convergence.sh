@@ -13,7 +13,7 @@ mkdir -p "$work"
 "$exe" exact "$scene" --out "$work" -q --set time.duration=0.2 --sample-interval 5e-5
 run() {  # spacing e_hat
   dir="$work/h$1_e$2"
-  "$exe" run "$scene" --out "$dir" -q --set particles.spacing="$1" --set hpm.artificial_force="$2" \
+  "$exe" run "$scene" --out "$dir" -q --overwrite --set particles.spacing="$1" --set hpm.artificial_force="$2" \
     --set time.duration=0.2 --set output.snapshot_interval=0
   "$exe" compare "$dir/seismograms/R1.csv" "$work/exact/R1.csv" --window 0,0.2 --json > "$dir/compare.json"
   python3 - "$dir" "$1" "$2" <<'PY'

@@ -35,14 +35,14 @@ run_one() {  # name scene extra-overrides...
   shift 2
   # A short run gives the stability limit; the long run's duration is STEPS steps of SAFETY
   # times the limit (a hair shorter so that rounding up gives exactly STEPS).
-  "$exe" run "$scene" --method hpm --out "$out/$name.probe" $common "$@" \
+  "$exe" run "$scene" --method hpm --out "$out/$name.probe" --overwrite $common "$@" \
     --set time.duration=0.01 >"$out/$name.probe.log" 2>&1
   limit=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['dt_limit'])" \
           "$out/$name.probe/summary.json")
   duration=$(python3 -c "import sys; print(repr(float(sys.argv[3]) * float(sys.argv[1]) * int(sys.argv[2]) * (1 - 1e-9)))" \
              "$limit" "$steps" "$safety")
   start=$(date +%s)
-  "$exe" run "$scene" --method hpm --out "$out/$name" $common "$@" \
+  "$exe" run "$scene" --method hpm --out "$out/$name" --overwrite $common "$@" \
     --set time.safety="$safety" --set time.duration="$duration" >"$out/$name.log" 2>&1
   wall=$(( $(date +%s) - start ))
   python3 - "$out/$name" "$name" "$wall" "$t0" <<'PY'

@@ -13,6 +13,7 @@ endif()
 
 # The hpmseis executable: scene parsing and the commands wire the stages together; main is thin.
 add_library(hpmseis_app
+  output_paths.cpp
   pipeline.cpp
   run_log.cpp
   run_command.cpp
@@ -37,3 +38,15 @@ target_link_libraries(hpmseis_app
 
 add_executable(hpmseis main.cpp)
 target_link_libraries(hpmseis PRIVATE hpmseis_app CLI11::CLI11 hpmseis_warnings)
+
+# cmake --install: the program, its manual page, the bash completion, the samples and the docs
+# (tests/cli: cli.install_tree installs into a scratch prefix and uses what it installed).
+include(GNUInstallDirs)
+install(TARGETS hpmseis RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/docs/hpmseis.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES completion/hpmseis.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
+        RENAME hpmseis)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/samples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hpmseis/samples
+        USE_SOURCE_PERMISSIONS)
+file(GLOB HPMSEIS_DOCS ${PROJECT_SOURCE_DIR}/docs/*.md)
+install(FILES ${PROJECT_SOURCE_DIR}/README.md ${HPMSEIS_DOCS} DESTINATION ${CMAKE_INSTALL_DOCDIR})

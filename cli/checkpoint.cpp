@@ -76,10 +76,14 @@ std::string checkpoint_path(const std::string& dir) {
   return (std::filesystem::path(dir) / "checkpoint" / "state.bin").string();
 }
 
-void write_checkpoint(const std::string& dir, std::string payload) {
+std::string final_state_path(const std::string& dir) {
+  return (std::filesystem::path(dir) / "checkpoint" / "final.bin").string();
+}
+
+void write_checkpoint(const std::string& path, std::string payload) {
   const std::uint64_t hash = fnv1a(payload.data(), payload.size());
   payload.append(reinterpret_cast<const char*>(&hash), sizeof hash);
-  write_file_atomically(checkpoint_path(dir), payload, true);
+  write_file_atomically(path, payload, true);
 }
 
 std::string read_checkpoint(const std::string& dir) {
@@ -87,12 +91,17 @@ std::string read_checkpoint(const std::string& dir) {
   if (!std::filesystem::is_directory(dir))
     throw InputError("--resume " + dir + ": no such directory; give the output directory of the "
                      "run to continue");
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
+  if (!std::filesystem::exists(path))
     throw InputError("--resume " + dir + ": there is no checkpoint (" + path +
                      "): the run completed (see summary.json), or it stopped before writing one "
                      "(checkpoints: [checkpoint] every_steps / every_minutes, and on SIGINT or "
                      "SIGTERM); start it again with hpmseis run SCENE");
+  return read_checkpoint_file(path);
+}
+
+std::string read_checkpoint_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read the checkpoint");
   std::stringstream buf;
   buf << in.rdbuf();
   std::string data = buf.str();
@@ -119,6 +128,29 @@ void install_stop_handlers() {
 
 int stop_signal() { return g_stop_signal.load(); }
 
+namespace {
+
+/// The process named in a lock file (its pid line), or "another process".
+std::string lock_owner(int fd) {
+  char buf[32] = {};
+  const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+  std::string owner = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "";
+  while (!owner.empty() && (owner.back() == '\n' || owner.back() == ' ')) owner.pop_back();
+  return owner.empty() ? std::string("another process") : "process " + owner;
+}
+
+}  // namespace
+
+std::optional<std::string> output_directory_owner(const std::string& dir) {
+  const std::string path = checkpoint_directory(dir) + "/lock";
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::nullopt;  // no lock file: no run has the directory
+  std::optional<std::string> owner;
+  if (::flock(fd, LOCK_SH | LOCK_NB) != 0) owner = lock_owner(fd);
+  ::close(fd);  // releases the shared lock taken for the test
+  return owner;
+}
+
 std::optional<std::string> lock_output_directory(const std::string& dir, int& fd) {
   const std::string path = checkpoint_directory(dir) + "/lock";
   fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
@@ -128,13 +160,10 @@ std::optional<std::string> lock_output_directory(const std::string& dir, int& fd
     if (::ftruncate(fd, 0) == 0) (void)!::write(fd, pid.data(), pid.size());
     return std::nullopt;
   }
-  char buf[32] = {};
-  const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+  const std::string owner = lock_owner(fd);
   ::close(fd);
   fd = -1;
-  std::string owner = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "";
-  while (!owner.empty() && (owner.back() == '\n' || owner.back() == ' ')) owner.pop_back();
-  return owner.empty() ? std::string("another process") : "process " + owner;
+  return owner;
 }
 
 }  // namespace hpmseis::app

@@ -30,13 +30,18 @@ void write_identity(StateWriter& w, const RunIdentity& id);
 /// Reads the header records; throws InputError (naming `source`) for another format or version.
 RunIdentity read_identity(StateReader& r);
 
-/// DIR/checkpoint and DIR/checkpoint/state.bin.
+/// DIR/checkpoint and DIR/checkpoint/state.bin (a run that stopped before its end).
 std::string checkpoint_directory(const std::string& dir);
 std::string checkpoint_path(const std::string& dir);
-/// Appends the hash to `payload` and writes it atomically to checkpoint_path(dir).
-void write_checkpoint(const std::string& dir, std::string payload);
-/// The payload of a checkpoint; InputError if it is missing, truncated or damaged.
+/// DIR/checkpoint/final.bin: the state of a completed run at its last step, for continuing it
+/// to a longer duration (`run --resume DIR --set time.duration=T`); same format.
+std::string final_state_path(const std::string& dir);
+/// Appends the hash to `payload` and writes it atomically (and durably) to `path`.
+void write_checkpoint(const std::string& path, std::string payload);
+/// The payload of the checkpoint of DIR; InputError if it is missing, truncated or damaged.
 std::string read_checkpoint(const std::string& dir);
+/// The payload of the checkpoint file `path` (which exists); InputError if it is damaged.
+std::string read_checkpoint_file(const std::string& path);
 
 /// SIGINT and SIGTERM set a flag (a second signal kills at once, the default action).
 void install_stop_handlers();
@@ -47,5 +52,8 @@ int stop_signal();
 /// so two runs (say, a resume while the original still runs) never write one directory.
 /// Returns who holds it when it is taken already.
 std::optional<std::string> lock_output_directory(const std::string& dir, int& fd);
+/// Who holds the lock of DIR now (as lock_output_directory would say), without creating or
+/// changing anything in DIR; empty when nobody does.
+std::optional<std::string> output_directory_owner(const std::string& dir);
 
 }  // namespace hpmseis::app

@@ -19,9 +19,12 @@ struct RunOptions : CommonOptions {
   bool method_given = false;  ///< --method on the command line
   std::optional<int> threads;
   std::optional<std::string> resume;  ///< --resume DIR: continue the checkpointed run in DIR
+  bool overwrite = false;  ///< --overwrite: replace an earlier run in the output directory
+  bool dry_run = false;    ///< --dry-run: set up, print the banner and the plan, write nothing
 };
 
-/// hpmseis run: simulate and write run.log, summary.json, seismograms, snapshots.
+/// hpmseis run: simulate and write run.log, summary.json, seismograms, snapshots. Refuses an
+/// output directory that holds an earlier run unless options.overwrite.
 int run_command(const RunOptions& options);
 
 /// hpmseis particlize: write the particle set (particles.vtp) and its diagnostics.
@@ -70,5 +73,7 @@ int plot_command(const PlotOptions& options);
 
 /// Output directory of a scene: --out, else output.directory, else out/<scene stem>.
 std::string output_directory(const CommonOptions& options, const std::string& scene_default);
+/// Where that directory came from, for messages: "--out" or "output.directory".
+std::string output_option(const CommonOptions& options);
 
 }  // namespace hpmseis::app

@@ -90,8 +90,10 @@ int exact_command(const ExactOptions& options) {
   std::vector<double> times(n);
   for (std::size_t k = 0; k < n; ++k) times[k] = static_cast<double>(k) * dt;
 
-  const fs::path dir = fs::path(output_directory(options, scene.output_directory)) / "exact";
-  create_output_directory(dir.string());
+  const std::string base = output_directory(options, scene.output_directory);
+  check_output_directory(base, output_option(options));
+  const fs::path dir = fs::path(base) / "exact";
+  create_output_directory(dir.string(), output_option(options));
   const char* what = options.half_space ? "half-space (Lamb's problem)" : "full-space";
   log.line("hpmseis " HPMSEIS_VERSION ": exact 2D " + std::string(what) + " seismograms for \"" +
            scene.title + "\"");

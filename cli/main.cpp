@@ -3,14 +3,78 @@
 // outputs so far stay valid), 4 internal error, 128 + signal number for a run stopped by SIGINT
 // (130) or SIGTERM (143) after writing a checkpoint.
 #include <CLI/CLI.hpp>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "cli/commands.hpp"
 #include "cli/profile_command.hpp"
 #include "core/error.hpp"
 
 namespace {
+
+/// OpenMP threads that wait for work sleep instead of spinning: libgomp's default spins, which
+/// makes a run 10-20x slower when another process shares the cores. libgomp reads
+/// OMP_WAIT_POLICY once, when it is loaded (before main), so the program starts itself again
+/// with OMP_WAIT_POLICY=passive: exec keeps the process id, argv, the other variables, the open
+/// files and so the exit status and signals seen by the caller. The new process finds the
+/// variable set and goes on, so this happens once. A user's OMP_WAIT_POLICY (or GOMP_SPINCOUNT,
+/// libgomp's own spin setting) is kept as given.
+void default_to_passive_waiting(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;
+  if (::setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+  ::execv("/proc/self/exe", argv);
+  // exec failed (no /proc?): go on with libgomp's default; the results do not depend on it.
+}
+
+/// Edit distance with transpositions ("rnu" is one from "run"), for "did you mean" hints.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i)
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1,
+                          d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[a.size()][b.size()];
+}
+
+/// A word where a command (or a kind of plot) must come that is none of them: CLI11 would only
+/// say that a subcommand is required. Returns the message, naming the closest one.
+std::optional<std::string> unknown_command(CLI::App& app, int argc, char** argv) {
+  CLI::App* level = &app;
+  std::string path = "hpmseis";
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    const auto subs = level->get_subcommands([](CLI::App*) { return true; });
+    if (subs.empty() || word.empty() || word[0] == '-') return std::nullopt;
+    CLI::App* next = nullptr;
+    std::string names, best;
+    std::size_t best_distance = 3;  // suggest only names at most 2 edits away
+    for (CLI::App* sub : subs) {
+      const std::string name = sub->get_name();
+      if (name == word) next = sub;
+      names += (names.empty() ? "" : ", ") + name;
+      const std::size_t dist = edit_distance(word, name);
+      if (dist < best_distance && dist < name.size()) best_distance = dist, best = name;
+    }
+    if (!next)
+      return "'" + word + "' is not " + (level == &app ? "a hpmseis command" : "a kind of " + path) +
+             (best.empty() ? "" : "; did you mean '" + best + "'?") + " (" +
+             (level == &app ? "commands" : "kinds") + ": " + names + "; " + path + " --help)";
+    level = next;
+    path += " " + word;
+  }
+  return std::nullopt;
+}
 
 void add_common(CLI::App* cmd, hpmseis::app::CommonOptions& o, bool scene_required = true) {
   auto* scene = cmd->add_option("scene", o.scene, "scene file (TOML, see docs/scene.md)");
@@ -26,6 +90,7 @@ void add_common(CLI::App* cmd, hpmseis::app::CommonOptions& o, bool scene_requir
 }  // namespace
 
 int main(int argc, char** argv) {
+  default_to_passive_waiting(argv);
   CLI::App app{"hpmseis " HPMSEIS_VERSION
                ": 2D P-SV seismic wave simulation with the Hamiltonian particle method"};
   app.set_version_flag("--version", "hpmseis " HPMSEIS_VERSION);
@@ -38,12 +103,39 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--threads", run.threads, "OpenMP threads (default: all cores)");
   run_cmd->add_option("--resume", run.resume,
                       "continue the run in DIR from its checkpoint (DIR/checkpoint/state.bin), "
-                      "bitwise as if it had not stopped; no SCENE then");
+                      "bitwise as if it had not stopped; no SCENE then. With --set "
+                      "time.duration=T: continue a completed or stopped run to t = T");
+  run_cmd->add_flag("--overwrite", run.overwrite,
+                    "replace the earlier run in the output directory (a run directory is "
+                    "refused otherwise; never one a run is writing)");
+  run_cmd->add_flag("--dry-run", run.dry_run,
+                    "set up the run and print the banner, memory, disk and a time estimate "
+                    "(from a probe of a few steps); write nothing");
+  run_cmd->footer(
+      "Examples:\n"
+      "  hpmseis run samples/fullspace_small.toml\n"
+      "  hpmseis run scene.toml --out out/fine --set particles.spacing=0.5 --set time.duration=0.2\n"
+      "  hpmseis run scene.toml --method fdm --out out/fdm\n"
+      "  hpmseis run scene.toml --dry-run                 # banner, memory, disk, time; no run\n"
+      "  hpmseis run scene.toml --out DIR --overwrite     # replace the earlier run in DIR\n"
+      "  hpmseis run --resume DIR                         # continue a stopped run\n"
+      "  hpmseis run --resume DIR --set time.duration=0.4 # continue a run to t = 0.4 s\n"
+      "Output directory: --out, else output.directory, else out/<scene stem>. A directory that\n"
+      "holds a run (run.log, summary.json or a checkpoint) is refused unless --overwrite.\n"
+      "Exit status: 0 done; 2 bad input (nothing written); 3 the run failed (blow-up); 4 internal\n"
+      "error; 130 / 143 stopped by SIGINT / SIGTERM after writing a checkpoint.\n"
+      "Scene keys: docs/scene.md; man hpmseis.");
 
   hpmseis::app::CommonOptions particlize;
   CLI::App* part_cmd =
       app.add_subcommand("particlize", "fill the domain with particles and write particles.vtp");
   add_common(part_cmd, particlize);
+  part_cmd->footer(
+      "Writes DIR/particles.vtp (ParaView), DIR/particles.vtu (meshio), DIR/particlize.log and\n"
+      "DIR/particlize.json; a run's files in the same directory are left alone.\n"
+      "Examples:\n"
+      "  hpmseis particlize samples/gmsh/two_layers.toml --out out/layers\n"
+      "  hpmseis particlize scene.toml --set particles.surface=fitted");
 
   hpmseis::app::ExactOptions exact;
   CLI::App* exact_cmd = app.add_subcommand(
@@ -55,6 +147,11 @@ int main(int argc, char** argv) {
   exact_cmd->add_flag("--half-space", exact.half_space,
                       "Lamb's problem: the box's top (y = ymax) is a free surface, the medium "
                       "extends below it without bound; receivers must lie on the surface");
+  exact_cmd->footer(
+      "Writes DIR/exact/NAME.csv per receiver (the same columns as a run's seismograms).\n"
+      "Examples:\n"
+      "  hpmseis exact samples/fullspace_small.toml --out out/fullspace_small\n"
+      "  hpmseis exact lamb.toml --half-space --sample-interval 1e-4");
 
   hpmseis::app::CompareOptions compare;
   CLI::App* cmp_cmd = app.add_subcommand(
@@ -65,6 +162,10 @@ int main(int argc, char** argv) {
   cmp_cmd->add_option("--components", compare.components, "comma-separated, of vx,vy,ux,uy");
   cmp_cmd->add_option("--max-shift", compare.max_shift, "largest time shift searched (s)");
   cmp_cmd->add_flag("--json", compare.json, "print JSON");
+  cmp_cmd->footer(
+      "Examples:\n"
+      "  hpmseis compare out/hpm/seismograms/R1.csv out/hpm/exact/R1.csv --window 0,0.13\n"
+      "  hpmseis compare out/hpm/seismograms/R1.csv out/fdm/seismograms/R1.csv --components vy --json");
 
   hpmseis::app::ProfileOptions profile;
   CLI::App* prof_cmd = app.add_subcommand(
@@ -78,6 +179,10 @@ int main(int argc, char** argv) {
   prof_cmd->add_option("--step", profile.step, "sample spacing along the line (m)")->required();
   prof_cmd->add_option("--out", profile.out, "output CSV file")->required();
   prof_cmd->add_flag("--quiet,-q", profile.quiet, "print nothing on stdout");
+  prof_cmd->footer(
+      "Example:\n"
+      "  hpmseis profile dem.tif --from 500000,4100000 --to 502000,4100000 --step 10 --out terrain.csv\n"
+      "The CSV (distance,elevation in m) is a scene's domain.file for domain.type = \"profile\".");
 
   hpmseis::app::PlotOptions plot;
   CLI::App* plot_cmd = app.add_subcommand(
@@ -120,7 +225,21 @@ int main(int argc, char** argv) {
   snap->add_option("--range", plot.range, "colour scale +-RANGE (default: 99.5th percentile of |value|)");
   snap->add_option("--time", plot.time, "for a .pvd: the snapshot nearest this time (s)");
   snap->add_option("--spacing", plot.spacing, "pixel size in m (default: the run's spacing)");
+  hodo->footer("Example:\n  hpmseis plot hodogram out/paper_fig7 --receivers behind_hill "
+               "--window 0.25,0.35 -o motion.png");
+  over->footer("Example:\n  hpmseis plot overlay out/fdm/seismograms/R1.csv "
+               "out/hpm/seismograms/R1.csv --labels FDM,HPM -o vy.png");
+  sect->footer("Example:\n  hpmseis plot section out/run --speeds 4000,2310 -o section.png");
+  snap->footer("Example:\n  hpmseis plot snapshot out/run/snapshots/particles.pvd --time 0.1 "
+               "-o vy_100ms.png");
+  plot_cmd->footer("Kinds: hodogram, overlay, section, snapshot; hpmseis plot KIND --help for each.");
+  app.footer("hpmseis COMMAND --help shows a command's options and examples; man hpmseis; the "
+             "scene keys: docs/scene.md.");
 
+  if (const auto unknown = unknown_command(app, argc, argv)) {
+    std::fprintf(stderr, "hpmseis: error: %s\n", unknown->c_str());
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -34,7 +34,7 @@ int particlize_command(const CommonOptions& options) {
                                    scene.hpm.weight, count, cond);
 
   const fs::path dir = output_directory(options, scene.output_directory);
-  create_output_directory(dir.string());
+  create_output_directory(dir.string(), output_option(options));
   log.open((dir / "particlize.log").string());
   std::size_t n_free = 0, n_absorbing = 0;
   for (std::uint8_t f : p.flags) {
@@ -129,8 +129,10 @@ int particlize_command(const CommonOptions& options) {
   for (std::size_t m = 0; m < scene.materials.size(); ++m)
     j["particles_per_material"][scene.materials[m].name] =
         m < f.per_material.size() ? f.per_material[m] : 0;
-  write_file_atomically((dir / "summary.json").string(), j.dump());
-  log.line("  wrote        " + (dir / "summary.json").string());
+  // Its own names (particlize.log, particlize.json): a run's summary.json and run.log in the
+  // same directory are left alone.
+  write_file_atomically((dir / "particlize.json").string(), j.dump());
+  log.line("  wrote        " + (dir / "particlize.json").string());
   return 0;
 }
 

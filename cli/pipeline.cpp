@@ -48,15 +48,6 @@ void check_inside(const Scene& scene, const geometry::Domain& d, const std::stri
 
 }  // namespace
 
-void create_output_directory(const std::string& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir))
-    throw RuntimeFailure("cannot create the output directory '" + dir + "': " +
-                         (ec ? ec.message() : std::string("a file of that name exists")) +
-                         "; choose another --out");
-}
-
 double available_memory_bytes() {
   std::ifstream in("/proc/meminfo");
   std::string key;

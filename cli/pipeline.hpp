@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/output_paths.hpp"
 #include "cli/scene.hpp"
 #include "geometry/domain.hpp"
 #include "particlizer/lattice_fill.hpp"
@@ -53,9 +54,6 @@ solver::Sponge make_sponge(const Scene& scene, const Discretisation& disc);
 /// shorter than two spacings at 2.5 f0. `spacing_key` names the scene key of h.
 void check_source_resolution(const Scene& scene, double spacing, const std::string& spacing_key,
                              const std::string& points);
-
-/// Creates `dir` (and parents); throws RuntimeFailure with a clear message if it cannot.
-void create_output_directory(const std::string& dir);
 
 /// Bytes of memory currently available (MemAvailable), or 0 if unknown.
 double available_memory_bytes();

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "cli/output_paths.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "geometry/dem_profile.hpp"
@@ -45,6 +46,7 @@ int profile_command(const ProfileOptions& o) {
   const Vec2 b = parse_point(o.to, "--to");
   if (!(o.step > 0.0) || !std::isfinite(o.step))
     throw InputError("--step " + num(o.step) + ": must be a positive distance in m, e.g. --step 10");
+  check_output_file(o.out, "--out");
 
   const geometry::DemCrossSection p = geometry::dem_cross_section(o.raster, a, b, o.step);
   const std::vector<std::string> comments = {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -32,21 +33,30 @@ namespace {
 
 std::string mb(double bytes) { return strprintf("%.1f MB", bytes / 1e6); }
 
+/// "840 kB", "12.3 MB", "4.56 GB".
+std::string size_text(double bytes) {
+  if (bytes < 1e6) return strprintf("%.3g kB", bytes / 1e3);
+  if (bytes < 1e9) return strprintf("%.3g MB", bytes / 1e6);
+  return strprintf("%.3g GB", bytes / 1e9);
+}
+
+/// A file that `hpmseis run` writes in DIR/seismograms or DIR/snapshots (`sub`).
+bool is_run_output(const std::string& sub, const fs::path& file) {
+  const std::string name = file.filename().string();
+  const std::string ext = file.extension().string();
+  if (sub == "seismograms") return ext == ".csv" || ext == ".su" || ext == ".sac";
+  return (name.rfind("particles", 0) == 0 || name.rfind("grid", 0) == 0 ||
+          name.rfind("mesh", 0) == 0) &&
+         (ext == ".vtp" || ext == ".vti" || ext == ".vtu" || ext == ".pvd" || ext == ".tmp");
+}
+
 /// Removes files a previous run left that this run would not overwrite.
 void clear_previous_outputs(const fs::path& dir) {
   for (const char* sub : {"seismograms", "snapshots"}) {
     const fs::path d = dir / sub;
     if (!fs::is_directory(d)) continue;
-    for (const auto& e : fs::directory_iterator(d)) {
-      const std::string name = e.path().filename().string();
-      const std::string ext = e.path().extension().string();
-      if ((std::string(sub) == "seismograms" && (ext == ".csv" || ext == ".su" || ext == ".sac")) ||
-          (std::string(sub) == "snapshots" &&
-           (name.rfind("particles", 0) == 0 || name.rfind("grid", 0) == 0 ||
-            name.rfind("mesh", 0) == 0) &&
-           (ext == ".vtp" || ext == ".vti" || ext == ".vtu" || ext == ".pvd" || ext == ".tmp")))
-        fs::remove(e.path());
-    }
+    for (const auto& e : fs::directory_iterator(d))
+      if (is_run_output(sub, e.path())) fs::remove(e.path());
   }
 }
 
@@ -57,14 +67,22 @@ int steps_for(double interval, double dt, std::size_t n_steps) {
   return static_cast<int>(std::max(1.0, std::min(steps, static_cast<double>(n_steps) + 1.0)));
 }
 
+/// Bytes free for `dir` (on the file system of its nearest existing parent, named in
+/// `where`); negative if unknown.
+double free_bytes(const fs::path& dir, fs::path& where) {
+  where = fs::absolute(dir);
+  while (!where.empty() && !fs::exists(where) && where != where.parent_path())
+    where = where.parent_path();
+  std::error_code ec;
+  const fs::space_info sp = fs::space(where, ec);
+  return ec ? -1.0 : static_cast<double>(sp.available);
+}
+
 /// Refuses a run whose outputs would not fit on the disk of `dir`.
 void check_output_size(const Scene& scene, const fs::path& dir, double bytes) {
-  fs::path probe = fs::absolute(dir);
-  while (!probe.empty() && !fs::exists(probe)) probe = probe.parent_path();
-  std::error_code ec;
-  const fs::space_info sp = fs::space(probe, ec);
-  if (ec) return;
-  const double free = static_cast<double>(sp.available);
+  fs::path probe;
+  const double free = free_bytes(dir, probe);
+  if (free < 0.0) return;
   if (bytes > 0.9 * free)
     throw InputError(strprintf(
         "%s: the run would write about %.3g GB (seismograms, energies, snapshots) but only %.3g GB "
@@ -125,6 +143,7 @@ struct OutputState {
 struct CheckpointPolicy {
   std::size_t every_steps = 0;
   double every_seconds = 0.0;
+  bool keep_final = true;  ///< keep the last step's state (checkpoint.keep_final)
 };
 
 /// Writes what the time loop hands over: seismograms, energies, snapshots, progress, and
@@ -193,43 +212,15 @@ class RunOutput : public solver::Observer {
   }
   /// DIR/checkpoint/state.bin: the run's identity, the outputs' state, the solver's state.
   void checkpoint(const solver::Simulation& sim) override {
-    const auto t0 = clock_type::now();
-    flush();
-    OutputState s;
-    for (const auto& c : csv_) s.csv_bytes.push_back(c.size());
-    s.energy_bytes = energy_->size();
-    s.buffered = buffered_;
-#ifdef HPMSEIS_WITH_VTK
-    if (series_) s.snapshots = series_->entries();
-#endif
-    StateWriter w(identity_);
-    s.save(w);
-    sim.save_state(w);
-    const double bytes = static_cast<double>(w.bytes().size());
-    try {
-      write_checkpoint(dir_.string(), w.take());
-    } catch (const RuntimeFailure& e) {
-      // A periodic checkpoint that cannot be written (disk full, say) must not end a healthy
-      // run: the previous checkpoint stays valid. A stop's checkpoint failing is an error.
-      if (stop_signal() != 0) throw;
-      std::error_code ec;
-      fs::remove(checkpoint_path(dir_.string()) + ".tmp", ec);
-      log_.line(strprintf("  warning      checkpoint at step %zu not written (%s); the run goes on, "
-                          "the previous checkpoint stays", sim.steps_done(), e.what()));
-      last_checkpoint_ = clock_type::now();
-      return;
-    }
-    last_checkpoint_ = clock_type::now();
-    ++checkpoints_;
-    checkpoint_seconds_ += seconds_since(t0);
-    checkpoint_bytes_ = bytes;
-    last_checkpoint_step_ = sim.steps_done();
-    if (stop_signal() != 0 || seconds_since(t0) > 1.0)
-      log_.line(strprintf("  checkpoint   step %zu, t = %s s: %s (%.1f MB, %.2f s)",
-                          sim.steps_done(), num(sim.time()).c_str(),
-                          checkpoint_path(dir_.string()).c_str(), bytes / 1e6,
-                          seconds_since(t0)));
+    if (save_state(sim, checkpoint_path(dir_.string()), "checkpoint")) ++checkpoints_;
   }
+  /// DIR/checkpoint/final.bin (checkpoint.keep_final): the same at the last step, before the
+  /// energy check only the end forces, for continuing the run to a longer duration.
+  void final_state(const solver::Simulation& sim) override {
+    if (policy_.keep_final)
+      final_state_saved_ = save_state(sim, final_state_path(dir_.string()), "final state");
+  }
+  bool final_state_saved() const { return final_state_saved_; }
   /// Checkpoints written by this process, their total wall time (s) and the last one's size.
   postproc::Json checkpoint_summary() const {
     postproc::Json j = postproc::Json::object();
@@ -237,6 +228,7 @@ class RunOutput : public solver::Observer {
     j["seconds"] = checkpoint_seconds_;
     j["bytes"] = checkpoint_bytes_;
     if (checkpoints_) j["last_step"] = last_checkpoint_step_;
+    j["final_state"] = final_state_saved_;
     return j;
   }
 
@@ -336,6 +328,49 @@ class RunOutput : public solver::Observer {
   }
 
  private:
+  /// Writes the run's identity, the outputs' state and the solver's state to `path`; false
+  /// (with a warning in run.log) if it cannot be written.
+  bool save_state(const solver::Simulation& sim, const std::string& path, const char* what) {
+    const auto t0 = clock_type::now();
+    flush();
+    OutputState s;
+    for (const auto& c : csv_) s.csv_bytes.push_back(c.size());
+    s.energy_bytes = energy_->size();
+    s.buffered = buffered_;
+#ifdef HPMSEIS_WITH_VTK
+    if (series_) s.snapshots = series_->entries();
+#endif
+    StateWriter w(identity_);
+    s.save(w);
+    sim.save_state(w);
+    const double bytes = static_cast<double>(w.bytes().size());
+    const bool periodic = std::string(what) == "checkpoint";
+    try {
+      write_checkpoint(path, w.take());
+    } catch (const RuntimeFailure& e) {
+      // A periodic checkpoint that cannot be written (disk full, say) must not end a healthy
+      // run: the previous checkpoint stays valid. A stop's checkpoint failing is an error.
+      if (periodic && stop_signal() != 0) throw;
+      std::error_code ec;
+      fs::remove(path + ".tmp", ec);
+      log_.line(strprintf("  warning      %s at step %zu not written (%s); %s", what,
+                          sim.steps_done(), e.what(),
+                          periodic ? "the run goes on, the previous checkpoint stays"
+                                   : "the run cannot be continued to a longer duration"));
+      last_checkpoint_ = clock_type::now();
+      return false;
+    }
+    last_checkpoint_ = clock_type::now();
+    checkpoint_seconds_ += seconds_since(t0);
+    checkpoint_bytes_ = bytes;
+    if (periodic) last_checkpoint_step_ = sim.steps_done();
+    if (stop_signal() != 0 || seconds_since(t0) > 1.0)
+      log_.line(strprintf("  %-12s step %zu, t = %s s: %s (%.1f MB, %.2f s)", what,
+                          sim.steps_done(), num(sim.time()).c_str(), path.c_str(), bytes / 1e6,
+                          seconds_since(t0)));
+    return true;
+  }
+
   RunLog& log_;
   std::vector<postproc::Json> warnings_;
   Scene::SnapshotFields fields_;
@@ -354,6 +389,7 @@ class RunOutput : public solver::Observer {
   std::string identity_;  ///< the header records (write_identity) every checkpoint starts with
   clock_type::time_point last_checkpoint_;
   std::size_t checkpoints_ = 0, last_checkpoint_step_ = 0;
+  bool final_state_saved_ = false;
   double checkpoint_seconds_ = 0.0, checkpoint_bytes_ = 0.0;
 };
 
@@ -393,38 +429,235 @@ postproc::Json vec_json(Vec2 v) {
   return a;
 }
 
+/// The time-step records of a checkpoint (Simulation::save_state's first records), read before
+/// the run is set up: a run continued to a longer duration keeps the dt it had.
+struct CheckpointSteps {
+  double dt = 0.0;
+  std::uint64_t n_steps = 0, step = 0;
+  int sample_every = 0, snapshot_every = 0, energy_every = 0;
+};
+
+CheckpointSteps peek_steps(const std::string& payload, const std::string& path, const Scene& scene) {
+  StateReader r(payload, path);
+  (void)read_identity(r);
+  (void)OutputState::load(r, scene.receivers.size(), scene.write_su || scene.write_sac);
+  CheckpointSteps c;
+  std::string what;
+  std::uint64_t receivers = 0;
+  r.text("discretisation", what);
+  r.value("dt", c.dt);
+  r.value("n_steps", c.n_steps);
+  r.value("sample_every", c.sample_every);
+  r.value("snapshot_every", c.snapshot_every);
+  r.value("energy_every", c.energy_every);
+  r.value("receivers", receivers);
+  r.value("step", c.step);
+  return c;
+}
+
+/// The key of a --set override ("time.duration" of "time.duration = 2").
+std::string set_key(const std::string& set) {
+  std::string key = set.substr(0, set.find('='));
+  while (!key.empty() && key.back() == ' ') key.pop_back();
+  while (!key.empty() && key.front() == ' ') key.erase(key.begin());
+  return key;
+}
+
+/// What an earlier `hpmseis run` left in `dir`, described for the refusal to write over it;
+/// empty if nothing. A run directory is one that holds a checkpoint (checkpoint/state.bin), a
+/// summary.json of a run (with a "status"), a run.log, an energy.csv or a run's seismograms or
+/// snapshot series: what `hpmseis run` writes. `advice` gets what to do instead.
+std::string earlier_run(const fs::path& dir, std::string& advice) {
+  std::error_code ec;
+  const std::string abs = fs::absolute(dir).lexically_normal().string();
+  std::string status;
+  {
+    std::ifstream in(dir / "summary.json");
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string j = text.str();
+    const std::string tag = "\"status\": \"";
+    const std::size_t at = j.find(tag);
+    if (at != std::string::npos)
+      status = j.substr(at + tag.size(), j.find('"', at + tag.size()) - at - tag.size());
+  }
+  const std::string replace = "give --overwrite to delete it and start again, or choose another "
+                              "output directory";
+  if (fs::exists(checkpoint_path(dir.string()), ec)) {
+    advice = "continue it with hpmseis run --resume " + abs + ", " + replace;
+    return "holds a run that stopped before its end, with a checkpoint (" +
+           checkpoint_path(dir.string()) + ")";
+  }
+  if (status == "completed") {
+    advice = fs::exists(final_state_path(dir.string()), ec)
+                 ? "give --overwrite to replace it, choose another output directory, or continue "
+                   "it to a longer time with hpmseis run --resume " + abs +
+                       " --set time.duration=T"
+                 : "give --overwrite to replace it, or choose another output directory";
+    return "holds a completed run (summary.json)";
+  }
+  advice = "give --overwrite to replace it, or choose another output directory";
+  if (status == "failed") return "holds a run that failed (summary.json: \"failed\")";
+  if (!status.empty())
+    return "holds a run that did not finish and has no checkpoint to resume from (summary.json: "
+           "\"" + status + "\")";
+  if (fs::exists(dir / "run.log", ec)) return "holds the run.log of an earlier run";
+  // Outputs without a log (a run of an older version, or files put there): never removed
+  // unasked either.
+  if (fs::exists(dir / "energy.csv", ec)) return "holds the energy.csv of an earlier run";
+  for (const char* sub : {"seismograms", "snapshots"})
+    if (fs::is_directory(dir / sub, ec))
+      for (const auto& e : fs::directory_iterator(dir / sub, ec))
+        if (is_run_output(sub, e.path()))
+          return "holds outputs of an earlier run (" + (fs::path(sub) / e.path().filename()).string() + ")";
+  return {};
+}
+
+/// Removes what an earlier run wrote that this run would not overwrite: seismograms,
+/// snapshots and checkpoints (run.log, summary.json and energy.csv are rewritten).
+void remove_earlier_run(const fs::path& dir) {
+  clear_previous_outputs(dir);
+  for (const char* f : {"state.bin", "state.bin.tmp", "final.bin", "final.bin.tmp", "scene.toml"})
+    fs::remove(fs::path(checkpoint_directory(dir.string())) / f);
+}
+
+/// --dry-run: runs a few steps to measure the time per point-step on this machine now.
+class ProbeObserver : public solver::Observer {
+ public:
+  ProbeObserver(std::size_t max_steps, double max_seconds)
+      : max_steps_(max_steps), max_seconds_(max_seconds), start_(clock_type::now()) {}
+  void samples(double, const std::vector<solver::ReceiverSample>&) override {}
+  bool stop_requested() override {
+    ++steps_;
+    return steps_ >= max_steps_ || (steps_ >= 2 && seconds_since(start_) >= max_seconds_);
+  }
+
+ private:
+  std::size_t max_steps_, steps_ = 0;
+  double max_seconds_;
+  clock_type::time_point start_;
+};
+
+/// "42 s", "12.5 min", "3.2 h".
+std::string wall_time_text(double seconds) {
+  if (seconds < 120.0) return strprintf("%.3g s", seconds);
+  if (seconds < 7200.0) return strprintf("%.3g min", seconds / 60.0);
+  return strprintf("%.3g h", seconds / 3600.0);
+}
+
+/// --dry-run, after the banner: the disk the run would take and its time, estimated from a
+/// probe of a few steps on this machine now (the state they leave is discarded). Writes nothing.
+int dry_run_plan(RunLog& log, solver::Simulation& sim, const MethodSetup& method,
+                 const fs::path& dir, double output_bytes, double checkpoint_bytes,
+                 bool replaces, clock_type::time_point t_start) {
+  const double setup_seconds = seconds_since(t_start);
+  const solver::TimeStepInfo& ts = sim.time_step();
+  const std::string point = method.points.substr(0, method.points.size() - 1);
+  const double n_points = static_cast<double>(method.n_points);
+  std::error_code ec;
+  log.line("  dry run      nothing is written: " +
+           (fs::exists(dir, ec) ? dir.string() + (replaces ? " holds an earlier run, which "
+                                                             "--overwrite would replace"
+                                                           : " exists")
+                                : dir.string() + " would be created"));
+  fs::path where;
+  const double free = free_bytes(dir, where);
+  log.line(strprintf("  disk         about %s of outputs (seismograms, energy.csv, snapshots) and "
+                     "up to %s of checkpoints; %s",
+                     size_text(output_bytes).c_str(), size_text(checkpoint_bytes).c_str(),
+                     free < 0 ? "free space unknown"
+                              : strprintf("%.3g GB free under %s", free / 1e9,
+                                          where.string().c_str()).c_str()));
+  // Probe: up to 200 steps or 1 s of stepping. HPM's active region skips particles at rest,
+  // so the rate is per point actually updated and the estimate counts every point every step
+  // (an upper bound when the waves never fill the domain).
+  ProbeObserver probe(200, 1.0);
+  const solver::RunResult r = sim.run(probe);
+  const double steps = static_cast<double>(r.steps_done);
+  const double updated = sim.updated_fraction().value_or(1.0);
+  const double rate = r.seconds_compute > 0.0 ? steps * n_points * updated / r.seconds_compute : 0.0;
+  const double loop = rate > 0.0 ? static_cast<double>(ts.n_steps) * n_points / rate : 0.0;
+  log.line(strprintf("  time         about %s: set-up %s (measured) + time loop %s (%zu steps x "
+                     "%zu %s at %.3g %s-steps/s, measured over %zu steps on %d threads now%s); "
+                     "snapshot and checkpoint writing not included",
+                     wall_time_text(setup_seconds + loop).c_str(),
+                     wall_time_text(setup_seconds).c_str(), wall_time_text(loop).c_str(),
+                     ts.n_steps, method.n_points, method.points.c_str(), rate, point.c_str(),
+                     r.steps_done, omp_get_max_threads(),
+                     updated < 1.0 ? strprintf(", %.0f %% of them updated by the active region: "
+                                               "the estimate counts all",
+                                               100.0 * updated).c_str()
+                                   : ""));
+  return 0;
+}
+
 }  // namespace
 
 std::string output_directory(const CommonOptions& options, const std::string& scene_default) {
   return options.out ? *options.out : scene_default;
 }
 
+std::string output_option(const CommonOptions& options) {
+  return options.out ? "--out" : "output.directory";
+}
+
 int run_command(const RunOptions& given) {
   const auto t_total = clock_type::now();
   RunOptions options = given;
   // --resume DIR: the scene, the overrides and the method come from DIR's checkpoint.
-  std::string checkpoint_payload;
+  std::string checkpoint_payload, checkpoint_file;
   RunIdentity identity;
   int lock_fd = -1;  // DIR/checkpoint/lock, held until the process ends
   auto busy = [](const std::string& dir, const std::string& owner) {
     return InputError(dir + " is in use by " + owner + " (another hpmseis run or resume writes "
                       "there); wait for it to end, or choose another --out");
   };
+  // --resume DIR --set time.duration=T: continue the run (completed or stopped) to t = T.
+  std::optional<std::string> extension;  // the --set that extends the run
   if (options.resume) {
-    if (!options.scene.empty() || options.out || !options.sets.empty() || options.method_given)
-      throw InputError("--resume " + *options.resume + ": give no SCENE, --out, --set or --method "
-                       "with --resume; the run continues with those it started with (only "
-                       "--threads and --quiet may change)");
+    const std::string& rdir = *options.resume;
+    if (!options.scene.empty() || options.out || options.method_given || options.overwrite ||
+        options.dry_run)
+      throw InputError("--resume " + rdir + ": give no SCENE, --out, --method, --overwrite or "
+                       "--dry-run with --resume; the run continues with the scene, overrides and "
+                       "method it started with (only --threads, --quiet and --set "
+                       "time.duration=T, to continue it to a longer time, may be given)");
+    for (const std::string& set : options.sets) {
+      if (set_key(set) != "time.duration")
+        throw InputError("--resume " + rdir + ": --set " + set + ": only time.duration can be "
+                         "set with --resume (to continue the run to a longer time); any other "
+                         "key would change the run the checkpoint holds. Start a new run with "
+                         "hpmseis run SCENE --set ... for that");
+      extension = set;
+    }
     // Locked before the checkpoint is read: the run that owns DIR may be writing it.
-    if (std::filesystem::is_directory(checkpoint_directory(*options.resume)))
-      if (const auto owner = lock_output_directory(*options.resume, lock_fd))
-        throw busy(*options.resume, *owner);
-    checkpoint_payload = read_checkpoint(*options.resume);
-    StateReader header(checkpoint_payload, checkpoint_path(*options.resume));
+    if (std::filesystem::is_directory(checkpoint_directory(rdir)))
+      if (const auto owner = lock_output_directory(rdir, lock_fd))
+        throw busy(rdir, *owner);
+    // A run that stopped continues from state.bin; a completed one (extended only) from the
+    // state its last step left (final.bin).
+    checkpoint_file = checkpoint_path(rdir);
+    if (!fs::exists(checkpoint_file) && fs::exists(final_state_path(rdir))) {
+      if (!extension)
+        throw InputError("--resume " + rdir + ": the run completed (see summary.json), there is "
+                         "nothing to resume; to continue it to a longer time give --set "
+                         "time.duration=T with T beyond its end");
+      checkpoint_file = final_state_path(rdir);
+      checkpoint_payload = read_checkpoint_file(checkpoint_file);
+    } else if (!fs::exists(checkpoint_file) && extension && fs::is_directory(rdir)) {
+      throw InputError("--resume " + rdir + ": there is no checkpoint (" + checkpoint_file +
+                       ") nor the final state of a completed run (" + final_state_path(rdir) +
+                       ", kept unless checkpoint.keep_final = false), so the run cannot be "
+                       "continued; run the scene again with the longer time.duration");
+    } else {
+      checkpoint_payload = read_checkpoint(rdir);
+    }
+    StateReader header(checkpoint_payload, checkpoint_file);
     identity = read_identity(header);
     options.method = identity.method;
+    if (extension) identity.sets.push_back(*extension);  // a later resume keeps the new end
     options.sets = identity.sets;
-    options.out = *options.resume;
+    options.out = rdir;
   } else if (options.scene.empty()) {
     throw InputError("run: give a SCENE file (or --resume DIR to continue a checkpointed run)");
   }
@@ -448,6 +681,8 @@ int run_command(const RunOptions& given) {
 
   // Everything that can fail on input happens before the output directory is touched.
   Scene scene;
+  std::optional<CheckpointSteps> extended;  // the run being continued to a longer time
+  bool scene_dt = false;  // time.dt given by the scene (an extension fixes dt to the run's)
   if (options.resume) {
     // The scene as it was when the run started (kept in the checkpoint), read as if it were
     // still at its original place (its relative file paths, its name in the outputs).
@@ -459,8 +694,26 @@ int run_command(const RunOptions& given) {
       throw InputError("--resume " + *options.resume + ": the sources differ from the run's "
                        "(a wavelet_file changed since the checkpoint was written), so the run "
                        "cannot be resumed; restore the file or start the run again");
+    scene_dt = scene.time.dt.has_value();
+    if (extension) {
+      // The continued run keeps the time step of the run so far (the default dt depends on
+      // the duration: safety x limit shortened to end exactly at it).
+      // The new end must lie beyond the state continued from: the end of a completed run, the
+      // checkpoint of a stopped one (whose planned end it replaces, later or earlier).
+      extended = peek_steps(checkpoint_payload, checkpoint_file, scene);
+      const double from = static_cast<double>(extended->step) * extended->dt;
+      if (!(scene.time.duration > from * (1.0 + 1e-9)))
+        throw InputError(strprintf(
+            "--set %s: the %s at t = %s s (step %llu, dt = %s s); give a time.duration beyond it",
+            extension->c_str(),
+            extended->step == extended->n_steps ? "run ended" : "checkpoint is",
+            num(from).c_str(), static_cast<unsigned long long>(extended->step),
+            num(extended->dt).c_str()));
+      scene.time.dt = extended->dt;
+    }
   } else {
     scene = load_scene(options.scene, options.sets);
+    scene_dt = scene.time.dt.has_value();
     std::ifstream in(options.scene, std::ios::binary);
     std::stringstream text;
     text << in.rdbuf();
@@ -504,54 +757,73 @@ int run_command(const RunOptions& given) {
       scene.snapshot_interval > 0
           ? steps_for(scene.snapshot_interval, ts.dt, ts.n_steps)
           : 0;
+  const int energy_every = scene.energy_interval
+                               ? steps_for(*scene.energy_interval, ts.dt, ts.n_steps)
+                               : scene.time.energy_every;
   sim.set_output_intervals(sample_every, snapshot_every, scene.snapshot_fields.displacement,
                            scene.snapshot_fields.divergence || scene.snapshot_fields.curl);
-  if (scene.energy_interval) sim.set_energy_interval(steps_for(*scene.energy_interval, ts.dt, ts.n_steps));
+  sim.set_energy_interval(energy_every);
+  if (extended) {
+    // An interval longer than the run so far was cut to its length: the longer run would
+    // sample differently, so its outputs cannot continue those written.
+    const std::pair<const char*, std::pair<int, int>> cadences[] = {
+        {"output.sample_interval (seismograms)", {extended->sample_every, sample_every}},
+        {"output.snapshot_interval", {extended->snapshot_every, snapshot_every}},
+        {"output.energy_interval", {extended->energy_every, energy_every}}};
+    for (const auto& [key, every] : cadences)
+      if (every.first != every.second)
+        throw InputError(strprintf(
+            "--set %s: %s gives every %d steps in the longer run but gave every %d in the run "
+            "so far (an interval longer than a run is cut to the run), so its outputs cannot be "
+            "continued; run the scene again with the longer time.duration",
+            extension->c_str(), key, every.second, every.first));
+  }
 
   // A resumed run takes the solver's and the outputs' state from the checkpoint, which must
   // match this set-up record by record (checked before anything is written).
   std::optional<OutputState> resumed;
   if (options.resume) {
-    StateReader r(checkpoint_payload, checkpoint_path(*options.resume));
+    StateReader r(checkpoint_payload, checkpoint_file);
     (void)read_identity(r);
     resumed = OutputState::load(r, scene.receivers.size(), scene.write_su || scene.write_sac);
-    sim.load_state(r);
+    sim.load_state(r, extended.has_value());
     if (!r.at_end()) r.mismatch("it holds more records than this run has");
   }
   StateWriter identity_records;
   write_identity(identity_records, identity);
-  CheckpointPolicy policy{scene.checkpoint_every_steps, 60.0 * scene.checkpoint_every_minutes};
+  CheckpointPolicy policy{scene.checkpoint_every_steps, 60.0 * scene.checkpoint_every_minutes,
+                          scene.checkpoint_keep_final};
 
   // Output size: CSV rows of ~80 bytes, snapshots of at most ~80 bytes per point.
   const fs::path dir = output_directory(options, scene.output_directory);
+  double output_bytes = 0.0, checkpoint_bytes = 0.0;
   {
     const double steps = static_cast<double>(ts.n_steps);
     const double rows = steps / sample_every + 1.0;
-    double bytes = 80.0 * rows * static_cast<double>(scene.receivers.size()) + 110.0 * steps / 10.0;
+    output_bytes = 80.0 * rows * static_cast<double>(scene.receivers.size()) + 110.0 * steps / 10.0;
     if (snapshot_every)
-      bytes += 80.0 * (steps / snapshot_every + 1.0) * static_cast<double>(method.n_points);
+      output_bytes += 80.0 * (steps / snapshot_every + 1.0) * static_cast<double>(method.n_points);
     // A resumed run writes only the rest; a checkpoint needs up to twice the solver's arrays
     // (the new one is written before the old one goes).
-    if (resumed) bytes *= 1.0 - static_cast<double>(sim.steps_done()) / std::max(steps, 1.0);
-    bytes += 2.0 * static_cast<double>(sim.memory_bytes());
-    check_output_size(scene, dir, bytes);
+    if (resumed) output_bytes *= 1.0 - static_cast<double>(sim.steps_done()) / std::max(steps, 1.0);
+    checkpoint_bytes = 2.0 * static_cast<double>(sim.memory_bytes());
+    check_output_size(scene, dir, output_bytes + checkpoint_bytes);
   }
 
-  // Output directory (created only now that the input is known to be good).
-  try {
-    fs::create_directories(dir / "seismograms");
-    if (snapshot_every) fs::create_directories(dir / "snapshots");
-    fs::create_directories(checkpoint_directory(dir.string()));
-  } catch (const fs::filesystem_error& e) {
-    throw RuntimeFailure("cannot create the output directory '" + dir.string() + "': " +
-                         e.code().message());
-  }
-  // One run per directory: a second run or a resume while the first still writes would
-  // interleave their outputs.
-  if (lock_fd < 0)
-    if (const auto owner = lock_output_directory(dir.string(), lock_fd))
-      throw busy(dir.string(), *owner);
-  if (resumed) {
+  // The output directory must be writable, and must not hold an earlier run unless asked to
+  // replace it (--overwrite), nor be in use by a run (then not even with --overwrite). Only
+  // read here: a refusal leaves DIR exactly as it was.
+  const std::string out_option = output_option(options);
+  std::string earlier;  // what an earlier run left in DIR
+  if (!resumed) {
+    check_output_directory(dir.string(), out_option);
+    if (const auto owner = output_directory_owner(dir.string())) throw busy(dir.string(), *owner);
+    std::string advice;
+    earlier = earlier_run(dir, advice);
+    if (!earlier.empty() && !options.overwrite)
+      throw InputError(out_option + " " + dir.string() + ": the directory " + earlier + "; " +
+                       advice);
+  } else {
     // Every output the checkpoint counts on must still be there, at least as long as then.
     auto require = [&](const fs::path& f, std::uint64_t bytes) {
       std::error_code ec;
@@ -566,19 +838,7 @@ int run_command(const RunOptions& given) {
       require(dir / "seismograms" / (scene.receivers[r].name + ".csv"), resumed->csv_bytes[r]);
     require(dir / "energy.csv", resumed->energy_bytes);
     for (const auto& entry : resumed->snapshots) require(dir / "snapshots" / entry.second, 1);
-    // SU / SAC files are whole-run files written at the end (or at a stop): those of an
-    // earlier stop would look complete.
-    for (const auto& e : fs::directory_iterator(dir / "seismograms"))
-      if (e.path().extension() == ".su" || e.path().extension() == ".sac") fs::remove(e.path());
-  } else {
-    clear_previous_outputs(dir);
-    for (const char* f : {"state.bin", "state.bin.tmp", "scene.toml"})  // an older run's
-      fs::remove(fs::path(checkpoint_directory(dir.string())) / f);
   }
-  if (resumed)
-    log.append_to((dir / "run.log").string());
-  else
-    log.open((dir / "run.log").string());
 
   // Banner.
   double f_max = 0.0;
@@ -625,7 +885,8 @@ int run_command(const RunOptions& given) {
                      num(ts.stability.dt_limit).c_str(), ts.courant_limit()));
   log.line(strprintf("  time step    dt = %s s (%s; %.2f of the limit), Courant vp dt/h = %.3f; "
                      "%zu steps to t = %s s",
-                     num(ts.dt).c_str(), ts.user_dt ? "from the scene" : "default",
+                     num(ts.dt).c_str(),
+                     extended ? "that of the run so far" : ts.user_dt ? "from the scene" : "default",
                      ts.dt / ts.stability.dt_limit, ts.courant, ts.n_steps,
                      num(static_cast<double>(ts.n_steps) * ts.dt).c_str()));
   log.line(strprintf("  resolution   %.1f points per minimum S wavelength, %.1f per P (vs %s, vp %s "
@@ -649,8 +910,17 @@ int run_command(const RunOptions& given) {
   log.line(strprintf("  memory       %s (%.0f bytes per %s)", mb(memory).c_str(),
                      memory / n_points,
                      method.points.substr(0, method.points.size() - 1).c_str()));
-  log.line(strprintf("  threads      %d (OpenMP; results are identical for any count)", threads));
-  if (resumed)
+  const char* wait_policy = std::getenv("OMP_WAIT_POLICY");  // main() makes passive the default
+  log.line(strprintf("  threads      %d (OpenMP, OMP_WAIT_POLICY=%s; results are identical for "
+                     "any count)", threads, wait_policy ? wait_policy : "unset"));
+  if (extended)
+    log.line(strprintf("  continued    from step %zu (t = %s s) of the run so far (%s at step %llu) "
+                       "to step %zu (t = %s s), dt unchanged",
+                       sim.steps_done(), num(sim.time()).c_str(),
+                       extended->step == extended->n_steps ? "ended" : "planned to end",
+                       static_cast<unsigned long long>(extended->n_steps), ts.n_steps,
+                       num(static_cast<double>(ts.n_steps) * ts.dt).c_str()));
+  else if (resumed)
     log.line(strprintf("  resumed      from the checkpoint at step %zu of %zu (t = %s s)",
                        sim.steps_done(), ts.n_steps, num(sim.time()).c_str()));
   {
@@ -667,6 +937,34 @@ int run_command(const RunOptions& given) {
                                                 num(snapshot_every * ts.dt).c_str(),
                                                 snapshot_field_list(scene.snapshot_fields).c_str()).c_str()
                                     : ""));
+  if (options.dry_run)
+    return dry_run_plan(log, sim, method, dir, output_bytes, checkpoint_bytes, !earlier.empty(),
+                        t_total);
+
+  // Output directory (created only now that the input is known to be good).
+  try {
+    fs::create_directories(dir / "seismograms");
+    if (snapshot_every) fs::create_directories(dir / "snapshots");
+    fs::create_directories(checkpoint_directory(dir.string()));
+  } catch (const fs::filesystem_error& e) {
+    throw InputError(out_option + " " + dir.string() + ": cannot create the output directory: " +
+                     e.code().message() + "; choose another " + out_option);
+  }
+  // One run per directory: a second run or a resume while the first still writes would
+  // interleave their outputs.
+  if (lock_fd < 0)
+    if (const auto owner = lock_output_directory(dir.string(), lock_fd))
+      throw busy(dir.string(), *owner);
+  if (resumed) {
+    // SU / SAC files are whole-run files written at the end (or at a stop): those of an
+    // earlier stop would look complete.
+    for (const auto& e : fs::directory_iterator(dir / "seismograms"))
+      if (e.path().extension() == ".su" || e.path().extension() == ".sac") fs::remove(e.path());
+    log.append_to((dir / "run.log").string());
+  } else {
+    remove_earlier_run(dir);  // --overwrite (or the leftovers of a run that never got going)
+    log.open((dir / "run.log").string());
+  }
 
   // Summary: written now as "running", rewritten atomically at the end.
   postproc::Json summary = postproc::Json::object();
@@ -680,7 +978,7 @@ int run_command(const RunOptions& given) {
   summary["spacing"] = h;
   summary["dt"] = ts.dt;
   summary["dt_limit"] = ts.stability.dt_limit;
-  summary["dt_user"] = ts.user_dt;
+  summary["dt_user"] = scene_dt;
   summary["courant"] = ts.courant;
   summary["courant_limit"] = ts.courant_limit();
   summary["omega_max"] = ts.stability.omega_max;
@@ -688,6 +986,7 @@ int run_command(const RunOptions& given) {
   summary["n_steps"] = ts.n_steps;
   summary["duration"] = static_cast<double>(ts.n_steps) * ts.dt;
   summary["threads"] = threads;
+  summary["omp_wait_policy"] = wait_policy ? wait_policy : "";
   summary["memory_bytes"] = memory;
   summary["points_per_s_wavelength"] = ppw_s;
   summary["seismogram_sample_interval"] = sample_every * ts.dt;
@@ -711,6 +1010,7 @@ int run_command(const RunOptions& given) {
   }
   // Output files first: if one cannot be created, no "running" summary is left behind.
   if (resumed) summary["resumed_from_step"] = sim.steps_done();
+  if (extended) summary["continued_from_n_steps"] = extended->n_steps;
   const std::size_t first_step = sim.steps_done();
   RunOutput output(dir, scene, disc, method, sample_every * ts.dt, log,
                    resumed ? &*resumed : nullptr, policy, identity_records.bytes());
@@ -774,10 +1074,20 @@ int run_command(const RunOptions& given) {
     summary["checkpoint"] = "checkpoint/state.bin";
   }
   write_file_atomically(summary_path, summary.dump());
-  // A completed run has nothing to resume.
+  // A completed run has nothing to resume; it keeps only its final state (final.bin, unless
+  // checkpoint.keep_final = false) to be continued to a longer time. A failed run must not be
+  // continued: its final state (if the end's energy check failed) goes.
   if (failure.empty() && !result.interrupted) {
     std::error_code ec;
-    fs::remove_all(checkpoint_directory(dir.string()), ec);
+    if (output.final_state_saved()) {
+      for (const char* f : {"state.bin", "state.bin.tmp", "scene.toml"})
+        fs::remove(fs::path(checkpoint_directory(dir.string())) / f, ec);
+    } else {
+      fs::remove_all(checkpoint_directory(dir.string()), ec);
+    }
+  } else if (!failure.empty()) {
+    std::error_code ec;
+    fs::remove(final_state_path(dir.string()), ec);
   }
 
   log.line(strprintf("timings (s)    %s, time loop %.2f (output %.2f), total %.2f", phases.c_str(),

@@ -1020,6 +1020,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
         r.fail("every_minutes", "must be >= 0 minutes of wall time (0 = not by time)");
       scene.checkpoint_every_minutes = *minutes;
     }
+    scene.checkpoint_keep_final = r.boolean("keep_final").value_or(true);
     r.finish();
   }
   top.finish();

@@ -68,6 +68,9 @@ struct Scene {
   /// steps (0 = not by steps) and every this many minutes of wall time (0 = not by time).
   std::size_t checkpoint_every_steps = 0;
   double checkpoint_every_minutes = 10.0;
+  /// [checkpoint] keep_final: a completed run keeps its last state (DIR/checkpoint/final.bin)
+  /// so that it can be continued to a longer duration.
+  bool checkpoint_keep_final = true;
 
   /// Origin of each dotted key ("source.0.f0"), for later error messages.
   std::map<std::string, KeyOrigin> origins;

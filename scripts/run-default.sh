@@ -5,7 +5,7 @@ set -eu
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
 ./scripts/build.sh
-./build/cli/hpmseis run samples/fullspace_small.toml
+./build/cli/hpmseis run samples/fullspace_small.toml --overwrite  # again: replaces the last one
 ./build/cli/hpmseis exact samples/fullspace_small.toml -q
 echo
 echo "HPM against the exact full-space solution (before the box reflections arrive):"

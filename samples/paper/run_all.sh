@@ -84,9 +84,9 @@ timed() {
   printf '%s\t%s\t%s\n' "$_name" "$_kind" "$(elapsed "$_ta" "$_tb")" >>"$out/times.tsv"
 }
 # hpm NAME SCENE --set ...: an HPM run into runs/NAME (likewise fdm, fem, exact).
-hpm() { _n=$1 _s=$2; shift 2; log "hpm   $_n"; timed "$_n" hpm "$exe" run "$_s" --out "$runs/$_n" -q "$@"; }
-fdm() { _n=$1 _s=$2; shift 2; log "fdm   $_n"; timed "$_n" fdm "$exe" run "$_s" --method fdm --out "$runs/$_n" -q "$@"; }
-fem() { _n=$1 _s=$2; shift 2; log "fem   $_n"; timed "$_n" fem "$exe" run "$_s" --method fem --out "$runs/$_n" -q "$@"; }
+hpm() { _n=$1 _s=$2; shift 2; log "hpm   $_n"; timed "$_n" hpm "$exe" run "$_s" --out "$runs/$_n" -q --overwrite "$@"; }
+fdm() { _n=$1 _s=$2; shift 2; log "fdm   $_n"; timed "$_n" fdm "$exe" run "$_s" --method fdm --out "$runs/$_n" -q --overwrite "$@"; }
+fem() { _n=$1 _s=$2; shift 2; log "fem   $_n"; timed "$_n" fem "$exe" run "$_s" --method fem --out "$runs/$_n" -q --overwrite "$@"; }
 exact() { _n=$1 _s=$2; shift 2; log "exact $_n"; timed "$_n" exact "$exe" exact "$_s" --out "$runs/$_n" -q "$@"; }
 # bg COMMAND...: runs the command in the background, at most $jobs at a time; a failure is
 # recorded in failed.txt and reported by drain.

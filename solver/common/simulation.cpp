@@ -177,18 +177,26 @@ void Simulation::save_state(StateWriter& w) const {
   save_solver_state(w);
 }
 
-void Simulation::load_state(StateReader& r) {
+void Simulation::load_state(StateReader& r, bool extend) {
   std::string what;
   r.text("discretisation", what);
   if (what != what_) r.mismatch("it was written for a " + what + ", this run has a " + what_);
   r.same("dt", info_.dt, "the time step");
-  r.same("n_steps", static_cast<std::uint64_t>(info_.n_steps), "the number of steps");
+  if (extend) {
+    std::uint64_t n_steps = 0;
+    r.value("n_steps", n_steps);
+  } else {
+    r.same("n_steps", static_cast<std::uint64_t>(info_.n_steps), "the number of steps");
+  }
   r.same("sample_every", settings_.sample_every, "the seismogram sample interval");
   r.same("snapshot_every", settings_.snapshot_every, "the snapshot interval");
   r.same("energy_every", settings_.energy_every, "the energy interval");
   r.same("receivers", static_cast<std::uint64_t>(receivers_.size()), "the number of receivers");
   std::uint64_t step = 0;
   r.value("step", step);
+  if (step >= info_.n_steps)
+    r.mismatch(strprintf("it holds the state at step %llu; the run has only %zu steps",
+                         static_cast<unsigned long long>(step), info_.n_steps));
   r.value("loop", loop_);
   step_ = static_cast<std::size_t>(step);
   load_solver_state(r);
@@ -229,13 +237,41 @@ RunResult Simulation::run(Observer& observer) {
   }
   const double h0 = L.h0;
 
+  // The energy balance and the blow-up guard at this step.
+  auto check_energy = [&] {
+    const EnergyRecord e = energy();
+    const double h = e.total();
+    const double scale = std::max({h, std::fabs(e.source_work), h0});
+    L.max_scale = std::max(L.max_scale, scale);
+    const double err = std::fabs(e.balance() - h0);
+    L.max_error = std::max(L.max_error, err);
+    L.balance_exact = L.balance_exact && e.balance_exact;
+    L.max_work = std::max(L.max_work, std::fabs(e.source_work));
+    L.max_energy = std::max(L.max_energy, h);
+    observe([&] { observer.energy(e); });
+    // The balance H - H0 - W + D is exact up to the integrator's O(dt^2) error, a few 1e-3
+    // of the largest energy so far; an unstable mode makes it grow to the size of H itself.
+    // With an absorber whose loss is not counted (C-PML), the energy can only stay below
+    // what the sources put in: H <= H0 + W up to the O(dt^2) oscillation.
+    const bool grew = e.balance_exact ? L.max_scale > 0.0 && err > 0.5 * L.max_scale
+                                      : h > 2.0 * (h0 + L.max_work) && h > 0.0;
+    if (!std::isfinite(h) || grew)
+      throw RuntimeFailure(strprintf(
+          "blow-up at t = %s s (step %zu): the energy %s J/m is not explained by the work of "
+          "the sources (%s J/m). %s",
+          num(time()).c_str(), step_, num(h).c_str(), num(e.source_work).c_str(),
+          blow_up_advice().c_str()));
+    const std::string warning = check_guards(e);
+    if (!warning.empty()) observe([&] { observer.warning(time(), warning); });
+  };
+
   const auto t_start = clock::now();
   while (step_ < n_steps) {
     step();
+    const bool last = step_ == n_steps;
     const bool sample = step_ % static_cast<std::size_t>(settings_.sample_every) == 0;
     const bool check = settings_.energy_every > 0 &&
-                       (step_ % static_cast<std::size_t>(settings_.energy_every) == 0 ||
-                        step_ == n_steps);
+                       step_ % static_cast<std::size_t>(settings_.energy_every) == 0;
     const bool snap = settings_.snapshot_every > 0 &&
                       step_ % static_cast<std::size_t>(settings_.snapshot_every) == 0;
     if (sample) {
@@ -243,39 +279,19 @@ RunResult Simulation::run(Observer& observer) {
       check_samples(s);
       observe([&] { observer.samples(time(), s); });
     }
-    if (check) {
-      const EnergyRecord e = energy();
-      const double h = e.total();
-      const double scale = std::max({h, std::fabs(e.source_work), h0});
-      L.max_scale = std::max(L.max_scale, scale);
-      const double err = std::fabs(e.balance() - h0);
-      L.max_error = std::max(L.max_error, err);
-      L.balance_exact = L.balance_exact && e.balance_exact;
-      L.max_work = std::max(L.max_work, std::fabs(e.source_work));
-      L.max_energy = std::max(L.max_energy, h);
-      observe([&] { observer.energy(e); });
-      // The balance H - H0 - W + D is exact up to the integrator's O(dt^2) error, a few 1e-3
-      // of the largest energy so far; an unstable mode makes it grow to the size of H itself.
-      // With an absorber whose loss is not counted (C-PML), the energy can only stay below
-      // what the sources put in: H <= H0 + W up to the O(dt^2) oscillation.
-      const bool grew = e.balance_exact ? L.max_scale > 0.0 && err > 0.5 * L.max_scale
-                                        : h > 2.0 * (h0 + L.max_work) && h > 0.0;
-      if (!std::isfinite(h) || grew)
-        throw RuntimeFailure(strprintf(
-            "blow-up at t = %s s (step %zu): the energy %s J/m is not explained by the work of "
-            "the sources (%s J/m). %s",
-            num(time()).c_str(), step_, num(h).c_str(), num(e.source_work).c_str(),
-            blow_up_advice().c_str()));
-      const std::string warning = check_guards(e);
-      if (!warning.empty()) observe([&] { observer.warning(time(), warning); });
-    }
+    if (check) check_energy();
     if (snap) observe([&] { observer.snapshot(L.n_snapshot++, fields()); });
-    if (step_ % progress_every == 0 || step_ == n_steps)
+    if (step_ % progress_every == 0 || last)
       observe([&] { observer.progress({step_, n_steps, time()}); });
+    if (last) {
+      // The end always gets an energy check, after the state that a longer run shares.
+      observe([&] { observer.final_state(*this); });
+      if (!check && settings_.energy_every > 0) check_energy();
+      break;
+    }
     // A checkpoint holds everything up to and including this step's outputs.
-    const bool stop = step_ < n_steps && observer.stop_requested();
-    if (stop || (step_ < n_steps && observer.checkpoint_due(step_)))
-      observe([&] { observer.checkpoint(*this); });
+    const bool stop = observer.stop_requested();
+    if (stop || observer.checkpoint_due(step_)) observe([&] { observer.checkpoint(*this); });
     if (stop) {
       result.interrupted = true;
       break;

@@ -166,6 +166,10 @@ class Observer {
   virtual bool checkpoint_due(std::size_t /*step*/) { return false; }
   /// Saves the state at the current step (sim.save_state) with the observer's own.
   virtual void checkpoint(const Simulation& /*sim*/) {}
+  /// At the last step, after its regular outputs and before the energy check that only the
+  /// end of the run forces: the state a longer run would have at this step, so a completed run
+  /// can be continued to a longer duration (load_state with more steps) bitwise.
+  virtual void final_state(const Simulation& /*sim*/) {}
   /// A guard's warning during the run (Simulation::check_guards), once per kind.
   virtual void warning(double /*t*/, const std::string& /*text*/) {}
 };
@@ -224,8 +228,10 @@ class Simulation {
   void save_state(StateWriter& w) const;
   /// Restores a state written by save_state of an identically set-up run; throws InputError
   /// naming the first difference otherwise. run() then continues from that step, and the
-  /// results are bitwise those of an uninterrupted run.
-  void load_state(StateReader& r);
+  /// results are bitwise those of an uninterrupted run. `extend`: the run may have another
+  /// number of steps than the one that wrote the state (a run continued to another end with
+  /// the same dt), as long as it ends after the state's step.
+  void load_state(StateReader& r, bool extend = false);
 
   /// One full time step t^n -> t^{n+1}.
   virtual void step() = 0;

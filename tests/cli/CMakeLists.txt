@@ -20,6 +20,26 @@ cli_test(active_region_margin_needs_region ${EXPECT} 2 "hpm.active_region_margin
          -- ${HPMSEIS} run ${SCENES}/small.toml --set hpm.active_region=false --set hpm.active_region_margin=20)
 cli_test(version ${EXPECT} 0 EMPTY -- ${HPMSEIS} --version)
 cli_test(help ${EXPECT} 0 EMPTY -- ${HPMSEIS} run --help)
+# A mistyped command names the closest one (CLI11 alone says "A subcommand is required").
+cli_test(unknown_command_suggests ${EXPECT} 2 "'rnu' is not a hpmseis command. did you mean 'run'\\? \\(commands: run, particlize"
+         -- ${HPMSEIS} rnu samples/fullspace_small.toml)
+cli_test(unknown_plot_kind_suggests ${EXPECT} 2 "'hodgram' is not a kind of hpmseis plot. did you mean 'hodogram'\\?"
+         -- ${HPMSEIS} plot hodgram out -o x.png)
+cli_test(unknown_command_lists ${EXPECT} 2 "'simulate' is not a hpmseis command \\(commands: run, "
+         -- ${HPMSEIS} simulate)
+# --help of every command with examples, the manual page and the bash completion agree with
+# the program; cmake --install installs them with the samples, and they work from there.
+cli_test(help_man_completion ${CMAKE_CURRENT_SOURCE_DIR}/help_man_completion.sh ${HPMSEIS} ${PROJECT_SOURCE_DIR})
+cli_test(install_tree ${CMAKE_CURRENT_SOURCE_DIR}/install_tree.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
+         ${PROJECT_SOURCE_DIR} ${WORK}/install)
+cli_test(dry_run_writes_nothing ${CMAKE_CURRENT_SOURCE_DIR}/dry_run.sh ${HPMSEIS} ${SCENES}/small.toml ${WORK}/dry_run)
+set_tests_properties(cli.unknown_command_suggests cli.unknown_plot_kind_suggests cli.unknown_command_lists
+                     PROPERTIES TIMEOUT 30)
+set_tests_properties(cli.help_man_completion cli.install_tree cli.dry_run_writes_nothing PROPERTIES TIMEOUT 300)
+# OpenMP's passive waiting is the default (hpmseis restarts itself once), the user's is kept.
+add_test(NAME cli.omp_wait_policy_passive
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/wait_policy.sh ${HPMSEIS} ${SCENES}/small.toml ${WORK}/wait_policy)
+set_tests_properties(cli.omp_wait_policy_passive PROPERTIES LABELS cli TIMEOUT 120)
 cli_test(missing_scene_file ${EXPECT} 2 "does not exist" -- ${HPMSEIS} run ${SCENES}/nope.toml)
 cli_test(unknown_key ${EXPECT} 2 "--set material.0.vss=3: material.0.vss: unknown key in \\[\\[material\\]\\] 0 \\(did you mean 'vs'\\?\\)"
          --absent ${WORK}/unknown_key -- ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/unknown_key --set material.0.vss=3)
@@ -98,10 +118,26 @@ cli_test(compare_huge_shift ${EXPECT} 2 "--max-shift 1e\\+09: must lie between 0
          -- ${HPMSEIS} compare ${SCENES}/../reference/R.csv ${SCENES}/../reference/R.csv --max-shift 1e9)
 cli_test(exact_tiny_interval ${EXPECT} 2 "--sample-interval 1e-15 s gives"
          -- ${HPMSEIS} exact ${SCENES}/small.toml --sample-interval 1e-15 --out ${WORK}/exact_tiny)
-cli_test(exact_out_is_a_file ${EXPECT} 3 "cannot create the output directory"
+# Output paths that cannot be written are bad input (2), found before any work, not a failed run.
+cli_test(exact_out_is_a_file ${EXPECT} 2 "--out .*expect.sh: a file of that name exists, so it cannot be the output directory"
          -- ${HPMSEIS} exact ${SCENES}/small.toml --out ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
-cli_test(particlize_out_is_a_file ${EXPECT} 3 "cannot create the output directory"
+cli_test(particlize_out_is_a_file ${EXPECT} 2 "--out .*expect.sh: a file of that name exists, so it cannot be the output directory"
          -- ${HPMSEIS} particlize ${SCENES}/small.toml --out ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
+cli_test(run_out_is_a_file ${EXPECT} 2 "--out .*expect.sh: a file of that name exists, so it cannot be the output directory"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --out ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
+cli_test(run_out_below_a_file ${EXPECT} 2 "--out .*expect.sh/run: cannot create the output directory: '.*expect.sh' is a file"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --out ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh/run)
+cli_test(profile_out_dir_missing ${EXPECT} 2 "--out .*/nodir/x.csv: the directory '.*/nodir' does not exist. create it first"
+         --absent ${WORK}/nodir -- ${HPMSEIS} profile ${SCENES}/tiny_dem.asc --from 500001,5000015 --to 500025,5000015 --step 5 --out ${WORK}/nodir/x.csv)
+cli_test(profile_out_is_a_directory ${EXPECT} 2 "--out .*: is a directory. give a file name"
+         -- ${HPMSEIS} profile ${SCENES}/tiny_dem.asc --from 500001,5000015 --to 500025,5000015 --step 5 --out ${SCENES})
+cli_test(plot_output_dir_missing ${EXPECT} 2 "--output .*/nodir/vy.png: the directory '.*/nodir' does not exist"
+         --absent ${WORK}/nodir -- ${HPMSEIS} plot overlay ${CMAKE_CURRENT_SOURCE_DIR}/reference/R.csv ${CMAKE_CURRENT_SOURCE_DIR}/reference/R.csv -o ${WORK}/nodir/vy.png)
+cli_test(readonly_output_paths ${CMAKE_CURRENT_SOURCE_DIR}/readonly_out.sh ${HPMSEIS} ${SCENES}/small.toml
+         ${SCENES}/tiny_dem.asc ${WORK}/readonly)
+set_tests_properties(cli.run_out_is_a_file cli.run_out_below_a_file cli.profile_out_dir_missing
+                     cli.profile_out_is_a_directory cli.plot_output_dir_missing cli.readonly_output_paths
+                     PROPERTIES TIMEOUT 60)
 
 # Geometry input errors: one message naming the file and line (or gmsh entity), exit 2, no output.
 foreach(cmd run particlize)
@@ -235,13 +271,17 @@ file(GLOB_RECURSE SAMPLES ${PROJECT_SOURCE_DIR}/samples/*.toml)
 foreach(sample ${SAMPLES})
   get_filename_component(stem ${sample} NAME_WE)
   add_test(NAME sample.${stem}
-           COMMAND ${HPMSEIS} run ${sample} --out ${WORK}/sample_${stem} -q --set time.duration=0.01)
+           COMMAND ${HPMSEIS} run ${sample} --out ${WORK}/sample_${stem} -q --overwrite --set time.duration=0.01)
   set_tests_properties(sample.${stem} PROPERTIES LABELS sample ENVIRONMENT OMP_WAIT_POLICY=passive)
 endforeach()
 
 add_test(NAME cli.particlize_writes_particles
-         COMMAND sh -c "rm -rf ${WORK}/particlize && ${HPMSEIS} particlize ${SCENES}/small.toml --out ${WORK}/particlize -q && test -s ${WORK}/particlize/particles.vtp && grep -q '\"n_particles\": 40000' ${WORK}/particlize/summary.json && grep -q '\"n_free_surface\": 796' ${WORK}/particlize/summary.json")
+         COMMAND sh -c "rm -rf ${WORK}/particlize && ${HPMSEIS} particlize ${SCENES}/small.toml --out ${WORK}/particlize -q && test -s ${WORK}/particlize/particles.vtp && grep -q '\"n_particles\": 40000' ${WORK}/particlize/particlize.json && grep -q '\"n_free_surface\": 796' ${WORK}/particlize/particlize.json")
 set_tests_properties(cli.particlize_writes_particles PROPERTIES LABELS cli)
+# particlize and run sent to one directory keep each other's files (its own particlize.json).
+cli_test(particlize_keeps_run ${CMAKE_CURRENT_SOURCE_DIR}/particlize_keeps_run.sh ${HPMSEIS}
+         ${SCENES}/small.toml ${WORK}/particlize_keeps_run)
+set_tests_properties(cli.particlize_keeps_run PROPERTIES TIMEOUT 120)
 
 # The reference solvers through the command line: their input errors, and one run of each
 # method on the same scene whose outputs share one layout (compared pairwise with `compare`).
@@ -272,14 +312,14 @@ foreach(case "fdm;paper_fig2;samples/paper_fig2.toml;1" "fdm;fullspace_small;sam
   list(GET case 3 size)
   add_test(NAME sample.${method}.${stem}
            COMMAND ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/${file} --method ${method}
-                   --out ${WORK}/sample_${method}_${stem} -q --set time.duration=0.01
+                   --out ${WORK}/sample_${method}_${stem} -q --overwrite --set time.duration=0.01
                    --set fem.element_size=${size})
   set_tests_properties(sample.${method}.${stem} PROPERTIES LABELS sample ENVIRONMENT OMP_WAIT_POLICY=passive)
 endforeach()
 # Every method says when the sponge covers a source or a receiver.
 foreach(method hpm fdm fem)
   add_test(NAME cli.${method}_warns_source_in_sponge
-           COMMAND sh -c "${HPMSEIS} run ${SCENES}/small.toml --method ${method} --out ${WORK}/sponge_warn_${method} --set 'boundary.absorbing=[\"left\"]' --set boundary.width=30 --set 'source.0.position=[5.0, -100.0]' --set 'receiver.0.position=[10.0, -70.0]' -q && grep -q \"source 0 lies inside the sponge\" ${WORK}/sponge_warn_${method}/run.log && grep -q \"receiver 'A' lies inside the sponge\" ${WORK}/sponge_warn_${method}/run.log")
+           COMMAND sh -c "${HPMSEIS} run ${SCENES}/small.toml --method ${method} --out ${WORK}/sponge_warn_${method} --overwrite --set 'boundary.absorbing=[\"left\"]' --set boundary.width=30 --set 'source.0.position=[5.0, -100.0]' --set 'receiver.0.position=[10.0, -70.0]' -q && grep -q \"source 0 lies inside the sponge\" ${WORK}/sponge_warn_${method}/run.log && grep -q \"receiver 'A' lies inside the sponge\" ${WORK}/sponge_warn_${method}/run.log")
   set_tests_properties(cli.${method}_warns_source_in_sponge PROPERTIES LABELS cli ENVIRONMENT OMP_WAIT_POLICY=passive)
 endforeach()
 # A run killed with SIGKILL (inside a snapshot write) leaves a loadable series, seismograms and
@@ -319,14 +359,27 @@ cli_test(resume_bitwise_fdm_sponge_moment ${CMAKE_CURRENT_SOURCE_DIR}/resume_bit
 cli_test(resume_bitwise_hpm_initial_wave ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh ${HPMSEIS}
          ${PROJECT_SOURCE_DIR}/samples/sources/rayleigh_over_hill.toml ${WORK}/resume_initial_wave
          --set particles.spacing=4 --set time.duration=0.3)
+# A directory holding a run (stopped with a checkpoint, completed, failed) is never written over
+# unasked: refused with exit 2 and left byte for byte; --overwrite replaces it, but not while
+# a run writes it. Continuing a run to another end (--resume DIR --set time.duration=T),
+# bitwise against a run of that duration from the start, for HPM and FDM.
+cli_test(rerun_keeps_run ${CMAKE_CURRENT_SOURCE_DIR}/rerun_keeps_run.sh ${HPMSEIS} ${SCENES}/small.toml
+         ${SCENES}/unstable.toml ${WORK}/rerun)
+set(EXTEND_OUT --set particles.spacing=2 --set output.snapshot_interval=0.05
+    "--set=output.seismogram_formats=[\"su\",\"sac\"]")
+cli_test(extend_bitwise_hpm ${CMAKE_CURRENT_SOURCE_DIR}/extend_bitwise.sh ${HPMSEIS} ${SCENES}/small.toml
+         ${Python3_EXECUTABLE} ${WORK}/extend_hpm ${EXTEND_OUT})
+cli_test(extend_bitwise_fdm ${CMAKE_CURRENT_SOURCE_DIR}/extend_bitwise.sh ${HPMSEIS} ${SCENES}/small.toml
+         ${Python3_EXECUTABLE} ${WORK}/extend_fdm ${EXTEND_OUT} --method fdm --set fdm.spacing=2)
+set_tests_properties(cli.rerun_keeps_run cli.extend_bitwise_hpm cli.extend_bitwise_fdm PROPERTIES TIMEOUT 300)
 cli_test(resume_missing_directory ${EXPECT} 2 "--resume .*/nope: no such directory"
          -- ${HPMSEIS} run --resume ${WORK}/nope)
-cli_test(resume_with_scene ${EXPECT} 2 "give no SCENE, --out, --set or --method with --resume"
+cli_test(resume_with_scene ${EXPECT} 2 "give no SCENE, --out, --method, --overwrite or --dry-run with --resume"
          -- ${HPMSEIS} run ${SCENES}/small.toml --resume ${WORK}/resume_hpm/ref)
 cli_test(run_needs_scene ${EXPECT} 2 "run: give a SCENE file .or --resume DIR"
          -- ${HPMSEIS} run)
 add_test(NAME cli.resume_completed_run
-         COMMAND sh -c "${HPMSEIS} run ${SCENES}/small.toml -q --out ${WORK}/resume_done --set time.duration=0.005 && ${EXPECT} 2 'there is no checkpoint .*: the run completed' -- ${HPMSEIS} run --resume ${WORK}/resume_done")
+         COMMAND sh -c "${HPMSEIS} run ${SCENES}/small.toml -q --out ${WORK}/resume_done --overwrite --set time.duration=0.005 && ${EXPECT} 2 'the run completed .*nothing to resume; to continue it to a longer time give --set time.duration=T' -- ${HPMSEIS} run --resume ${WORK}/resume_done")
 add_test(NAME cli.resume_damaged_checkpoint
          COMMAND sh -c "mkdir -p ${WORK}/resume_damaged/checkpoint && printf 'not a checkpoint at all' > ${WORK}/resume_damaged/checkpoint/state.bin && ${EXPECT} 2 'state.bin: the checkpoint is damaged' -- ${HPMSEIS} run --resume ${WORK}/resume_damaged")
 set_tests_properties(cli.resume_completed_run cli.resume_damaged_checkpoint PROPERTIES LABELS cli)
@@ -362,13 +415,13 @@ set_tests_properties(sample.paper_pipeline PROPERTIES LABELS sample TIMEOUT 600
 # lowers the stable dt (a sharp peak) and not a flat half-space.
 cli_test(guard_blowup_names_particles ${EXPECT} 3
          "blow-up at t = .*The largest velocities .* are at particles [0-9]+, [0-9]+, [0-9]+ near .[0-9.-]+, [0-9.-]+. m .within [0-9.]+ m., in the interior .8 neighbours.. The time step 0.0004 s from the scene is above the stability limit .*reduce time.dt to at most"
-         -- ${HPMSEIS} run ${SCENES}/unstable.toml --out ${WORK}/guard_blowup --set output.snapshot_interval=0)
+         -- ${HPMSEIS} run ${SCENES}/unstable.toml --out ${WORK}/guard_blowup --overwrite --set output.snapshot_interval=0)
 cli_test(guard_blowup_names_grid_node ${EXPECT} 3
          "blow-up at t = .*The largest velocity .* is at grid node .[0-9]+, [0-9]+. of 61 x 61, .30, -30. m. The time step"
-         -- ${HPMSEIS} run ${SCENES}/unstable.toml --method fdm --out ${WORK}/guard_blowup_fdm --set output.snapshot_interval=0)
+         -- ${HPMSEIS} run ${SCENES}/unstable.toml --method fdm --out ${WORK}/guard_blowup_fdm --overwrite --set output.snapshot_interval=0)
 cli_test(guard_blowup_names_mesh_node ${EXPECT} 3
          "blow-up at t = .*The largest velocity .* is at mesh node [0-9]+, .30, -30. m. The time step"
-         -- ${HPMSEIS} run ${SCENES}/unstable.toml --method fem --out ${WORK}/guard_blowup_fem --set output.snapshot_interval=0)
+         -- ${HPMSEIS} run ${SCENES}/unstable.toml --method fem --out ${WORK}/guard_blowup_fem --overwrite --set output.snapshot_interval=0)
 cli_test(guard_nonaffine_fails_with_tiny_artificial_force ${EXPECT} 3
          "non-affine growth at t = .*motion holds [0-9.]+ of the energy .*largest at particles [0-9]+, [0-9]+, [0-9]+ near .*To fix: raise hpm.artificial_force .E_hat/E, now 0.001., or reduce time.dt"
          -- sh -c "rm -rf ${WORK}/guard_na_bad && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/guard_na_bad -q --set hpm.artificial_force=0.001 --set time.duration=0.1; s=$?; grep -q 'warning      t = .* s: non-affine' ${WORK}/guard_na_bad/run.log && grep -q '\"nonaffine_warned\": true' ${WORK}/guard_na_bad/summary.json && grep -q '\"run_warnings\": \\[$' ${WORK}/guard_na_bad/summary.json || exit 9; exit $s")

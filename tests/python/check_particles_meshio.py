@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Reads particles.vtu (written by `hpmseis particlize`) with meshio, outside VTK, and checks
-it against summary.json: point count, the arrays and their sizes, the sum of volumes, the
+it against particlize.json: point count, the arrays and their sizes, the sum of volumes, the
 material counts and the number of free-surface particles.
   check_particles_meshio.py OUTDIR
 """
@@ -11,7 +11,7 @@ import meshio
 import numpy as np
 
 out = sys.argv[1]
-summary = json.load(open(f"{out}/summary.json"))
+summary = json.load(open(f"{out}/particlize.json"))
 mesh = meshio.read(f"{out}/particles.vtu")
 n = summary["n_particles"]
 assert mesh.points.shape == (n, 3), (mesh.points.shape, n)

@@ -14,7 +14,7 @@ sed "s|file = \"two_layers.geo\"|file = \"$work/converted.geo\"|" "$src/samples/
 "$python" - "$work" <<'PY'
 import json, sys
 w = sys.argv[1]
-a = json.load(open(f"{w}/original/summary.json")); b = json.load(open(f"{w}/converted/summary.json"))
+a = json.load(open(f"{w}/original/particlize.json")); b = json.load(open(f"{w}/converted/particlize.json"))
 rel = abs(a["domain_area"] - b["domain_area"]) / a["domain_area"]
 print(f"area: original {a['domain_area']:.3f} m^2, converted {b['domain_area']:.3f} m^2 ({rel:.2e})")
 assert rel < 1e-3, rel
@@ -38,4 +38,4 @@ PY
 sed "s|file = \"two_layers.geo\"|file = \"$work/checker.geo\"|; s|position = \[600.0, 0.0\]|position = [5.0, 5.0]|; s|position = \[450.0, 0.0\]|position = [15.0, 5.0]|; s|position = \[850.0, 0.0\]|position = [5.0, 15.0]|; s|width = 150.0|# no sponge|; s|^\[boundary\]||; s|on_surface = true|on_surface = false|; s|f0 = 20.0|f0 = 100.0|; s|spacing = 1.0|spacing = 0.5|" \
   "$src/samples/gmsh/two_layers.toml" > "$work/checker.toml"
 "$exe" particlize "$work/checker.toml" --out "$work/checker" -q --set particles.surface=staircase
-"$python" -c "import json; j = json.load(open('$work/checker/summary.json')); m = j['particles_per_material']; print('checkerboard:', m); assert m['rock'] == m['sediment'] == 800, m; assert abs(j['domain_area'] - 400) < 1e-9"
+"$python" -c "import json; j = json.load(open('$work/checker/particlize.json')); m = j['particles_per_material']; print('checkerboard:', m); assert m['rock'] == m['sediment'] == 800, m; assert abs(j['domain_area'] - 400) < 1e-9"
