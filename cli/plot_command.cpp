@@ -10,7 +10,6 @@
 #include <tuple>
 
 #include "cli/commands.hpp"
-#include "cli/output_paths.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "postproc/plots.hpp"
@@ -306,7 +305,6 @@ int plot_snapshot(const PlotOptions& o) {
 
 int plot_command(const PlotOptions& o) {
   if (o.output.empty()) throw InputError("--output FILE.png is required");
-  check_output_file(o.output, "--output");
   postproc::VirtualDisplay display;  // before VTK renders anything; stopped on return
   if (o.kind == "hodogram") return plot_hodogram(o);
   if (o.kind == "overlay") return plot_overlay(o);

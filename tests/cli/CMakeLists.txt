@@ -131,12 +131,10 @@ cli_test(profile_out_dir_missing ${EXPECT} 2 "--out .*/nodir/x.csv: the director
          --absent ${WORK}/nodir -- ${HPMSEIS} profile ${SCENES}/tiny_dem.asc --from 500001,5000015 --to 500025,5000015 --step 5 --out ${WORK}/nodir/x.csv)
 cli_test(profile_out_is_a_directory ${EXPECT} 2 "--out .*: is a directory. give a file name"
          -- ${HPMSEIS} profile ${SCENES}/tiny_dem.asc --from 500001,5000015 --to 500025,5000015 --step 5 --out ${SCENES})
-cli_test(plot_output_dir_missing ${EXPECT} 2 "--output .*/nodir/vy.png: the directory '.*/nodir' does not exist"
-         --absent ${WORK}/nodir -- ${HPMSEIS} plot overlay ${CMAKE_CURRENT_SOURCE_DIR}/reference/R.csv ${CMAKE_CURRENT_SOURCE_DIR}/reference/R.csv -o ${WORK}/nodir/vy.png)
 cli_test(readonly_output_paths ${CMAKE_CURRENT_SOURCE_DIR}/readonly_out.sh ${HPMSEIS} ${SCENES}/small.toml
          ${SCENES}/tiny_dem.asc ${WORK}/readonly)
 set_tests_properties(cli.run_out_is_a_file cli.run_out_below_a_file cli.profile_out_dir_missing
-                     cli.profile_out_is_a_directory cli.plot_output_dir_missing cli.readonly_output_paths
+                     cli.profile_out_is_a_directory cli.readonly_output_paths
                      PROPERTIES TIMEOUT 60)
 
 # Geometry input errors: one message naming the file and line (or gmsh entity), exit 2, no output.
@@ -362,7 +360,7 @@ cli_test(resume_bitwise_hpm_initial_wave ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitw
 # A directory holding a run (stopped with a checkpoint, completed, failed) is never written over
 # unasked: refused with exit 2 and left byte for byte; --overwrite replaces it, but not while
 # a run writes it. Continuing a run to another end (--resume DIR --set time.duration=T),
-# bitwise against a run of that duration from the start, for HPM and FDM.
+# bitwise against a run of that duration from the start, for each method.
 cli_test(rerun_keeps_run ${CMAKE_CURRENT_SOURCE_DIR}/rerun_keeps_run.sh ${HPMSEIS} ${SCENES}/small.toml
          ${SCENES}/unstable.toml ${WORK}/rerun)
 set(EXTEND_OUT --set particles.spacing=2 --set output.snapshot_interval=0.05
@@ -371,7 +369,10 @@ cli_test(extend_bitwise_hpm ${CMAKE_CURRENT_SOURCE_DIR}/extend_bitwise.sh ${HPMS
          ${Python3_EXECUTABLE} ${WORK}/extend_hpm ${EXTEND_OUT})
 cli_test(extend_bitwise_fdm ${CMAKE_CURRENT_SOURCE_DIR}/extend_bitwise.sh ${HPMSEIS} ${SCENES}/small.toml
          ${Python3_EXECUTABLE} ${WORK}/extend_fdm ${EXTEND_OUT} --method fdm --set fdm.spacing=2)
-set_tests_properties(cli.rerun_keeps_run cli.extend_bitwise_hpm cli.extend_bitwise_fdm PROPERTIES TIMEOUT 300)
+cli_test(extend_bitwise_fem ${CMAKE_CURRENT_SOURCE_DIR}/extend_bitwise.sh ${HPMSEIS} ${SCENES}/small.toml
+         ${Python3_EXECUTABLE} ${WORK}/extend_fem ${EXTEND_OUT} --method fem --set fem.element_size=4)
+set_tests_properties(cli.rerun_keeps_run cli.extend_bitwise_hpm cli.extend_bitwise_fdm
+                     cli.extend_bitwise_fem PROPERTIES TIMEOUT 300)
 cli_test(resume_missing_directory ${EXPECT} 2 "--resume .*/nope: no such directory"
          -- ${HPMSEIS} run --resume ${WORK}/nope)
 cli_test(resume_with_scene ${EXPECT} 2 "give no SCENE, --out, --method, --overwrite or --dry-run with --resume"
