@@ -695,21 +695,21 @@ int run_command(const RunOptions& given) {
                        "(a wavelet_file changed since the checkpoint was written), so the run "
                        "cannot be resumed; restore the file or start the run again");
     scene_dt = scene.time.dt.has_value();
+    // A resumed run keeps the time step of the run so far. The default dt depends on the
+    // duration (safety x limit shortened to end exactly at it), so a run continued to another
+    // end (now or before a stop) would otherwise get another one; n_steps = ceil(T / dt).
+    const CheckpointSteps steps = peek_steps(checkpoint_payload, checkpoint_file, scene);
+    scene.time.dt = steps.dt;
     if (extension) {
-      // The continued run keeps the time step of the run so far (the default dt depends on
-      // the duration: safety x limit shortened to end exactly at it).
       // The new end must lie beyond the state continued from: the end of a completed run, the
       // checkpoint of a stopped one (whose planned end it replaces, later or earlier).
-      extended = peek_steps(checkpoint_payload, checkpoint_file, scene);
-      const double from = static_cast<double>(extended->step) * extended->dt;
+      extended = steps;
+      const double from = static_cast<double>(steps.step) * steps.dt;
       if (!(scene.time.duration > from * (1.0 + 1e-9)))
         throw InputError(strprintf(
             "--set %s: the %s at t = %s s (step %llu, dt = %s s); give a time.duration beyond it",
-            extension->c_str(),
-            extended->step == extended->n_steps ? "run ended" : "checkpoint is",
-            num(from).c_str(), static_cast<unsigned long long>(extended->step),
-            num(extended->dt).c_str()));
-      scene.time.dt = extended->dt;
+            extension->c_str(), steps.step == steps.n_steps ? "run ended" : "checkpoint is",
+            num(from).c_str(), static_cast<unsigned long long>(steps.step), num(steps.dt).c_str()));
     }
   } else {
     scene = load_scene(options.scene, options.sets);
@@ -886,7 +886,7 @@ int run_command(const RunOptions& given) {
   log.line(strprintf("  time step    dt = %s s (%s; %.2f of the limit), Courant vp dt/h = %.3f; "
                      "%zu steps to t = %s s",
                      num(ts.dt).c_str(),
-                     extended ? "that of the run so far" : ts.user_dt ? "from the scene" : "default",
+                     resumed ? "kept from the run so far" : ts.user_dt ? "from the scene" : "default",
                      ts.dt / ts.stability.dt_limit, ts.courant, ts.n_steps,
                      num(static_cast<double>(ts.n_steps) * ts.dt).c_str()));
   log.line(strprintf("  resolution   %.1f points per minimum S wavelength, %.1f per P (vs %s, vp %s "

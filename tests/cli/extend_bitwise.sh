@@ -6,7 +6,8 @@
 # the reference sets it: time.dt = the first run's duration / n_steps, to the last bit):
 # seismograms (CSV, SU, SAC), energy.csv and every snapshot file and the .pvd. Then what is
 # refused: other --set keys, a plain --resume of a completed run, an end before the state, an
-# interval cut to a run's length, and a completed run that kept no final state.
+# interval cut to a run's length, and a completed run that kept no final state. A continued
+# run that is stopped resumes plainly to its new end with the kept dt.
 #   extend_bitwise.sh EXE SCENE PYTHON WORK [hpmseis run options...]
 set -u
 exe=$1; scene=$2; python=$3; work=$4; shift 4
@@ -27,16 +28,18 @@ compare() {
   ref=$1; dir=$2; what=$3
   count=0
   for f in $(cd "$ref" && find . -type f ! -name run.log ! -name summary.json ! -path './checkpoint/*' | sort); do
-    cmp -s "$ref/$f" "$dir/$f" || fail "$what: $f differs from the run made with time.duration=$t2"
+    cmp -s "$ref/$f" "$dir/$f" || fail "$what: $f differs from the run made with that duration"
     count=$((count + 1))
   done
   extra=$(cd "$dir" && find . -type f ! -name run.log ! -name summary.json ! -path './checkpoint/*' | wc -l)
   [ "$extra" -eq "$count" ] || fail "$what: $extra output files, the reference has $count"
+  ref_end=$(grep -o '"end_time": [0-9.e-]*' "$ref/summary.json")
+  [ "$ref_end" = "$(grep -o '"end_time": [0-9.e-]*' "$dir/summary.json")" ] || fail "$what: another end time"
   grep -q '"status": "completed"' "$dir/summary.json" || fail "$what: summary.json is not completed"
-  grep -q '"continued_from_n_steps"' "$dir/summary.json" || fail "$what: summary.json lacks continued_from_n_steps"
+  grep -q '"resumed_from_step"' "$dir/summary.json" || fail "$what: summary.json lacks resumed_from_step"
   [ -f "$dir/checkpoint/final.bin" ] || fail "$what: no final state kept for a further extension"
   [ -e "$dir/checkpoint/state.bin" ] && fail "$what: the checkpoint is still there after completion"
-  echo "$what: $count files identical to the run made with time.duration=$t2"
+  echo "$what: $count files identical to the run made with that duration and dt from the start"
 }
 same_dt() {
   a=$("$python" -c "import json,sys; print(repr(json.load(open(sys.argv[1]))['dt']))" "$1")
@@ -55,6 +58,7 @@ cp "$work/done/summary.json" "$work/done.summary.json"
 compare "$work/ref1" "$work/done" "completed run continued"
 same_dt "$work/done.summary.json" "$work/done"
 grep -q "continued    from step" "$work/done/run.log" || fail "run.log does not say the run was continued"
+grep -q '"continued_from_n_steps"' "$work/done/summary.json" || fail "summary.json lacks continued_from_n_steps"
 
 # 2. A run planned for 10 s, stopped by SIGTERM after its first checkpoint (every 10 steps: it
 # cannot end first), continued to t2 instead.
@@ -70,10 +74,31 @@ done
 kill -TERM $pid
 wait $pid
 [ $? -eq 143 ] || fail "the stopped run: exit status, expected 143"
-"$exe" run "$scene" --out "$work/ref2" -q "$@" --set time.duration=$t2 \
-  --set time.dt="$(dt_of "$work/stopped" 10)" || fail "the second reference run failed"
+dt2=$(dt_of "$work/stopped" 10)
+"$exe" run "$scene" --out "$work/ref2" -q "$@" --set time.duration=$t2 --set time.dt="$dt2" ||
+  fail "the second reference run failed"
 "$exe" run --resume "$work/stopped" -q --set time.duration=$t2 --threads 1 || fail "continuing the stopped run failed"
 compare "$work/ref2" "$work/stopped" "stopped run continued to another end"
+
+# 2b. That run continued again, to t3 = 2 s (about 3000 steps more), stopped by SIGTERM after its
+# first checkpoint, and resumed plainly: it keeps dt and its new end through the stop.
+t3=2
+"$exe" run --resume "$work/stopped" -q --set time.duration=$t3 &
+pid=$!
+n=0
+while [ ! -f "$work/stopped/checkpoint/state.bin" ]; do
+  sleep 0.01
+  n=$((n + 1))
+  [ $n -gt 6000 ] && { kill -9 $pid; fail "no checkpoint of the continued run after 60 s"; }
+  kill -0 $pid 2>/dev/null || fail "the continued run ended before its first checkpoint"
+done
+kill -TERM $pid
+wait $pid
+[ $? -eq 143 ] || fail "the continued run stopped by SIGTERM: exit status, expected 143"
+"$exe" run --resume "$work/stopped" -q || fail "resuming the stopped continued run failed"
+"$exe" run "$scene" --out "$work/ref3" -q "$@" --set time.duration=$t3 --set time.dt="$dt2" ||
+  fail "the third reference run failed"
+compare "$work/ref3" "$work/stopped" "continued run stopped and resumed"
 
 # 3. Refusals: exit 2, one error line, and the run left as it was.
 refuse() {
