@@ -20,13 +20,16 @@ namespace {
 
 /// OpenMP threads that wait for work sleep instead of spinning: libgomp's default spins, which
 /// makes a run 10-20x slower when another process shares the cores. libgomp reads
-/// OMP_WAIT_POLICY once, when it is loaded (before main), so the program starts itself again
-/// with OMP_WAIT_POLICY=passive: exec keeps the process id, argv, the other variables, the open
-/// files and so the exit status and signals seen by the caller. The new process finds the
-/// variable set and goes on, so this happens once. A user's OMP_WAIT_POLICY (or GOMP_SPINCOUNT,
-/// libgomp's own spin setting) is kept as given.
-void default_to_passive_waiting(char** argv) {
+/// OMP_WAIT_POLICY once, when it is loaded (before main), so `run` and `particlize` (the
+/// commands with OpenMP loops) start the program again with OMP_WAIT_POLICY=passive: exec keeps
+/// the process id, argv, the other variables and the open files, and so the exit status and
+/// signals seen by the caller. The new process finds the variable set and goes on, so this
+/// happens once. A user's OMP_WAIT_POLICY (or GOMP_SPINCOUNT, libgomp's own spin setting) is
+/// kept as given.
+void default_to_passive_waiting(int argc, char** argv) {
   if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;
+  const std::string command = argc > 1 ? argv[1] : "";
+  if (command != "run" && command != "particlize") return;  // no OpenMP work: no restart
   if (::setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
   ::execv("/proc/self/exe", argv);
   // exec failed (no /proc?): go on with libgomp's default; the results do not depend on it.
@@ -90,7 +93,7 @@ void add_common(CLI::App* cmd, hpmseis::app::CommonOptions& o, bool scene_requir
 }  // namespace
 
 int main(int argc, char** argv) {
-  default_to_passive_waiting(argv);
+  default_to_passive_waiting(argc, argv);
   CLI::App app{"hpmseis " HPMSEIS_VERSION
                ": 2D P-SV seismic wave simulation with the Hamiltonian particle method"};
   app.set_version_flag("--version", "hpmseis " HPMSEIS_VERSION);

@@ -3,8 +3,9 @@
 # program; values for --method, --quantity, --component and --along, directories for --out and
 # --resume, scene files (*.toml) for run, particlize and exact, CSV files for compare.
 
+# (OMP_WAIT_POLICY set: `run --help` then needs no restart, see man hpmseis, ENVIRONMENT.)
 _hpmseis_help() {
-  "$1" "${@:2}" --help 2>/dev/null
+  OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive} "$1" "${@:2}" --help 2>/dev/null
 }
 
 # Subcommands listed by `EXE [WORDS] --help`.

@@ -1,6 +1,7 @@
 #!/bin/sh
-# OpenMP's passive waiting is hpmseis's default: with OMP_WAIT_POLICY unset, hpmseis starts
-# itself again once with OMP_WAIT_POLICY=passive before libgomp's threads exist. Checked where
+# OpenMP's passive waiting is hpmseis's default: with OMP_WAIT_POLICY unset, `hpmseis run` and
+# `particlize` start the program again once with OMP_WAIT_POLICY=passive before libgomp's
+# threads exist (other commands do no OpenMP work and are not restarted). Checked where
 # libgomp itself says what it took (OMP_DISPLAY_ENV=verbose prints its settings when it loads:
 # the first process spins 300000 times, the restarted one 0, and there is no third), in the
 # run's summary.json and run.log, with argv (spaces, quotes) and the exit status unchanged. A
@@ -13,15 +14,22 @@ mkdir -p "$work"
 fail() { echo "FAIL: $*"; exit 1; }
 spins() { grep -o "GOMP_SPINCOUNT = '[0-9]*'" "$1" | tr -d "'" | awk '{print $3}' | tr '\n' ' '; }
 
+env -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT OMP_DISPLAY_ENV=verbose "$exe" run "$scene" --dry-run \
+  --set time.duration=0.005 >"$work/out" 2>"$work/err" || fail "run --dry-run failed"
+[ "$(spins "$work/err")" = "300000 0 " ] || fail "unset: libgomp spin counts '$(spins "$work/err")', expected '300000 0 ' (one restart, passive)"
+grep -q "OMP_WAIT_POLICY=passive" "$work/out" || fail "unset: the banner does not say passive"
+env -u GOMP_SPINCOUNT OMP_WAIT_POLICY=active OMP_DISPLAY_ENV=verbose "$exe" run "$scene" --dry-run \
+  -q --set time.duration=0.005 2>"$work/err" || fail "active: run --dry-run failed"
+[ "$(spins "$work/err")" = "30000000000 " ] || fail "active: spin counts '$(spins "$work/err")', expected the user's active policy only"
+env -u OMP_WAIT_POLICY GOMP_SPINCOUNT=1000 OMP_DISPLAY_ENV=verbose "$exe" run "$scene" --dry-run \
+  -q --set time.duration=0.005 2>"$work/err" || fail "GOMP_SPINCOUNT: run --dry-run failed"
+[ "$(spins "$work/err")" = "1000 " ] || fail "GOMP_SPINCOUNT=1000: spin counts '$(spins "$work/err")', expected the user's 1000 only"
+# Commands without OpenMP work are not restarted (no second start-up).
 env -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT OMP_DISPLAY_ENV=verbose "$exe" --version >"$work/out" 2>"$work/err" ||
   fail "--version failed"
-[ "$(spins "$work/err")" = "300000 0 " ] || fail "unset: libgomp spin counts '$(spins "$work/err")', expected '300000 0 ' (one restart, passive)"
-grep -q "^hpmseis " "$work/out" || fail "unset: --version printed $(cat "$work/out")"
-env -u GOMP_SPINCOUNT OMP_WAIT_POLICY=active OMP_DISPLAY_ENV=verbose "$exe" --version >/dev/null 2>"$work/err"
-[ "$(spins "$work/err")" = "30000000000 " ] || fail "active: spin counts '$(spins "$work/err")', expected the user's active policy only"
-env -u OMP_WAIT_POLICY GOMP_SPINCOUNT=1000 OMP_DISPLAY_ENV=verbose "$exe" --version >/dev/null 2>"$work/err"
-[ "$(spins "$work/err")" = "1000 " ] || fail "GOMP_SPINCOUNT=1000: spin counts '$(spins "$work/err")', expected the user's 1000 only"
-echo "libgomp: passive after one restart when unset; the user's settings kept"
+[ "$(spins "$work/err")" = "300000 " ] || fail "--version: spin counts '$(spins "$work/err")', expected no restart"
+grep -q "^hpmseis " "$work/out" || fail "--version printed $(cat "$work/out")"
+echo "libgomp: passive after one restart of run when unset; the user's settings kept; --version not restarted"
 
 # A run: the policy in run.log and summary.json; argv with spaces and quotes arrives intact.
 out="$work/dir with spaces"
