@@ -124,7 +124,8 @@ int main(int argc, char** argv) {
       "  hpmseis run --resume DIR                         # continue a stopped run\n"
       "  hpmseis run --resume DIR --set time.duration=0.4 # continue a run to t = 0.4 s\n"
       "Output directory: --out, else output.directory, else out/<scene stem>. A directory that\n"
-      "holds a run (run.log, summary.json or a checkpoint) is refused unless --overwrite.\n"
+      "holds a run (a checkpoint, summary.json, run.log or a run's outputs) is refused unless\n"
+      "--overwrite.\n"
       "Exit status: 0 done; 2 bad input (nothing written); 3 the run failed (blow-up); 4 internal\n"
       "error; 130 / 143 stopped by SIGINT / SIGTERM after writing a checkpoint.\n"
       "Scene keys: docs/scene.md; man hpmseis.");
