@@ -10,7 +10,6 @@ man_page=$src/docs/hpmseis.1
 completion=$src/cli/completion/hpmseis.bash
 fail() { echo "FAIL: $*"; exit 1; }
 subcommands() { "$exe" "$@" --help | sed -n '/^Subcommands:/,/^$/p' | sed -n 's/^  \([a-z][a-z-]*\) .*/\1/p'; }
-options() { "$exe" "$@" --help | sed -n 's/^  \(-[^ ]*\).*/\1/p' | tr ',' '\n' | grep -v -- '^-h$\|^--help$'; }
 
 warnings=$(groff -man -ww -z "$man_page" 2>&1)
 [ -z "$warnings" ] || fail "groff warns about the manual page: $warnings"
@@ -34,6 +33,7 @@ for c in $(subcommands); do
 done
 [ -n "$paths" ] || fail "no commands in hpmseis --help"
 got=$(complete_words "")
+kinds=$(complete_words plot "")
 for p in $paths; do
   words=$(echo "$p" | tr ':' ' ')
   "$exe" $words --help >"${TMPDIR:-/tmp}/hmc.$$" 2>"${TMPDIR:-/tmp}/hmc.$$.err" || fail "$words --help failed"
@@ -41,20 +41,21 @@ for p in $paths; do
   [ -s "${TMPDIR:-/tmp}/hmc.$$.err" ] && fail "$words --help wrote to stderr"
   rm -f "${TMPDIR:-/tmp}/hmc.$$" "${TMPDIR:-/tmp}/hmc.$$.err"
   [ "$words" = plot ] || echo "$help" | grep -q "^Example" || fail "hpmseis $words --help has no examples"
+  opts=$(echo "$help" | sed -n 's/^  \(-[^ ]*\).*/\1/p' | tr ',' '\n' | grep -v -- '^-h$\|^--help$')
   last=${words##* }
   echo "$text" | grep -Eq "(^   |^       )$last( |$)|hpmseis $words" || fail "the manual page lacks the command '$words'"
-  for o in $(options $words); do
+  for o in $opts; do
     echo "$text" | grep -q -- "$o" || fail "the manual page lacks $words $o"
   done
   case $p in
-    plot:*) echo "$(complete_words plot "")" | grep -q " $last " || fail "completion of 'plot ' lacks $last" ;;
+    plot:*) echo "$kinds" | grep -q " $last " || fail "completion of 'plot ' lacks $last" ;;
     *) echo "$got" | grep -q " $p " || fail "completion of '' lacks $p" ;;
   esac
-  opts=$(complete_words $words -)
-  for o in $(options $words); do
-    case $o in --*) echo "$opts" | grep -q -- " $o " || fail "completion of '$words -' lacks $o" ;; esac
+  offered=$(complete_words $words -)
+  for o in $opts; do
+    case $o in --*) echo "$offered" | grep -q -- " $o " || fail "completion of '$words -' lacks $o" ;; esac
   done
-  echo "ok: $words (help with examples, manual page, completion of $(echo $(options $words) | wc -w) options)"
+  echo "ok: $words (help with examples, manual page, completion of $(echo $opts | wc -w) options)"
 done
 [ "$(complete_words r)" = " run " ] || fail "completion of 'r': $(complete_words r)"
 [ "$(complete_words run --method "")" = " hpm fdm fem " ] || fail "completion of '--method ': $(complete_words run --method "")"
