@@ -1297,8 +1297,9 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       r.fail("every_steps", "must be a whole number of time steps >= 0 (0 = not by steps)");
     scene.checkpoint_every_steps = static_cast<std::size_t>(steps);
     scene.checkpoint_every_minutes = r.number_or_default("every_minutes");
-    if (!(scene.checkpoint_every_minutes >= 0.0))
+    if (!(scene.checkpoint_every_minutes >= 0.0) || !std::isfinite(scene.checkpoint_every_minutes))
       r.fail("every_minutes", "must be >= 0 minutes of wall time (0 = not by time)");
+    scene.checkpoint_keep_final = r.boolean_or_default("keep_final");
     r.finish();
   }
   top.finish();

@@ -71,6 +71,9 @@ struct Scene {
   /// steps (0 = not by steps) and every this many minutes of wall time (0 = not by time).
   std::size_t checkpoint_every_steps = 0;
   double checkpoint_every_minutes = 10.0;
+  /// [checkpoint] keep_final: a completed run keeps its last state (DIR/checkpoint/final.bin)
+  /// so that it can be continued to a longer duration.
+  bool checkpoint_keep_final = true;
 
   /// Plausibility warnings ("file:line:col: key: text"; a Ricker whose t0 cuts it off, a
   /// wavelet file longer than the run): the run prints them in its banner.

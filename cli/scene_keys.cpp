@@ -208,6 +208,8 @@ const std::vector<SceneKey>& scene_keys() {
        "a checkpoint every this many steps; 0 = not by steps"},
       {"checkpoint", "every_minutes", "number", "min", false, "10",
        "a checkpoint every this many minutes of wall time; 0 = not by time"},
+      {"checkpoint", "keep_final", "boolean", "", false, "true",
+       "keep the final state (checkpoint/final.bin) so that the run can be extended"},
   };
   return keys;
 }

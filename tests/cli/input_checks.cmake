@@ -102,7 +102,7 @@ input_test(set_names_itself_for_a_new_table ${EXPECT} 2 "^hpmseis: error: --set 
            -- ${HPMSEIS} run ${SMALL} --set foo.bar=1)
 input_test(set_trims_blanks sh -c "rm -rf ${WORK}/set_blanks && \
   ${HPMSEIS} particlize ${SMALL} -q --out ${WORK}/set_blanks --set ' particles.spacing = 2 ' && \
-  grep -q '\"n_particles\": 10000' ${WORK}/set_blanks/summary.json")
+  grep -q '\"n_particles\": 10000' ${WORK}/set_blanks/particlize.json")
 input_test(spacing_suggests_round_divisors ${EXPECT} 2 "particles.spacing: 3 m does not divide the box x-extent 200 m \\(66.6667 cells\\). choose a spacing that divides both sides \\(200 m x 200 m\\), e.g. 2.5 m or 4 m"
            -- ${HPMSEIS} run ${SMALL} --set particles.spacing=3)
 input_test(fdm_spacing_suggests_round_divisors ${EXPECT} 2 "fdm.spacing: 3 m does not divide the box's x extent 200 m .*, e.g. 2.5 m or 4 m"

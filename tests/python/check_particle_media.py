@@ -14,7 +14,7 @@ import hpmseis_io as hio  # noqa: E402
 
 out, model = sys.argv[1], sys.argv[2]
 mesh = hio.read_snapshot(os.path.join(out, "particles.vtu"))
-n = hio.read_summary(out)["n_particles"]
+n = hio.read_summary(f"{out}/particlize.json")["n_particles"]
 for name in ("vp_m_per_s", "vs_m_per_s", "rho_kg_per_m3"):
     assert name in mesh.point_data, f"particles.vtu has no {name}: {sorted(mesh.point_data)}"
     assert mesh.point_data[name].shape == (n,), (name, mesh.point_data[name].shape)

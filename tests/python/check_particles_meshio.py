@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Reads particles.vtu (written by `hpmseis particlize`) with meshio, outside VTK, and checks
-it against summary.json: point count, the arrays and their sizes, the sum of volumes, the
+it against particlize.json: point count, the arrays and their sizes, the sum of volumes, the
 material counts and the number of free-surface particles.
   check_particles_meshio.py OUTDIR
 """
@@ -13,7 +13,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import hpmseis_io as hio  # noqa: E402
 
 out = sys.argv[1]
-summary = hio.read_summary(out)
+summary = hio.read_summary(f"{out}/particlize.json")
 mesh = hio.read_snapshot(f"{out}/particles.vtu")  # meshio
 n = summary["n_particles"]
 assert mesh.points.shape == (n, 3), (mesh.points.shape, n)
