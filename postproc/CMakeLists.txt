@@ -6,7 +6,8 @@ add_library(hpmseis_postproc
   misfit.cpp
   green2d.cpp
   lamb2d.cpp
-  initial_wave.cpp)
+  initial_wave.cpp
+  time_dispersion.cpp)
 target_link_libraries(hpmseis_postproc PUBLIC hpmseis_core PRIVATE hpmseis_warnings)
 if(HPMSEIS_WITH_VTK)
   target_sources(hpmseis_postproc PRIVATE vtk_output.cpp plots.cpp virtual_display.cpp)

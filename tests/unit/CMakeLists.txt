@@ -24,6 +24,7 @@ target_link_libraries(test_geometry PRIVATE hpmseis_gmsh)
 target_compile_definitions(test_geometry PRIVATE HPMSEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 hpmseis_unit_test(test_lamb2d test_lamb2d.cpp)
 hpmseis_unit_test(test_pipeline test_pipeline.cpp)
+hpmseis_unit_test(test_time_dispersion test_time_dispersion.cpp)
 
 # The reference solvers and the mesher, each tested on its own library.
 function(hpmseis_stage_test name source)

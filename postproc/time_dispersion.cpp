@@ -1,0 +1,334 @@
+#include "postproc/time_dispersion.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "core/format.hpp"
+#include "postproc/gauss_legendre.hpp"
+
+namespace hpmseis::postproc {
+namespace {
+
+using cplx = std::complex<double>;
+
+/// Block length of the phasor tables: e^{-i theta k} = e^{-i theta k0} e^{-i theta m},
+/// k = k0 + m, both factors from sin/cos directly (no recurrence, so no drift).
+constexpr std::size_t kBlock = 64;
+
+/// sum_k x_c[k] e^{-i theta k}, k = 0 .. n-1, for every column c (real data).
+void dft_at(const std::vector<const double*>& x, std::size_t n, double theta, cplx* out) {
+  double re[kBlock], im[kBlock];
+  for (std::size_t m = 0; m < kBlock; ++m) {
+    re[m] = std::cos(theta * static_cast<double>(m));
+    im[m] = -std::sin(theta * static_cast<double>(m));
+  }
+  for (std::size_t c = 0; c < x.size(); ++c) out[c] = 0.0;
+  for (std::size_t k0 = 0; k0 < n; k0 += kBlock) {
+    const cplx base = std::polar(1.0, -theta * static_cast<double>(k0));
+    const std::size_t m_end = std::min(kBlock, n - k0);
+    for (std::size_t c = 0; c < x.size(); ++c) {
+      const double* v = x[c] + k0;
+      double sr = 0.0, si = 0.0;
+      for (std::size_t m = 0; m < m_end; ++m) {
+        sr += v[m] * re[m];
+        si += v[m] * im[m];
+      }
+      out[c] += base * cplx(sr, si);
+    }
+  }
+}
+
+/// Re sum_j d_c[j] e^{+i theta j}, j = 0 .. n-1, for every column c (complex coefficients).
+void real_inverse_at(const std::vector<const cplx*>& d, std::size_t n, double theta, double* out) {
+  double re[kBlock], im[kBlock];
+  for (std::size_t m = 0; m < kBlock; ++m) {
+    re[m] = std::cos(theta * static_cast<double>(m));
+    im[m] = std::sin(theta * static_cast<double>(m));
+  }
+  for (std::size_t c = 0; c < d.size(); ++c) out[c] = 0.0;
+  for (std::size_t j0 = 0; j0 < n; j0 += kBlock) {
+    const cplx base = std::polar(1.0, theta * static_cast<double>(j0));
+    const std::size_t m_end = std::min(kBlock, n - j0);
+    for (std::size_t c = 0; c < d.size(); ++c) {
+      const cplx* v = d[c] + j0;
+      double sr = 0.0, si = 0.0;
+      for (std::size_t m = 0; m < m_end; ++m) {
+        sr += v[m].real() * re[m] - v[m].imag() * im[m];
+        si += v[m].real() * im[m] + v[m].imag() * re[m];
+      }
+      out[c] += (base * cplx(sr, si)).real();
+    }
+  }
+}
+
+/// The largest time-exact frequency a trace of this sampling can carry after warping: 0.95 of
+/// Verlet's 2/dt, and the W whose warped w is 0.95 of the sampling's Nyquist pi / (M dt).
+double frequency_cap(double dt, int sample_every) {
+  const double nyquist_warped = 0.95 * M_PI / (sample_every * dt);
+  return (2.0 / dt) * std::min(0.95, std::sin(0.5 * nyquist_warped * dt));
+}
+
+/// Half-cosine taper: 1 up to `start`, 0 from `end` on.
+double taper(double omega, const TimeDispersionBand& b) {
+  if (omega <= b.taper_start) return 1.0;
+  if (omega >= b.end) return 0.0;
+  return 0.5 * (1.0 + std::cos(M_PI * (omega - b.taper_start) / (b.end - b.taper_start)));
+}
+
+}  // namespace
+
+double verlet_frequency(double omega_exact, double dt) {
+  const double x = 0.5 * omega_exact * dt;
+  if (!(x >= 0.0 && x <= 1.0))
+    throw InputError(strprintf("verlet_frequency: W = %s rad/s lies outside [0, 2/dt = %s rad/s]",
+                               num(omega_exact).c_str(), num(2.0 / dt).c_str()));
+  return 2.0 / dt * std::asin(x);
+}
+
+std::vector<cplx> continuous_spectrum(const SourceTimeFunction& s,
+                                      const std::vector<double>& omegas) {
+  std::vector<cplx> out(omegas.size(), 0.0);
+  const double a = std::max(0.0, s.t_begin), b = s.t_end;
+  if (!(b > a)) return out;
+  double w_max = 0.0;
+  for (double w : omegas) w_max = std::max(w_max, std::fabs(w));
+  // Panels short enough for e^{-iWt} (|W| h <= 4: a 16-point rule is exact to ~1e-20 there)
+  // and for s itself (at least 64 over the support).
+  double h_max = (b - a) / 64.0;
+  if (w_max > 0.0) h_max = std::min(h_max, 4.0 / w_max);
+  std::vector<double> edges{a};
+  std::vector<double> breaks = s.breaks;
+  std::sort(breaks.begin(), breaks.end());
+  for (double t : breaks)
+    if (t > a && t < b) edges.push_back(t);
+  edges.push_back(b);
+  const GaussRule& g = gauss_legendre();
+  std::vector<double> t_node, c_node;  // nodes and weight x s(t)
+  for (std::size_t e = 0; e + 1 < edges.size(); ++e) {
+    const double len = edges[e + 1] - edges[e];
+    if (!(len > 0.0)) continue;
+    const auto panels = static_cast<std::size_t>(std::ceil(len / h_max - 1e-9));
+    const double h = len / static_cast<double>(std::max<std::size_t>(panels, 1));
+    for (std::size_t p = 0; p < std::max<std::size_t>(panels, 1); ++p) {
+      const double mid = edges[e] + (static_cast<double>(p) + 0.5) * h;
+      for (int q = 0; q < kGaussOrder; ++q) {
+        const double t = mid + 0.5 * h * g.node[static_cast<std::size_t>(q)];
+        t_node.push_back(t);
+        c_node.push_back(0.5 * h * g.weight[static_cast<std::size_t>(q)] * s.value(t));
+      }
+    }
+  }
+  const auto n_w = static_cast<std::ptrdiff_t>(omegas.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t j = 0; j < n_w; ++j) {
+    const double w = omegas[static_cast<std::size_t>(j)];
+    double re = 0.0, im = 0.0;
+    for (std::size_t i = 0; i < t_node.size(); ++i) {
+      re += c_node[i] * std::cos(w * t_node[i]);
+      im -= c_node[i] * std::sin(w * t_node[i]);
+    }
+    out[static_cast<std::size_t>(j)] = cplx(re, im);
+  }
+  return out;
+}
+
+std::vector<cplx> discrete_spectrum(const SourceTimeFunction& s, double dt,
+                                    const std::vector<double>& omegas) {
+  std::vector<cplx> out(omegas.size(), 0.0);
+  if (!(dt > 0.0)) throw InputError("discrete_spectrum: dt must be > 0");
+  const double a = std::max(0.0, s.t_begin), b = s.t_end;
+  if (!(b >= a)) return out;
+  const auto n0 = static_cast<std::size_t>(std::ceil(a / dt));
+  const auto n1 = static_cast<std::size_t>(std::floor(b / dt));
+  if (n1 < n0) return out;
+  std::vector<double> samples(n1 - n0 + 1);
+  for (std::size_t n = n0; n <= n1; ++n)
+    samples[n - n0] = s.value(static_cast<double>(n) * dt) * (n == 0 ? s.first_weight : 1.0);
+  const std::vector<const double*> cols{samples.data()};
+  const auto n_w = static_cast<std::ptrdiff_t>(omegas.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t j = 0; j < n_w; ++j) {
+    const double w = omegas[static_cast<std::size_t>(j)];
+    cplx sum;
+    dft_at(cols, samples.size(), w * dt, &sum);
+    out[static_cast<std::size_t>(j)] =
+        dt * std::polar(1.0, -w * dt * static_cast<double>(n0)) * sum;
+  }
+  return out;
+}
+
+TimeDispersionFilter::TimeDispersionFilter(double dt, int sample_every, std::size_t n_samples,
+                                           const Ratio& ratio, TimeDispersionBand band)
+    : dt_(dt), sample_every_(sample_every), n_(n_samples), band_(band) {
+  if (!(dt > 0.0) || !std::isfinite(dt))
+    throw InputError("time-dispersion removal: dt = " + num(dt) + " s must be > 0");
+  if (sample_every < 1)
+    throw InputError("time-dispersion removal: the sample interval must be a whole number >= 1 "
+                     "of time steps");
+  if (n_samples < 2) throw InputError("time-dispersion removal: a trace needs at least 2 samples");
+  const double cap = (2.0 / dt) * std::min(1.0, std::sin(0.5 * M_PI / sample_every));
+  if (!(band.end > 0.0) || band.end > cap * (1.0 + 1e-12) || !(band.taper_start <= band.end))
+    throw InputError(strprintf(
+        "time-dispersion removal: the band [%s, %s] rad/s is empty or reaches past %s rad/s, "
+        "the most that Verlet (2/dt) and the sampling (Nyquist %s rad/s after warping) carry",
+        num(band.taper_start).c_str(), num(band.end).c_str(), num(cap).c_str(),
+        num(M_PI / (sample_every * dt)).c_str()));
+  n_padded_ = 2 * n_samples;
+  const double d_omega = 2.0 * M_PI / (static_cast<double>(n_padded_) * sample_every * dt);
+  for (std::size_t j = 0;; ++j) {
+    const double w = static_cast<double>(j) * d_omega;
+    if (!(w < band.end) || 2 * j >= n_padded_) break;
+    const double weight = taper(w, band);
+    const double x = 0.5 * w * dt;
+    warped_.push_back(verlet_frequency(w, dt));
+    weight_.push_back(weight);
+    factor_.push_back(weight == 0.0 ? cplx(0.0) : weight * ratio(w));
+    velocity_factor_.push_back(1.0 / std::sqrt(1.0 - x * x));
+  }
+}
+
+TimeDispersionFilter TimeDispersionFilter::for_source(double dt, int sample_every,
+                                                      std::size_t n_samples,
+                                                      const SourceTimeFunction& s) {
+  if (!(dt > 0.0) || sample_every < 1 || n_samples < 2)
+    return TimeDispersionFilter(dt, sample_every, n_samples, nullptr, {});  // throws
+  const std::size_t n_padded = 2 * n_samples;
+  const double d_omega = 2.0 * M_PI / (static_cast<double>(n_padded) * sample_every * dt);
+  const double cap = frequency_cap(dt, sample_every);
+  std::vector<double> grid;
+  for (std::size_t j = 0; static_cast<double>(j) * d_omega <= cap && 2 * j < n_padded; ++j)
+    grid.push_back(static_cast<double>(j) * d_omega);
+  std::vector<double> warped;
+  for (double w : grid) warped.push_back(verlet_frequency(w, dt));
+  const std::vector<cplx> f = continuous_spectrum(s, grid);
+  const std::vector<cplx> fd = discrete_spectrum(s, dt, warped);
+  double peak = 0.0;
+  std::size_t j_peak = 0;
+  for (std::size_t j = 0; j < f.size(); ++j)
+    if (std::abs(f[j]) > peak) {
+      peak = std::abs(f[j]);
+      j_peak = j;
+    }
+  if (!(peak > 0.0) || !std::isfinite(peak))
+    throw InputError("time-dispersion removal: the source time function has no spectrum below "
+                     + num(cap / (2.0 * M_PI)) + " Hz (it is zero, or not finite, for t >= 0)");
+  // The band: where both the time-exact source spectrum |F(W)| and the recorded one
+  // |F_d(w(W))| are at least 1e-5 (full correction) and 1e-8 (taper) of the peak. Requiring
+  // the recorded one too keeps R = F / F_d bounded where it would lift what the trace holds
+  // besides the source's response (rounding, the end of a trace) far above it.
+  std::size_t j_full = j_peak, j_any = j_peak;
+  for (std::size_t j = j_peak; j < f.size(); ++j) {
+    const double level = std::min(std::abs(f[j]), std::abs(fd[j]));
+    if (level >= 1e-5 * peak) j_full = j;
+    if (level >= 1e-8 * peak) j_any = j;
+  }
+  TimeDispersionBand band;
+  band.end = static_cast<double>(j_any + 1) * d_omega;
+  if (j_any + 1 >= f.size()) {
+    band.end = cap;
+    band.clipped = true;
+    band.clip_level = std::abs(f.back()) / peak;
+  }
+  band.taper_start = std::min(static_cast<double>(j_full + 1) * d_omega, 0.9 * band.end);
+  // R = F(W) / F_d(w(W)); below the peak where |F| < 1e-5 of it (a Ricker's W -> 0: both
+  // spectra vanish, R -> 1 + O((W dt)^2), but their computed ratio is dominated by the cut at
+  // t = 0) R = 1.
+  std::vector<cplx> ratio;
+  for (std::size_t j = 0; j < grid.size() && grid[j] < band.end; ++j)
+    ratio.push_back(j < j_peak && std::abs(f[j]) < 1e-5 * peak ? cplx(1.0)
+                    : std::abs(fd[j]) < 1e-8 * peak ? cplx(j < j_peak ? 1.0 : 0.0)  // a notch
+                                                    : f[j] / fd[j]);
+  return TimeDispersionFilter(
+      dt, sample_every, n_samples,
+      [&](double w) {
+        const auto j = static_cast<std::size_t>(std::llround(w / d_omega));
+        return j < ratio.size() ? ratio[j] : cplx(0.0);
+      },
+      band);
+}
+
+std::vector<std::vector<double>> TimeDispersionFilter::apply(
+    const std::vector<const std::vector<double>*>& columns,
+    const std::vector<TraceKind>& kinds) const {
+  if (kinds.size() != columns.size())
+    throw InputError("time-dispersion removal: one kind per column expected");
+  std::vector<const double*> x;
+  for (const auto* c : columns) {
+    if (c->size() != n_)
+      throw InputError(strprintf("time-dispersion removal: a column has %zu samples, the filter "
+                                 "was set up for %zu",
+                                 c->size(), n_));
+    x.push_back(c->data());
+  }
+  const std::size_t n_cols = columns.size(), n_freq = factor_.size();
+  const double delta = sample_every_ * dt_;
+  const double d_omega = 2.0 * M_PI / (static_cast<double>(n_padded_) * delta);
+  // D_c(W_j) = w R [c] U_d(w(W_j)) - w U_d(W_j): the change of the spectrum, column-major.
+  std::vector<std::vector<cplx>> change(n_cols, std::vector<cplx>(n_freq));
+  const auto n_f = static_cast<std::ptrdiff_t>(n_freq);
+#pragma omp parallel
+  {
+    std::vector<cplx> at_warped(n_cols), at_grid(n_cols);
+#pragma omp for schedule(dynamic, 4)
+    for (std::ptrdiff_t jj = 0; jj < n_f; ++jj) {
+      const auto j = static_cast<std::size_t>(jj);
+      if (weight_[j] == 0.0) continue;
+      dft_at(x, n_, warped_[j] * delta, at_warped.data());
+      dft_at(x, n_, static_cast<double>(j) * d_omega * delta, at_grid.data());
+      for (std::size_t c = 0; c < n_cols; ++c) {
+        const cplx f = kinds[c] == TraceKind::velocity ? factor_[j] * velocity_factor_[j] : factor_[j];
+        change[c][j] = delta * (f * at_warped[c] - weight_[j] * at_grid[c]);
+      }
+    }
+  }
+  // u_k += (1 / T_p) [D_0 + 2 Re sum_{j >= 1} D_j e^{i W_j t_k}], T_p = n_padded delta.
+  for (auto& d : change)
+    if (!d.empty()) d[0] *= 0.5;
+  std::vector<const cplx*> d;
+  for (const auto& c : change) d.push_back(c.data());
+  std::vector<std::vector<double>> out(n_cols);
+  for (std::size_t c = 0; c < n_cols; ++c) out[c] = *columns[c];
+  const double scale = 2.0 / (static_cast<double>(n_padded_) * delta);
+  const auto n_t = static_cast<std::ptrdiff_t>(n_);
+#pragma omp parallel
+  {
+    std::vector<double> sum(n_cols);
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t kk = 0; kk < n_t; ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
+      real_inverse_at(d, n_freq, 2.0 * M_PI * static_cast<double>(k) / static_cast<double>(n_padded_),
+                      sum.data());
+      for (std::size_t c = 0; c < n_cols; ++c) out[c][k] += scale * sum[c];
+    }
+  }
+  return out;
+}
+
+std::vector<double> TimeDispersionFilter::apply(const std::vector<double>& trace,
+                                                TraceKind kind) const {
+  return apply(std::vector<const std::vector<double>*>{&trace}, std::vector<TraceKind>{kind})
+      .front();
+}
+
+std::string TimeDispersionFilter::describe() const {
+  std::string s = strprintf(
+      "Stormer-Verlet time dispersion removed (Koene et al. 2018) for dt = %s s, sample interval "
+      "%s s: corrected up to %s Hz (full correction below %s Hz, half-cosine taper between), "
+      "the recorded content above kept",
+      num(dt_).c_str(), num(sample_every_ * dt_).c_str(), num(band_.end / (2.0 * M_PI)).c_str(),
+      num(band_.taper_start / (2.0 * M_PI)).c_str());
+  if (band_.clipped)
+    s += strprintf("; the source spectrum is still %.2g of its peak there (0.95 of 2/dt or of the "
+                   "sampling's Nyquist): content above is not corrected",
+                   band_.clip_level);
+  return s;
+}
+
+std::vector<double> remove_time_dispersion(const std::vector<double>& trace, double dt,
+                                           int sample_every, const SourceTimeFunction& s,
+                                           TraceKind kind) {
+  return TimeDispersionFilter::for_source(dt, sample_every, trace.size(), s).apply(trace, kind);
+}
+
+}  // namespace hpmseis::postproc
