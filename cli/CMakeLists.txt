@@ -17,6 +17,7 @@ add_library(hpmseis_app
   run_log.cpp
   run_command.cpp
   run_checks.cpp
+  time_dispersion_output.cpp
   checkpoint.cpp
   method_hpm.cpp
   method_fdm.cpp

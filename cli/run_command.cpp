@@ -16,6 +16,7 @@
 #include "cli/run_checks.hpp"
 #include "cli/run_log.hpp"
 #include "cli/scene.hpp"
+#include "cli/time_dispersion_output.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "postproc/json.hpp"
@@ -142,6 +143,23 @@ std::vector<std::pair<std::string, std::string>> extra_columns(const solver::Rec
   return c;
 }
 
+/// The header of receiver r's seismogram file.
+postproc::SeismogramInfo seismogram_info(const Scene& scene, const Discretisation& disc,
+                                         const MethodSetup& method, std::size_t r,
+                                         double sample_interval) {
+  postproc::SeismogramInfo info;
+  info.receiver = scene.receivers[r].name;
+  info.requested = scene.receivers[r].position;
+  info.used = disc.receivers[r].position;  // interpolated, not snapped (on_surface: moved)
+  if (!disc.sources.empty()) info.source = disc.sources.front().position;
+  info.method = method.name;
+  info.scene = scene.path;
+  info.sample_interval = sample_interval;
+  info.notes.push_back(method.receiver_notes[r]);
+  info.extra_columns = extra_columns(disc.receivers[r]);
+  return info;
+}
+
 /// When to checkpoint: every N steps and/or every M minutes of wall time, and on a signal.
 struct CheckpointPolicy {
   std::size_t every_steps = 0;
@@ -158,16 +176,7 @@ class RunOutput : public solver::Observer {
       : log_(log), fields_(scene.snapshot_fields), start_(clock_type::now()), last_print_(start_),
         policy_(policy), identity_(std::move(identity)), last_checkpoint_(start_) {
     for (std::size_t r = 0; r < scene.receivers.size(); ++r) {
-      postproc::SeismogramInfo info;
-      info.receiver = scene.receivers[r].name;
-      info.requested = scene.receivers[r].position;
-      info.used = disc.receivers[r].position;  // interpolated, not snapped (on_surface: moved)
-      if (!disc.sources.empty()) info.source = disc.sources.front().position;
-      info.method = method.name;
-      info.scene = scene.path;
-      info.sample_interval = sample_interval;
-      info.notes.push_back(method.receiver_notes[r]);
-      info.extra_columns = extra_columns(disc.receivers[r]);
+      const postproc::SeismogramInfo info = seismogram_info(scene, disc, method, r, sample_interval);
       quantities_.push_back(disc.receivers[r].quantities);
       const std::string path = (dir / "seismograms" / (info.receiver + ".csv")).string();
       if (resume)
@@ -811,6 +820,25 @@ int run_command(const RunOptions& given) {
     if (failure.empty()) failure = e.what();
   }
 
+  // output.remove_time_dispersion: NAME.tdc.csv from the complete seismograms (also at the
+  // end of a resumed run, whose CSVs hold the whole run).
+  std::optional<TimeDispersionOutput> undispersed;
+  double seconds_undisperse = 0.0;
+  if (failure.empty() && !result.interrupted && scene.remove_time_dispersion &&
+      !scene.receivers.empty()) {
+    const auto t_tdc = clock_type::now();
+    std::vector<postproc::SeismogramInfo> infos;
+    for (std::size_t r = 0; r < scene.receivers.size(); ++r)
+      infos.push_back(seismogram_info(scene, disc, method, r, sample_every * ts.dt));
+    try {
+      undispersed = write_time_dispersion_removed((dir / "seismograms").string(), infos,
+                                                  disc.sources, ts.dt, sample_every);
+    } catch (const std::runtime_error& e) {
+      failure = e.what();
+    }
+    seconds_undisperse = seconds_since(t_tdc);
+  }
+
   const double total = seconds_since(t_total);
   const double steps = static_cast<double>(sim.steps_done() - first_step);
   const double rate = seconds_loop > 0 ? steps * n_points / seconds_loop : 0.0;
@@ -826,6 +854,7 @@ int run_command(const RunOptions& given) {
   }
   wall["time_loop"] = seconds_loop;
   wall["time_loop_output"] = result.seconds_observer;
+  if (undispersed) wall["time_dispersion_removal"] = seconds_undisperse;
   wall["total"] = total;
   summary["wall_seconds"] = wall;
   summary["steps_done"] = sim.steps_done();
@@ -841,6 +870,16 @@ int run_command(const RunOptions& given) {
   summary["max_energy"] = result.max_energy;
   summary["snapshots"] = output.snapshot_count();
   summary["run_warnings"] = output.warnings();
+  if (undispersed) {
+    postproc::Json tdc = postproc::Json::object();
+    tdc["files"] = undispersed->files;
+    tdc["band_hz"] = undispersed->band_hz;
+    tdc["taper_start_hz"] = undispersed->taper_start_hz;
+    tdc["clipped"] = undispersed->clipped;
+    tdc["description"] = undispersed->description;
+    tdc["file_pattern"] = "seismograms/NAME.tdc.csv";
+    summary["time_dispersion_removed"] = tdc;
+  }
   std::vector<std::string> finish_lines;
   if (method.finish) finish_lines = method.finish(summary);
   summary["checkpoints"] = output.checkpoint_summary();
@@ -868,6 +907,9 @@ int run_command(const RunOptions& given) {
                        method.points.substr(0, method.points.size() - 1).c_str(),
                        method.skip_note.c_str()));
   for (const auto& line : finish_lines) log.line(line);
+  if (undispersed)
+    log.line(strprintf("time dispersion removed from %zu seismograms (NAME.tdc.csv, %.2f s): %s",
+                       undispersed->files, seconds_undisperse, undispersed->description.c_str()));
   if (result.interrupted) {
     const int sig = stop_signal();
     log.line(strprintf("INTERRUPTED    by %s at step %zu of %zu (t = %s s); outputs so far are in "

@@ -564,6 +564,37 @@ void check_wavelet_timing(TableReader& r, const solver::Wavelet& w, double durat
   }
 }
 
+/// One time function for every source (shape, f0, t0, samples; amplitude and direction free).
+bool same_time_function(const solver::Wavelet& a, const solver::Wavelet& b) {
+  if (a.type != b.type || a.t0 != b.t0) return false;
+  if (a.type != solver::WaveletType::sampled) return a.f0 == b.f0;
+  return a.samples == b.samples || (a.samples->t == b.samples->t && a.samples->s == b.samples->s);
+}
+
+/// output.remove_time_dispersion = true: the correction (postproc/time_dispersion) is exact
+/// when every motion comes from sources that share one time function, and its files must not
+/// take a receiver's name.
+void check_time_dispersion_removal(TableReader& r, const Scene& scene) {
+  const std::string key = "remove_time_dispersion";
+  if (scene.initial_wave)
+    r.fail(key, "the run starts from an [initial_wave]; the time-dispersion correction needs "
+                "every motion to come from [[source]] time functions (docs/method.md); remove "
+                "[initial_wave] or set output.remove_time_dispersion = false");
+  for (std::size_t k = 1; k < scene.sources.size(); ++k)
+    if (!same_time_function(scene.sources[0].wavelet, scene.sources[k].wavelet))
+      r.fail(key, strprintf(
+          "source %zu has the time function %s, source 0 %s: the time-dispersion correction is "
+          "exact only when every source shares one time function (the same wavelet, f0 and t0; "
+          "amplitudes, directions and kinds may differ); give every source the same wavelet, "
+          "run them separately, or set output.remove_time_dispersion = false",
+          k, scene.sources[k].wavelet.describe().c_str(),
+          scene.sources[0].wavelet.describe().c_str()));
+  for (const solver::Receiver& rec : scene.receivers)
+    if (rec.name.size() >= 4 && rec.name.compare(rec.name.size() - 4, 4, ".tdc") == 0)
+      r.fail(key, "receiver '" + rec.name + "' ends in .tdc, like the corrected seismograms "
+                  "(NAME.tdc.csv); rename the receiver");
+}
+
 solver::WeightFunction parse_weight(TableReader& r) {
   const std::string w = r.string_or_default("weight");
   if (w == "mps") return solver::WeightFunction::mps;
@@ -1261,6 +1292,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
                                   "output.snapshot_interval = 0 for no snapshots");
       scene.snapshot_fields = f;
     }
+    scene.remove_time_dispersion = r.boolean_or_default("remove_time_dispersion");
+    if (scene.remove_time_dispersion) check_time_dispersion_removal(r, scene);
     if (const auto formats = r.strings("seismogram_formats")) {
       for (const std::string& name : *formats) {
         if (name == "su") scene.write_su = true;

@@ -67,6 +67,9 @@ struct Scene {
   bool write_su = false, write_sac = false;
   std::optional<double> sample_interval;  ///< s; default every time step
   std::optional<double> energy_interval;  ///< s; default every 10 time steps
+  /// output.remove_time_dispersion: also write seismograms/NAME.tdc.csv with Verlet's time
+  /// dispersion removed (postproc/time_dispersion) when the run completes.
+  bool remove_time_dispersion = false;
   /// [checkpoint]: a checkpoint (DIR/checkpoint/state.bin, for run --resume) every this many
   /// steps (0 = not by steps) and every this many minutes of wall time (0 = not by time).
   std::size_t checkpoint_every_steps = 0;

@@ -201,6 +201,8 @@ const std::vector<SceneKey>& scene_keys() {
        "any of \"velocity\", \"displacement\", \"divergence\", \"curl\""},
       {"output", "seismogram_formats", "[string]", "", false, "[\"csv\"]",
        "besides csv: \"su\", \"sac\""},
+      {"output", "remove_time_dispersion", "boolean", "", false, "false",
+       "also write seismograms/NAME.tdc.csv without Verlet's time dispersion"},
 
       {"checkpoint", "every_steps", "integer", "", false, "0",
        "a checkpoint every this many steps; 0 = not by steps"},

@@ -69,6 +69,23 @@ double frequency_cap(double dt, int sample_every) {
   return (2.0 / dt) * std::min(0.95, std::sin(0.5 * nyquist_warped * dt));
 }
 
+/// The trace is continued past its end by its mirror image u(T + tau) = u(T - tau), faded out
+/// by a smooth step over half the trace's length: a trace that ends while the waves still pass
+/// would otherwise end in a jump, whose broadband content the correction moves (in the band)
+/// or keeps (above it) differently, which spoils the last ~30 ms of a 20 Hz trace (measured:
+/// 3.0e-3 instead of 2.9e-4 misfit, docs/method.md).
+std::size_t extension_length(std::size_t n) { return (n + 1) / 2; }
+/// The DFT length: the continued trace zero-padded to twice its length.
+std::size_t padded_length(std::size_t n) { return 2 * (n + extension_length(n)); }
+
+/// 1 at x <= 0 to 0 at x >= 1 with every derivative 0 at both ends.
+double fade(double x) {
+  if (x <= 0.0) return 1.0;
+  if (x >= 1.0) return 0.0;
+  const double a = std::exp(-1.0 / x), b = std::exp(-1.0 / (1.0 - x));
+  return b / (a + b);
+}
+
 /// Half-cosine taper: 1 up to `start`, 0 from `end` on.
 double taper(double omega, const TimeDispersionBand& b) {
   if (omega <= b.taper_start) return 1.0;
@@ -174,7 +191,7 @@ TimeDispersionFilter::TimeDispersionFilter(double dt, int sample_every, std::siz
         "the most that Verlet (2/dt) and the sampling (Nyquist %s rad/s after warping) carry",
         num(band.taper_start).c_str(), num(band.end).c_str(), num(cap).c_str(),
         num(M_PI / (sample_every * dt)).c_str()));
-  n_padded_ = 2 * n_samples;
+  n_padded_ = padded_length(n_samples);
   const double d_omega = 2.0 * M_PI / (static_cast<double>(n_padded_) * sample_every * dt);
   for (std::size_t j = 0;; ++j) {
     const double w = static_cast<double>(j) * d_omega;
@@ -193,7 +210,7 @@ TimeDispersionFilter TimeDispersionFilter::for_source(double dt, int sample_ever
                                                       const SourceTimeFunction& s) {
   if (!(dt > 0.0) || sample_every < 1 || n_samples < 2)
     return TimeDispersionFilter(dt, sample_every, n_samples, nullptr, {});  // throws
-  const std::size_t n_padded = 2 * n_samples;
+  const std::size_t n_padded = padded_length(n_samples);
   const double d_omega = 2.0 * M_PI / (static_cast<double>(n_padded) * sample_every * dt);
   const double cap = frequency_cap(dt, sample_every);
   std::vector<double> grid;
@@ -223,14 +240,18 @@ TimeDispersionFilter TimeDispersionFilter::for_source(double dt, int sample_ever
     if (level >= 1e-5 * peak) j_full = j;
     if (level >= 1e-8 * peak) j_any = j;
   }
+  // The taper ends where the level falls below 1e-8, at most 1.5 times the full band's edge:
+  // a wavelet cut at t = 0 (a jump of 1e-5 of its peak for a Ricker with t0 = 1.2 / f0) has a
+  // spectrum ~ s(0) / W that would stretch the taper far into what the trace holds besides
+  // the source's response, for content below 1e-5 of the peak.
   TimeDispersionBand band;
-  band.end = static_cast<double>(j_any + 1) * d_omega;
-  if (j_any + 1 >= f.size()) {
-    band.end = cap;
+  const double full_edge = static_cast<double>(j_full + 1) * d_omega;
+  band.end = std::min({cap, static_cast<double>(j_any + 1) * d_omega, 1.5 * full_edge});
+  band.taper_start = std::min(full_edge, 0.9 * band.end);
+  if (j_full + 1 >= f.size()) {  // the full band reaches the cap
     band.clipped = true;
     band.clip_level = std::abs(f.back()) / peak;
   }
-  band.taper_start = std::min(static_cast<double>(j_full + 1) * d_omega, 0.9 * band.end);
   // R = F(W) / F_d(w(W)); below the peak where |F| < 1e-5 of it (a Ricker's W -> 0: both
   // spectra vanish, R -> 1 + O((W dt)^2), but their computed ratio is dominated by the cut at
   // t = 0) R = 1.
@@ -253,13 +274,22 @@ std::vector<std::vector<double>> TimeDispersionFilter::apply(
     const std::vector<TraceKind>& kinds) const {
   if (kinds.size() != columns.size())
     throw InputError("time-dispersion removal: one kind per column expected");
+  // Each column continued by its faded mirror image (extension_length).
+  const std::size_t n_ext = extension_length(n_), n_in = n_ + n_ext;
+  std::vector<std::vector<double>> continued(columns.size());
   std::vector<const double*> x;
-  for (const auto* c : columns) {
-    if (c->size() != n_)
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const std::vector<double>& u = *columns[c];
+    if (u.size() != n_)
       throw InputError(strprintf("time-dispersion removal: a column has %zu samples, the filter "
                                  "was set up for %zu",
-                                 c->size(), n_));
-    x.push_back(c->data());
+                                 u.size(), n_));
+    continued[c].resize(n_in);
+    std::copy(u.begin(), u.end(), continued[c].begin());
+    for (std::size_t e = 1; e <= n_ext; ++e)
+      continued[c][n_ - 1 + e] =
+          u[n_ - 1 - e] * fade(static_cast<double>(e) / static_cast<double>(n_ext));
+    x.push_back(continued[c].data());
   }
   const std::size_t n_cols = columns.size(), n_freq = factor_.size();
   const double delta = sample_every_ * dt_;
@@ -274,8 +304,8 @@ std::vector<std::vector<double>> TimeDispersionFilter::apply(
     for (std::ptrdiff_t jj = 0; jj < n_f; ++jj) {
       const auto j = static_cast<std::size_t>(jj);
       if (weight_[j] == 0.0) continue;
-      dft_at(x, n_, warped_[j] * delta, at_warped.data());
-      dft_at(x, n_, static_cast<double>(j) * d_omega * delta, at_grid.data());
+      dft_at(x, n_in, warped_[j] * delta, at_warped.data());
+      dft_at(x, n_in, static_cast<double>(j) * d_omega * delta, at_grid.data());
       for (std::size_t c = 0; c < n_cols; ++c) {
         const cplx f = kinds[c] == TraceKind::velocity ? factor_[j] * velocity_factor_[j] : factor_[j];
         change[c][j] = delta * (f * at_warped[c] - weight_[j] * at_grid[c]);
@@ -320,7 +350,7 @@ std::string TimeDispersionFilter::describe() const {
       num(band_.taper_start / (2.0 * M_PI)).c_str());
   if (band_.clipped)
     s += strprintf("; the source spectrum is still %.2g of its peak there (0.95 of 2/dt or of the "
-                   "sampling's Nyquist): content above is not corrected",
+                   "sampling's Nyquist after warping): its content above is not corrected",
                    band_.clip_level);
   return s;
 }

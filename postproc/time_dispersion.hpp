@@ -25,8 +25,8 @@
 // outside the correction band (where the source spectrum is below 1e-8 of its peak, or above
 // 0.95 of what the sampling and Verlet can represent) is left exactly as recorded. w(W) = 1
 // up to where min(|F(W)|, |F_d(w(W))|) falls below 1e-5 of the peak of |F| (above its peak
-// frequency) and goes to 0 by a half cosine where it falls below 1e-8. Cost:
-// O(n_samples x n_band_frequencies) per column.
+// frequency) and goes to 0 by a half cosine where it falls below 1e-8 (at most 1.5 times that
+// edge). Cost: O(n_samples x n_band_frequencies) per column.
 #include <complex>
 #include <cstddef>
 #include <functional>
@@ -70,9 +70,9 @@ double verlet_frequency(double omega_exact, double dt);
 struct TimeDispersionBand {
   double taper_start = 0.0;  ///< the full correction up to here
   double end = 0.0;          ///< none from here on (the recorded content is kept)
-  /// The source band reaches past what the trace can represent (0.95 of 2/dt, or of the
-  /// sampling's Nyquist after warping): the band ends there and |F| there is `clip_level` of
-  /// its peak (the content beyond is kept uncorrected).
+  /// The source band (|F| >= 1e-5 of its peak) reaches past what the trace can represent
+  /// (0.95 of 2/dt, or of the sampling's Nyquist after warping): the band ends there, where
+  /// |F| is `clip_level` of its peak (the content beyond is kept uncorrected).
   bool clipped = false;
   double clip_level = 0.0;
 };

@@ -319,6 +319,28 @@ cli_test(resume_bitwise_fdm_sponge_moment ${CMAKE_CURRENT_SOURCE_DIR}/resume_bit
 cli_test(resume_bitwise_hpm_initial_wave ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh ${HPMSEIS}
          ${PROJECT_SOURCE_DIR}/samples/sources/rayleigh_over_hill.toml ${WORK}/resume_initial_wave
          --set particles.spacing=4 --set time.duration=0.3)
+# output.remove_time_dispersion (docs/postproc.md): NAME.tdc.csv next to every seismogram
+# (receiver lines and every receiver quantity), byte-identical after a resume; what it refuses.
+cli_test(time_dispersion_output ${CMAKE_CURRENT_SOURCE_DIR}/time_dispersion_output.sh ${HPMSEIS}
+         ${SCENES}/receiver_quantities.toml ${WORK}/time_dispersion_output)
+cli_test(resume_bitwise_hpm_time_dispersion ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh ${HPMSEIS}
+         ${SCENES}/small.toml ${WORK}/resume_hpm_tdc --set time.duration=0.08
+         --set output.remove_time_dispersion=true)
+cli_test(time_dispersion_refuses_two_wavelets ${EXPECT} 2
+         "output.remove_time_dispersion: source 1 has the time function wavelet file .*ok_wavelet.csv .*, source 0 Ricker f0 100 Hz, t0 0.012 s: the time-dispersion correction is exact only when every source shares one time function"
+         --absent ${WORK}/tdc_two_wavelets -- ${HPMSEIS} run ${SCENES}/moment.toml --out ${WORK}/tdc_two_wavelets
+         --set output.remove_time_dispersion=true)
+cli_test(time_dispersion_refuses_initial_wave ${EXPECT} 2
+         "output.remove_time_dispersion: the run starts from an \\[initial_wave\\]. the time-dispersion correction needs every motion to come from \\[\\[source\\]\\] time functions"
+         --absent ${WORK}/tdc_initial_wave -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/sources/rayleigh_over_hill.toml
+         --out ${WORK}/tdc_initial_wave --set output.remove_time_dispersion=true)
+cli_test(time_dispersion_refuses_tdc_receiver ${EXPECT} 2
+         "output.remove_time_dispersion: receiver 'A.tdc' ends in .tdc, like the corrected seismograms"
+         --absent ${WORK}/tdc_receiver -- ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/tdc_receiver
+         --set output.remove_time_dispersion=true --set receiver.0.name=A.tdc)
+set_tests_properties(cli.time_dispersion_output cli.resume_bitwise_hpm_time_dispersion
+                     cli.time_dispersion_refuses_two_wavelets cli.time_dispersion_refuses_initial_wave
+                     cli.time_dispersion_refuses_tdc_receiver PROPERTIES TIMEOUT 120)
 cli_test(resume_missing_directory ${EXPECT} 2 "--resume .*/nope: no such directory"
          -- ${HPMSEIS} run --resume ${WORK}/nope)
 cli_test(resume_with_scene ${EXPECT} 2 "give no SCENE, --out, --set or --method with --resume"

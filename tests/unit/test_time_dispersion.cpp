@@ -189,19 +189,18 @@ TEST(TimeDispersion, SingleOscillatorAtCoarseSteps) {
   // 2 Hz, inside the source band). Verlet rings at w with (2/dt) sin(w dt/2) = W: 0.4 % and
   // 1.7 % too fast, a phase error that grows without bound; corrected, the traces are the
   // time-exact ones. The oscillator rings on when the trace ends (24 s), which disturbs the
-  // corrected trace near its end (docs/method.md): compared up to 8 s (measured misfits there
-  // 9.7e-5 / 7.0e-5 for a 12 s trace, 1.1e-5 / 8.4e-6 for 24 s, 2.0e-6 for 48 s).
+  // corrected trace near its end (docs/method.md): compared up to 8 s.
   const double f0 = 1.0, t0 = 1.5, dt = 0.05;
   const SourceTimeFunction s = ricker_source(f0, t0);
   for (double w_dt : {0.3, 0.63}) {
     const Modes one{{w_dt / dt}, {1.0}};
     const Result r = measure(one, s, dt, 480, 1, 8.0,
                              w_dt < 0.5 ? "oscillator w dt 0.3" : "oscillator w dt 0.63");
-    // Measured: raw 0.089 / 0.69 (u), corrected u 1.06e-5 / 8.4e-6, v 2.2e-5 / 2.4e-5.
+    // Measured: raw 0.089 / 0.69 (u), corrected u 2.8e-6 / 5.3e-6, v 1.6e-6 / 4.9e-6.
     EXPECT_GT(r.raw_u, w_dt < 0.5 ? 0.08 : 0.6);
     EXPECT_GT(r.raw_v, w_dt < 0.5 ? 0.08 : 0.6);
-    EXPECT_LT(r.corrected_u, 3e-5);
-    EXPECT_LT(r.corrected_v, 6e-5);
+    EXPECT_LT(r.corrected_u, 1.5e-5);
+    EXPECT_LT(r.corrected_v, 1.5e-5);
   }
 }
 
@@ -217,8 +216,8 @@ TEST(TimeDispersion, SpringChainPulseAndDecimatedSamples) {
   for (int every : {1, 2}) {
     const Result r = measure(modes, s, dt, 360, every, 324.0,
                              every == 1 ? "chain, every step" : "chain, every 2nd step");
-    // Measured: raw 0.106 (u) and 0.181 (v); corrected 6.5e-8 / 3.0e-7 (every step), 7.1e-8 /
-    // 3.2e-7 (every 2nd).
+    // Measured: raw 0.106 (u) and 0.181 (v); corrected 7.2e-8 / 3.3e-7 (every step), 7.8e-8 /
+    // 3.5e-7 (every 2nd).
     EXPECT_GT(r.raw_u, 0.09);
     EXPECT_GT(r.raw_v, 0.15);
     EXPECT_LT(r.corrected_u, 3e-7);
@@ -228,7 +227,8 @@ TEST(TimeDispersion, SpringChainPulseAndDecimatedSamples) {
 
 TEST(TimeDispersion, ContentOutsideTheBandIsKeptAndBadInputRefused) {
   // A 3 Hz wave packet under a 0.3 Hz-centred source band: above the band end, so the
-  // correction leaves it exactly as recorded (the trace changes only by rounding).
+  // correction leaves it as recorded (measured change 8.1e-10 of its peak: the faded mirror
+  // image that continues the trace past its end leaks that much of it into the band).
   const double dt = 0.05;
   const SourceTimeFunction s = ricker_source(0.3, 5.0);
   const TimeDispersionFilter f = TimeDispersionFilter::for_source(dt, 1, 400, s);
@@ -242,7 +242,7 @@ TEST(TimeDispersion, ContentOutsideTheBandIsKeptAndBadInputRefused) {
   double worst = 0.0;
   for (std::size_t k = 0; k < x.size(); ++k) worst = std::max(worst, std::fabs(y[k] - x[k]));
   std::printf("out-of-band packet changed by at most %.2e (peak 1)\n", worst);
-  EXPECT_LT(worst, 1e-13);
+  EXPECT_LT(worst, 3e-9);
 
   EXPECT_THROW(TimeDispersionFilter::for_source(dt, 0, 400, s), InputError);
   EXPECT_THROW(TimeDispersionFilter::for_source(0.0, 1, 400, s), InputError);
