@@ -1,7 +1,7 @@
 # Verification against exact solutions at production resolution (minutes, run alone).
 add_executable(test_verification test_fullspace.cpp test_sponge.cpp test_lamb.cpp test_hill.cpp
                                  test_sources.cpp test_initial_wave.cpp
-                                 test_layers.cpp test_cpml.cpp)
+                                 test_layers.cpp test_cpml.cpp test_time_dispersion.cpp)
 target_link_libraries(test_verification PRIVATE hpmseis_app GTest::gtest_main hpmseis_warnings)
 target_include_directories(test_verification PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_verification PRIVATE HPMSEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -37,6 +37,10 @@ add_test(NAME verification.cpml_fdm_hpm COMMAND test_verification
          --gtest_filter=Cpml.*)
 set_tests_properties(verification.cpml_fdm_hpm PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 600)
+add_test(NAME verification.time_dispersion_fullspace_lamb COMMAND test_verification
+         --gtest_filter=TimeDispersionVerification.*)
+set_tests_properties(verification.time_dispersion_fullspace_lamb PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
+                     RUN_SERIAL TRUE TIMEOUT 900)
 add_test(NAME verification.gridded_gradient_three_methods COMMAND test_verification
          --gtest_filter=GriddedVerification.*)
 set_tests_properties(verification.gridded_gradient_three_methods PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
