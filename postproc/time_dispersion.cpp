@@ -30,34 +30,12 @@ void dft_at(const std::vector<const double*>& x, std::size_t n, double theta, cp
     for (std::size_t c = 0; c < x.size(); ++c) {
       const double* v = x[c] + k0;
       double sr = 0.0, si = 0.0;
+#pragma omp simd reduction(+ : sr, si)
       for (std::size_t m = 0; m < m_end; ++m) {
         sr += v[m] * re[m];
         si += v[m] * im[m];
       }
       out[c] += base * cplx(sr, si);
-    }
-  }
-}
-
-/// Re sum_j d_c[j] e^{+i theta j}, j = 0 .. n-1, for every column c (complex coefficients).
-void real_inverse_at(const std::vector<const cplx*>& d, std::size_t n, double theta, double* out) {
-  double re[kBlock], im[kBlock];
-  for (std::size_t m = 0; m < kBlock; ++m) {
-    re[m] = std::cos(theta * static_cast<double>(m));
-    im[m] = std::sin(theta * static_cast<double>(m));
-  }
-  for (std::size_t c = 0; c < d.size(); ++c) out[c] = 0.0;
-  for (std::size_t j0 = 0; j0 < n; j0 += kBlock) {
-    const cplx base = std::polar(1.0, theta * static_cast<double>(j0));
-    const std::size_t m_end = std::min(kBlock, n - j0);
-    for (std::size_t c = 0; c < d.size(); ++c) {
-      const cplx* v = d[c] + j0;
-      double sr = 0.0, si = 0.0;
-      for (std::size_t m = 0; m < m_end; ++m) {
-        sr += v[m].real() * re[m] - v[m].imag() * im[m];
-        si += v[m].real() * im[m] + v[m].imag() * re[m];
-      }
-      out[c] += (base * cplx(sr, si)).real();
     }
   }
 }
@@ -72,11 +50,41 @@ double frequency_cap(double dt, int sample_every) {
 /// The trace is continued past its end by its mirror image u(T + tau) = u(T - tau), faded out
 /// by a smooth step over half the trace's length: a trace that ends while the waves still pass
 /// would otherwise end in a jump, whose broadband content the correction moves (in the band)
-/// or keeps (above it) differently, which spoils the last ~30 ms of a 20 Hz trace (measured:
-/// 3.0e-3 instead of 2.9e-4 misfit, docs/method.md).
+/// or keeps (above it) differently, which spoiled the last ~30 ms of a 20 Hz trace (HPM full
+/// space of tests/verification/test_time_dispersion.cpp against dt/8 over the whole 0.2 s:
+/// 3.2e-3 with zero padding, 2.9e-4 with the mirror image; docs/method.md).
 std::size_t extension_length(std::size_t n) { return (n + 1) / 2; }
-/// The DFT length: the continued trace zero-padded to twice its length.
-std::size_t padded_length(std::size_t n) { return 2 * (n + extension_length(n)); }
+/// The DFT length: the continued trace zero-padded to at least twice its length, a power of
+/// two (the FFT's).
+std::size_t padded_length(std::size_t n) {
+  std::size_t p = 1;
+  while (p < 2 * (n + extension_length(n))) p <<= 1;
+  return p;
+}
+
+/// In-place radix-2 FFT of a (size a power of two), a_j <- sum_k a_k e^{-2 pi i jk / N}, with
+/// the twiddles e^{-2 pi i k / N} from sin/cos (no recurrence).
+void fft(std::vector<cplx>& a) {
+  const std::size_t n = a.size();
+  for (std::size_t i = 1, j = 0; i < n; ++i) {
+    std::size_t bit = n >> 1;
+    for (; j & bit; bit >>= 1) j ^= bit;
+    j ^= bit;
+    if (i < j) std::swap(a[i], a[j]);
+  }
+  std::vector<cplx> tw(n / 2);
+  for (std::size_t k = 0; k < n / 2; ++k)
+    tw[k] = std::polar(1.0, -2.0 * M_PI * static_cast<double>(k) / static_cast<double>(n));
+  for (std::size_t len = 2; len <= n; len <<= 1) {
+    const std::size_t stride = n / len, half = len / 2;
+    for (std::size_t i = 0; i < n; i += len)
+      for (std::size_t k = 0; k < half; ++k) {
+        const cplx u = a[i + k], v = a[i + k + half] * tw[k * stride];
+        a[i + k] = u + v;
+        a[i + k + half] = u - v;
+      }
+  }
+}
 
 /// 1 at x <= 0 to 0 at x >= 1 with every derivative 0 at both ends.
 double fade(double x) {
@@ -110,42 +118,64 @@ std::vector<cplx> continuous_spectrum(const SourceTimeFunction& s,
   if (!(b > a)) return out;
   double w_max = 0.0;
   for (double w : omegas) w_max = std::max(w_max, std::fabs(w));
-  // Panels short enough for e^{-iWt} (|W| h <= 4: a 16-point rule is exact to ~1e-20 there)
-  // and for s itself (at least 64 over the support).
+  // Panels short enough for e^{-iWt} (|W| h <= 8: the 16-point rule's error there is below
+  // 1e-16) and for s itself (at least 64 over the support).
   double h_max = (b - a) / 64.0;
-  if (w_max > 0.0) h_max = std::min(h_max, 4.0 / w_max);
+  if (w_max > 0.0) h_max = std::min(h_max, 8.0 / w_max);
   std::vector<double> edges{a};
   std::vector<double> breaks = s.breaks;
   std::sort(breaks.begin(), breaks.end());
   for (double t : breaks)
-    if (t > a && t < b) edges.push_back(t);
+    if (t > a && t < b && t > edges.back()) edges.push_back(t);
   edges.push_back(b);
+  // Between two breaks: equal panels of length h; node q of a panel at its middle + c_q, so
+  // e^{-iWt} = e^{-iW mid} e^{-iW c_q} (16 + one sin/cos per panel and frequency).
+  struct Interval {
+    double h = 0.0;
+    std::vector<double> mid;   ///< panel middles
+    std::vector<double> ws;    ///< 16 per panel: Gauss weight x s(node)
+  };
   const GaussRule& g = gauss_legendre();
-  std::vector<double> t_node, c_node;  // nodes and weight x s(t)
+  std::vector<Interval> intervals;
   for (std::size_t e = 0; e + 1 < edges.size(); ++e) {
     const double len = edges[e + 1] - edges[e];
     if (!(len > 0.0)) continue;
-    const auto panels = static_cast<std::size_t>(std::ceil(len / h_max - 1e-9));
-    const double h = len / static_cast<double>(std::max<std::size_t>(panels, 1));
-    for (std::size_t p = 0; p < std::max<std::size_t>(panels, 1); ++p) {
-      const double mid = edges[e] + (static_cast<double>(p) + 0.5) * h;
+    const auto panels = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(len / h_max - 1e-9)));
+    Interval iv;
+    iv.h = len / static_cast<double>(panels);
+    for (std::size_t p = 0; p < panels; ++p) {
+      const double mid = edges[e] + (static_cast<double>(p) + 0.5) * iv.h;
+      iv.mid.push_back(mid);
       for (int q = 0; q < kGaussOrder; ++q) {
-        const double t = mid + 0.5 * h * g.node[static_cast<std::size_t>(q)];
-        t_node.push_back(t);
-        c_node.push_back(0.5 * h * g.weight[static_cast<std::size_t>(q)] * s.value(t));
+        const auto qq = static_cast<std::size_t>(q);
+        iv.ws.push_back(0.5 * iv.h * g.weight[qq] * s.value(mid + 0.5 * iv.h * g.node[qq]));
       }
     }
+    intervals.push_back(std::move(iv));
   }
   const auto n_w = static_cast<std::ptrdiff_t>(omegas.size());
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t j = 0; j < n_w; ++j) {
     const double w = omegas[static_cast<std::size_t>(j)];
-    double re = 0.0, im = 0.0;
-    for (std::size_t i = 0; i < t_node.size(); ++i) {
-      re += c_node[i] * std::cos(w * t_node[i]);
-      im -= c_node[i] * std::sin(w * t_node[i]);
+    cplx sum = 0.0;
+    for (const Interval& iv : intervals) {
+      double re[kGaussOrder], im[kGaussOrder];
+      for (int q = 0; q < kGaussOrder; ++q) {
+        const double c = 0.5 * iv.h * g.node[static_cast<std::size_t>(q)];
+        re[q] = std::cos(w * c);
+        im[q] = -std::sin(w * c);
+      }
+      for (std::size_t p = 0; p < iv.mid.size(); ++p) {
+        const double* v = iv.ws.data() + p * kGaussOrder;
+        double sr = 0.0, si = 0.0;
+        for (int q = 0; q < kGaussOrder; ++q) {
+          sr += v[q] * re[q];
+          si += v[q] * im[q];
+        }
+        sum += std::polar(1.0, -w * iv.mid[p]) * cplx(sr, si);
+      }
     }
-    out[static_cast<std::size_t>(j)] = cplx(re, im);
+    out[static_cast<std::size_t>(j)] = sum;
   }
   return out;
 }
@@ -213,13 +243,19 @@ TimeDispersionFilter TimeDispersionFilter::for_source(double dt, int sample_ever
   const std::size_t n_padded = padded_length(n_samples);
   const double d_omega = 2.0 * M_PI / (static_cast<double>(n_padded) * sample_every * dt);
   const double cap = frequency_cap(dt, sample_every);
-  std::vector<double> grid;
-  for (std::size_t j = 0; static_cast<double>(j) * d_omega <= cap && 2 * j < n_padded; ++j)
-    grid.push_back(static_cast<double>(j) * d_omega);
-  std::vector<double> warped;
-  for (double w : grid) warped.push_back(verlet_frequency(w, dt));
-  const std::vector<cplx> f = continuous_spectrum(s, grid);
-  const std::vector<cplx> fd = discrete_spectrum(s, dt, warped);
+  // The band from |F| and |F_d| on a grid fine enough for the spectrum of a function that
+  // lasts `support` (it varies on the scale 2 pi / support): 8 points per 2 pi / support, and
+  // at least 256 below the cap.
+  const double support = s.t_end - std::max(0.0, s.t_begin);
+  const double d_search =
+      support > 0.0 ? std::min(2.0 * M_PI / (8.0 * support), cap / 256.0) : cap / 256.0;
+  std::vector<double> search, search_warped;
+  for (std::size_t j = 0; static_cast<double>(j) * d_search <= cap; ++j) {
+    search.push_back(static_cast<double>(j) * d_search);
+    search_warped.push_back(verlet_frequency(search.back(), dt));
+  }
+  const std::vector<cplx> f = continuous_spectrum(s, search);
+  const std::vector<cplx> fd = discrete_spectrum(s, dt, search_warped);
   double peak = 0.0;
   std::size_t j_peak = 0;
   for (std::size_t j = 0; j < f.size(); ++j)
@@ -230,6 +266,7 @@ TimeDispersionFilter TimeDispersionFilter::for_source(double dt, int sample_ever
   if (!(peak > 0.0) || !std::isfinite(peak))
     throw InputError("time-dispersion removal: the source time function has no spectrum below "
                      + num(cap / (2.0 * M_PI)) + " Hz (it is zero, or not finite, for t >= 0)");
+  const double omega_peak = search[j_peak];
   // The band: where both the time-exact source spectrum |F(W)| and the recorded one
   // |F_d(w(W))| are at least 1e-5 (full correction) and 1e-8 (taper) of the peak. Requiring
   // the recorded one too keeps R = F / F_d bounded where it would lift what the trace holds
@@ -245,21 +282,30 @@ TimeDispersionFilter TimeDispersionFilter::for_source(double dt, int sample_ever
   // spectrum ~ s(0) / W that would stretch the taper far into what the trace holds besides
   // the source's response, for content below 1e-5 of the peak.
   TimeDispersionBand band;
-  const double full_edge = static_cast<double>(j_full + 1) * d_omega;
-  band.end = std::min({cap, static_cast<double>(j_any + 1) * d_omega, 1.5 * full_edge});
+  const double full_edge = std::min(cap, static_cast<double>(j_full + 1) * d_search);
+  band.end = std::min({cap, static_cast<double>(j_any + 1) * d_search, 1.5 * full_edge});
   band.taper_start = std::min(full_edge, 0.9 * band.end);
   if (j_full + 1 >= f.size()) {  // the full band reaches the cap
     band.clipped = true;
     band.clip_level = std::abs(f.back()) / peak;
   }
-  // R = F(W) / F_d(w(W)); below the peak where |F| < 1e-5 of it (a Ricker's W -> 0: both
-  // spectra vanish, R -> 1 + O((W dt)^2), but their computed ratio is dominated by the cut at
-  // t = 0) R = 1.
+  // R = F(W) / F_d(w(W)) on the trace's grid inside the band. Below the peak where |F| < 1e-5
+  // of it (a Ricker's W -> 0: both spectra vanish, R -> 1 + O((W dt)^2), but their computed
+  // ratio is dominated by the cut at t = 0) R = 1; in a notch of F_d above, 0.
+  std::vector<double> grid, warped;
+  for (std::size_t j = 0; static_cast<double>(j) * d_omega < band.end; ++j) {
+    grid.push_back(static_cast<double>(j) * d_omega);
+    warped.push_back(verlet_frequency(grid.back(), dt));
+  }
+  const std::vector<cplx> fg = continuous_spectrum(s, grid);
+  const std::vector<cplx> fdg = discrete_spectrum(s, dt, warped);
   std::vector<cplx> ratio;
-  for (std::size_t j = 0; j < grid.size() && grid[j] < band.end; ++j)
-    ratio.push_back(j < j_peak && std::abs(f[j]) < 1e-5 * peak ? cplx(1.0)
-                    : std::abs(fd[j]) < 1e-8 * peak ? cplx(j < j_peak ? 1.0 : 0.0)  // a notch
-                                                    : f[j] / fd[j]);
+  for (std::size_t j = 0; j < grid.size(); ++j) {
+    const bool below = grid[j] < omega_peak;
+    ratio.push_back(below && std::abs(fg[j]) < 1e-5 * peak ? cplx(1.0)
+                    : std::abs(fdg[j]) < 1e-8 * peak       ? cplx(below ? 1.0 : 0.0)
+                                                            : fg[j] / fdg[j]);
+  }
   return TimeDispersionFilter(
       dt, sample_every, n_samples,
       [&](double w) {
@@ -293,44 +339,51 @@ std::vector<std::vector<double>> TimeDispersionFilter::apply(
   }
   const std::size_t n_cols = columns.size(), n_freq = factor_.size();
   const double delta = sample_every_ * dt_;
-  const double d_omega = 2.0 * M_PI / (static_cast<double>(n_padded_) * delta);
-  // D_c(W_j) = w R [c] U_d(w(W_j)) - w U_d(W_j): the change of the spectrum, column-major.
-  std::vector<std::vector<cplx>> change(n_cols, std::vector<cplx>(n_freq));
+  // U_d(W_j) on the grid: FFTs of the continued columns zero-padded to n_padded.
+  std::vector<std::vector<cplx>> grid_spectrum(n_cols);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::ptrdiff_t cc = 0; cc < static_cast<std::ptrdiff_t>(n_cols); ++cc) {
+    const auto c = static_cast<std::size_t>(cc);
+    std::vector<cplx> a(n_padded_, 0.0);
+    for (std::size_t k = 0; k < n_in; ++k) a[k] = x[c][k];
+    fft(a);
+    a.resize(n_freq);
+    grid_spectrum[c] = std::move(a);
+  }
+  // U_d at the warped frequencies by direct sums (exact to rounding; O(n x n_freq)).
+  std::vector<std::vector<cplx>> at_warped(n_cols, std::vector<cplx>(n_freq, 0.0));
   const auto n_f = static_cast<std::ptrdiff_t>(n_freq);
 #pragma omp parallel
   {
-    std::vector<cplx> at_warped(n_cols), at_grid(n_cols);
+    std::vector<cplx> sums_j(n_cols);
 #pragma omp for schedule(dynamic, 4)
     for (std::ptrdiff_t jj = 0; jj < n_f; ++jj) {
       const auto j = static_cast<std::size_t>(jj);
       if (weight_[j] == 0.0) continue;
-      dft_at(x, n_in, warped_[j] * delta, at_warped.data());
-      dft_at(x, n_in, static_cast<double>(j) * d_omega * delta, at_grid.data());
-      for (std::size_t c = 0; c < n_cols; ++c) {
-        const cplx f = kinds[c] == TraceKind::velocity ? factor_[j] * velocity_factor_[j] : factor_[j];
-        change[c][j] = delta * (f * at_warped[c] - weight_[j] * at_grid[c]);
-      }
+      dft_at(x, n_in, warped_[j] * delta, sums_j.data());
+      for (std::size_t c = 0; c < n_cols; ++c) at_warped[c][j] = sums_j[c];
     }
   }
-  // u_k += (1 / T_p) [D_0 + 2 Re sum_{j >= 1} D_j e^{i W_j t_k}], T_p = n_padded delta.
-  for (auto& d : change)
-    if (!d.empty()) d[0] *= 0.5;
-  std::vector<const cplx*> d;
-  for (const auto& c : change) d.push_back(c.data());
-  std::vector<std::vector<double>> out(n_cols);
-  for (std::size_t c = 0; c < n_cols; ++c) out[c] = *columns[c];
-  const double scale = 2.0 / (static_cast<double>(n_padded_) * delta);
-  const auto n_t = static_cast<std::ptrdiff_t>(n_);
-#pragma omp parallel
-  {
-    std::vector<double> sum(n_cols);
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t kk = 0; kk < n_t; ++kk) {
-      const auto k = static_cast<std::size_t>(kk);
-      real_inverse_at(d, n_freq, 2.0 * M_PI * static_cast<double>(k) / static_cast<double>(n_padded_),
-                      sum.data());
-      for (std::size_t c = 0; c < n_cols; ++c) out[c][k] += scale * sum[c];
+  // D_c(W_j) = w R [c] U_d(w(W_j)) - w U_d(W_j): the change of the spectrum.
+  std::vector<std::vector<cplx>> change(n_cols, std::vector<cplx>(n_freq));
+  for (std::size_t c = 0; c < n_cols; ++c)
+    for (std::size_t j = 0; j < n_freq; ++j) {
+      const cplx f = kinds[c] == TraceKind::velocity ? factor_[j] * velocity_factor_[j] : factor_[j];
+      change[c][j] = delta * (f * at_warped[c][j] - weight_[j] * grid_spectrum[c][j]);
     }
+  // u_k += (1 / T_p) [D_0 + 2 Re sum_{j >= 1} D_j e^{i W_j t_k}], T_p = n_padded delta: the
+  // sum as conj(FFT(conj(D))).
+  std::vector<std::vector<double>> out(n_cols);
+  const double scale = 2.0 / (static_cast<double>(n_padded_) * delta);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::ptrdiff_t cc = 0; cc < static_cast<std::ptrdiff_t>(n_cols); ++cc) {
+    const auto c = static_cast<std::size_t>(cc);
+    std::vector<cplx> a(n_padded_, 0.0);
+    for (std::size_t j = 0; j < n_freq; ++j) a[j] = std::conj(change[c][j]);
+    if (n_freq > 0) a[0] *= 0.5;
+    fft(a);
+    out[c] = *columns[c];
+    for (std::size_t k = 0; k < n_; ++k) out[c][k] += scale * a[k].real();  // Re conj = Re
   }
   return out;
 }

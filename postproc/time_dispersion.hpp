@@ -97,7 +97,9 @@ class TimeDispersionFilter {
                                          const SourceTimeFunction& s);
 
   /// Corrects the columns (each of n_samples values) of one receiver; the result is in the same
-  /// order. Deterministic for any thread count.
+  /// order. Deterministic for any thread count. Cost: FFTs on the grid, and direct sums at the
+  /// warped frequencies, O(n_samples x n_band) (measured on 2 shared cores: 4 columns of
+  /// 10^4 samples 0.12 s, of 10^5 samples 3.6 s, for a 20 Hz Ricker at dt = 1e-4 s).
   std::vector<std::vector<double>> apply(const std::vector<const std::vector<double>*>& columns,
                                          const std::vector<TraceKind>& kinds) const;
   std::vector<double> apply(const std::vector<double>& trace, TraceKind kind) const;

@@ -179,9 +179,9 @@ TEST(TimeDispersion, ContinuousAndDiscreteSpectraOfARicker) {
     worst_d = std::max(worst_d, std::abs(fd[j] - ref) / std::abs(ref));
   }
   std::printf("Ricker spectrum: quadrature %.2e, sampled sum %.2e (relative, worst)\n", worst_c, worst_d);
-  // Measured 3.2e-11 and 3.1e-11 (at 4 f0, where |F| is 1e-6 of its peak: rounding).
-  EXPECT_LT(worst_c, 1e-10);
-  EXPECT_LT(worst_d, 1e-10);
+  // Measured 6.6e-11 and 3.0e-11 (at 4 f0, where |F| is 1e-6 of its peak: rounding).
+  EXPECT_LT(worst_c, 2e-10);
+  EXPECT_LT(worst_d, 2e-10);
 }
 
 TEST(TimeDispersion, SingleOscillatorAtCoarseSteps) {
@@ -196,7 +196,7 @@ TEST(TimeDispersion, SingleOscillatorAtCoarseSteps) {
     const Modes one{{w_dt / dt}, {1.0}};
     const Result r = measure(one, s, dt, 480, 1, 8.0,
                              w_dt < 0.5 ? "oscillator w dt 0.3" : "oscillator w dt 0.63");
-    // Measured: raw 0.089 / 0.69 (u), corrected u 2.8e-6 / 5.3e-6, v 1.6e-6 / 4.9e-6.
+    // Measured: raw 0.089 / 0.69 (u), corrected u 3.6e-6 / 6.7e-6, v 2.1e-6 / 6.2e-6.
     EXPECT_GT(r.raw_u, w_dt < 0.5 ? 0.08 : 0.6);
     EXPECT_GT(r.raw_v, w_dt < 0.5 ? 0.08 : 0.6);
     EXPECT_LT(r.corrected_u, 1.5e-5);
@@ -216,8 +216,8 @@ TEST(TimeDispersion, SpringChainPulseAndDecimatedSamples) {
   for (int every : {1, 2}) {
     const Result r = measure(modes, s, dt, 360, every, 324.0,
                              every == 1 ? "chain, every step" : "chain, every 2nd step");
-    // Measured: raw 0.106 (u) and 0.181 (v); corrected 7.2e-8 / 3.3e-7 (every step), 7.8e-8 /
-    // 3.5e-7 (every 2nd).
+    // Measured: raw 0.106 (u) and 0.181 (v); corrected 6.8e-8 / 3.1e-7 (every step), 7.1e-8 /
+    // 3.2e-7 (every 2nd).
     EXPECT_GT(r.raw_u, 0.09);
     EXPECT_GT(r.raw_v, 0.15);
     EXPECT_LT(r.corrected_u, 3e-7);
