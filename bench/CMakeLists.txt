@@ -7,3 +7,6 @@ target_link_libraries(stability_limit PRIVATE hpmseis_stability_cases hpmseis_wa
 
 add_executable(fill_throughput fill_throughput.cpp)
 target_link_libraries(fill_throughput PRIVATE hpmseis_particlizer hpmseis_geometry hpmseis_warnings)
+
+add_executable(time_dispersion_cost time_dispersion_cost.cpp)
+target_link_libraries(time_dispersion_cost PRIVATE hpmseis_postproc hpmseis_warnings)

@@ -18,9 +18,10 @@
 // record is v^n = v^{n-1/2} + (dt/2) a^n = (u^{n+1} - u^{n-1}) / (2 dt), whose symbol
 // i sin(w dt) / dt = i W cos(w dt / 2) gives the extra 1/cos.
 //
-// Numerics (docs/method.md, "Removing the time dispersion"): the recorded spectrum is a direct
-// DFT of the samples at the warped frequencies (exact up to rounding, no interpolation), on the
-// frequency grid of the trace zero-padded to twice its length; the corrected trace is the
+// Numerics (docs/method.md, "Removing the time dispersion"): the trace is continued past its
+// end by its faded mirror image and zero-padded to a power of two at least twice as long; on
+// that frequency grid the recorded spectrum at the warped frequencies is a direct DFT of the
+// samples (exact to rounding, no interpolation), the rest FFTs. The corrected trace is the
 // recorded one plus the inverse DFT of w(W) [U_corrected(W) - U_d(W)], so that the content
 // outside the correction band (where the source spectrum is below 1e-8 of its peak, or above
 // 0.95 of what the sampling and Verlet can represent) is left exactly as recorded. w(W) = 1

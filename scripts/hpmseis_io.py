@@ -96,11 +96,14 @@ def read_table(path, min_samples=1):
     return Seismogram(path, header, comments, columns, data)
 
 
-def read_seismograms(run_dir):
-    """Every seismograms/*.csv of a run directory, by receiver name (the file name)."""
+def read_seismograms(run_dir, time_dispersion_removed=False):
+    """Every seismograms/NAME.csv of a run directory, by receiver name (the file name); with
+    time_dispersion_removed, the NAME.tdc.csv files instead (output.remove_time_dispersion)."""
     d = os.path.join(run_dir, "seismograms")
-    return {f[:-4]: read_seismogram(os.path.join(d, f))
-            for f in sorted(os.listdir(d)) if f.endswith(".csv")}
+    tail = ".tdc.csv" if time_dispersion_removed else ".csv"
+    return {f[:-len(tail)]: read_seismogram(os.path.join(d, f))
+            for f in sorted(os.listdir(d))
+            if f.endswith(tail) and (time_dispersion_removed or not f.endswith(".tdc.csv"))}
 
 
 def read_summary(path):

@@ -322,7 +322,8 @@ cli_test(resume_bitwise_hpm_initial_wave ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitw
 # output.remove_time_dispersion (docs/postproc.md): NAME.tdc.csv next to every seismogram
 # (receiver lines and every receiver quantity), byte-identical after a resume; what it refuses.
 cli_test(time_dispersion_output ${CMAKE_CURRENT_SOURCE_DIR}/time_dispersion_output.sh ${HPMSEIS}
-         ${SCENES}/receiver_quantities.toml ${WORK}/time_dispersion_output)
+         ${SCENES}/receiver_quantities.toml ${WORK}/time_dispersion_output ${Python3_EXECUTABLE}
+         ${PROJECT_SOURCE_DIR}/scripts)
 cli_test(resume_bitwise_hpm_time_dispersion ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh ${HPMSEIS}
          ${SCENES}/small.toml ${WORK}/resume_hpm_tdc --set time.duration=0.08
          --set output.remove_time_dispersion=true)

@@ -4,9 +4,11 @@
 # values that differ from the raw ones (and not otherwise), and the run's summary.json and
 # run.log say so; without the option no .tdc.csv is written, and a new run without it removes
 # an older run's .tdc.csv.
-#   time_dispersion_output.sh EXE SCENE WORK
+# With PYTHON and SCRIPTS (the folder of hpmseis_io.py): read_seismograms gives the raw files by
+# receiver name, and the corrected ones with time_dispersion_removed=True.
+#   time_dispersion_output.sh EXE SCENE WORK [PYTHON SCRIPTS]
 set -u
-exe=$1; scene=$2; work=$3
+exe=$1; scene=$2; work=$3; python=${4:-}; scripts=${5:-}
 OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 export OMP_WAIT_POLICY
 rm -rf "$work"
@@ -45,6 +47,21 @@ done
 grep -q '"time_dispersion_removed"' "$work/summary.json" || fail "summary.json lacks time_dispersion_removed"
 grep -q "\"files\": $n" "$work/summary.json" || fail "summary.json does not count $n files"
 grep -q "^time dispersion removed from $n seismograms (NAME.tdc.csv" "$work/run.log" || fail "run.log does not say so"
+if [ -n "$python" ]; then
+  "$python" - "$scripts" "$work" "$n" <<'EOF' || fail "hpmseis_io.read_seismograms"
+import sys
+sys.path.insert(0, sys.argv[1])
+import hpmseis_io as hio
+raw = hio.read_seismograms(sys.argv[2])
+tdc = hio.read_seismograms(sys.argv[2], time_dispersion_removed=True)
+n = int(sys.argv[3])
+assert len(raw) == n and len(tdc) == n, (sorted(raw), sorted(tdc))
+assert sorted(raw) == sorted(tdc) and not any(k.endswith(".tdc") for k in raw), sorted(raw)
+for k in raw:
+    assert raw[k].path.endswith(k + ".csv") and tdc[k].path.endswith(k + ".tdc.csv")
+    assert "time_dispersion" in " ".join(tdc[k].comments)
+EOF
+fi
 
 # Without the option: no .tdc.csv (an older run's are removed).
 "$exe" run "$scene" --out "$work" -q || fail "the run without the option failed"

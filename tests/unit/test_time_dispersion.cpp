@@ -49,11 +49,13 @@ struct Modes {
 /// Verlet exactly as the solvers do it (solver/hpm/hpm_simulation.cpp step()): a^0 = f(0); per
 /// step v += dt/2 a, u += dt v, a = -w^2 u + f(t_{n+1}), v += dt/2 a; samples every
 /// `sample_every` steps from t = 0.
+/// With `inject`, the source is the paper's velocity injection instead (v += s(t_n) after the
+/// closing half kick, from the first step on; apply_point_sources).
 Traces verlet(const Modes& m, const SourceTimeFunction& s, double dt, std::size_t n_steps,
-              int sample_every) {
+              int sample_every, bool inject = false) {
   const std::size_t n_modes = m.omega.size();
   std::vector<double> q(n_modes, 0.0), p(n_modes, 0.0), a(n_modes);
-  for (std::size_t i = 0; i < n_modes; ++i) a[i] = s.value(0.0);
+  for (std::size_t i = 0; i < n_modes; ++i) a[i] = inject ? 0.0 : s.value(0.0);
   Traces out;
   auto record = [&](double t) {
     double u = 0.0, v = 0.0;
@@ -71,8 +73,9 @@ Traces verlet(const Modes& m, const SourceTimeFunction& s, double dt, std::size_
     for (std::size_t i = 0; i < n_modes; ++i) {
       p[i] += 0.5 * dt * a[i];
       q[i] += dt * p[i];
-      a[i] = -m.omega[i] * m.omega[i] * q[i] + f;
+      a[i] = -m.omega[i] * m.omega[i] * q[i] + (inject ? 0.0 : f);
       p[i] += 0.5 * dt * a[i];
+      if (inject) p[i] += f;
     }
     if (n % static_cast<std::size_t>(sample_every) == 0) record(t);
   }
@@ -259,4 +262,63 @@ TEST(TimeDispersion, ContentOutsideTheBandIsKeptAndBadInputRefused) {
   EXPECT_THROW(TimeDispersionFilter::for_source(dt, 1, 400, silent), InputError);
   const std::vector<double> short_trace(300, 0.0);
   EXPECT_THROW(f.apply(short_trace, TraceKind::displacement), InputError);
+}
+
+TEST(TimeDispersion, VelocityInjectionIsTheForceSDividedByDt) {
+  // The paper's injection v += s(t_n) (from step 1 on) is Verlet driven by the force s(t_n) / dt
+  // with no share at t = 0 (SourceTimeFunction::first_weight = 0): corrected, the chain's trace
+  // is the time-exact answer to the force s(t) / dt.
+  const double f0 = 0.04, t0 = 1.5 / f0, dt = 0.9;
+  SourceTimeFunction s = ricker_source(f0, t0);
+  s.first_weight = 0.0;
+  const Modes modes = chain(600, 200, 350);
+  const Traces num = verlet(modes, s, dt, 360, 1, true);
+  SourceTimeFunction force = s;
+  force.value = [f0, t0, dt](double t) { return ricker(t, f0, t0) / dt; };
+  const Traces ex = exact(modes, force, num.t);
+  const TimeDispersionFilter filter = TimeDispersionFilter::for_source(dt, 1, num.t.size(), s);
+  const auto c = filter.apply({&num.u, &num.v}, {TraceKind::displacement, TraceKind::velocity});
+  const double raw = misfit(num.t, num.v, ex.v, 324.0), corrected = misfit(num.t, c[1], ex.v, 324.0);
+  const double corrected_u = misfit(num.t, c[0], ex.u, 324.0);
+  std::printf("velocity injection: raw misfit v %.3e, corrected v %.3e u %.3e\n", raw, corrected,
+              corrected_u);
+  // Measured: raw 0.181, corrected v 3.1e-7, u 6.8e-8 (as the force's).
+  EXPECT_GT(raw, 0.15);
+  EXPECT_LT(corrected, 1e-6);
+  EXPECT_LT(corrected_u, 3e-7);
+}
+
+TEST(TimeDispersion, TheEndOfATraceAndTheBand) {
+  // The oscillator (w dt = 0.63) rings on past the end of its trace: the corrected trace is
+  // disturbed near the end only, compared up to 8 s: 12 s, 24 s and 48 s long traces.
+  const double f0 = 1.0, dt = 0.05;
+  const SourceTimeFunction s = ricker_source(f0, 1.5);
+  const Modes one{{0.63 / dt}, {1.0}};
+  double last = 1.0;
+  const double want[3] = {1.5e-4, 6.7e-6, 6.6e-7};  // measured corrected u misfits
+  int i = 0;
+  for (std::size_t steps : {240, 480, 960}) {
+    const Result r = measure(one, s, dt, steps, 1, 8.0, "oscillator, end of the trace");
+    EXPECT_LT(r.corrected_u, 2.0 * want[i]) << steps << " steps";
+    EXPECT_LT(r.corrected_u, 0.2 * last) << "the disturbance must fall off away from the end";
+    last = r.corrected_u;
+    ++i;
+  }
+  // The band of a Ricker (f0 = 20 Hz, dt = 4.4e-4 s as in the full-space verification): full
+  // correction up to where its spectrum is 1e-5 of its peak (measured 3.92 f0), the taper to
+  // where the recorded one |F_d(w(W))| is 1e-8 (4.74 f0); cut at t = 0 with t0 = 1.2 / f0 (a
+  // jump of 1.9e-5 of its peak) it stays above 1e-8 far up, and the taper ends at 1.5 x 3.9 f0
+  // (measured 3.94 f0 and 5.90 f0).
+  const double f = 20.0, step = 4.4e-4;
+  for (double t0 : {2.5 / f, 1.2 / f}) {
+    const TimeDispersionFilter filter =
+        TimeDispersionFilter::for_source(step, 1, 500, ricker_source(f, t0));
+    const double start = filter.band().taper_start / (2.0 * M_PI * f);
+    const double end = filter.band().end / (2.0 * M_PI * f);
+    std::printf("Ricker t0 = %.2f / f0: full correction to %.3f f0, taper to %.3f f0\n", t0 * f,
+                start, end);
+    EXPECT_NEAR(start, 3.93, 0.03);
+    EXPECT_NEAR(end, t0 * f > 2.0 ? 4.74 : 1.5 * start, 0.03);
+    EXPECT_FALSE(filter.band().clipped);
+  }
 }

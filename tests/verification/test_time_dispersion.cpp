@@ -221,6 +221,7 @@ TEST(TimeDispersionVerification, FullSpaceHpmAndFemAgainstDtOver8FdmAgainstTheEx
   EXPECT_GT(raw_fine, 2.4e-3);
   EXPECT_LT(tdc_fine, 8e-5);
   EXPECT_GT(raw_fine / tdc_fine, 30.0);
+  EXPECT_GT(raw_fine_all, 2.6e-3);
   EXPECT_LT(tdc_fine_all, 4.5e-4);
   // Against the exact solution the corrected run is the dt/8 run (within 1 % of its misfit):
   // measured raw 0.899 %, corrected 1.065 %, dt/8 1.062 %. HPM's spatial error here (waves
@@ -250,6 +251,7 @@ TEST(TimeDispersionVerification, FullSpaceHpmAndFemAgainstDtOver8FdmAgainstTheEx
   std::printf("FEM full space, t <= %.3f s: against dt/8 raw %.3e corrected %.3e (factor %.1f)\n",
               kFullSpaceExactEnd, fem_raw, fem_tdc, fem_raw / fem_tdc);
   EXPECT_GT(fem_raw, 1.4e-3);
+  EXPECT_LT(fem_tdc, 6e-5);
   EXPECT_GT(fem_raw / fem_tdc, 30.0);
 }
 
@@ -305,6 +307,10 @@ TEST(TimeDispersionVerification, LambAtOneMetreRawAndCorrected) {
   // 3.32 / 4.42 %, dt/4 3.27 / 4.32 %; Rayleigh delay raw 0.045 / 0.064 ms, corrected 0.072 /
   // 0.105 ms, dt/4 0.071 / 0.103 ms.
   const double want_raw[2] = {0.0261, 0.0312}, want_tdc[2] = {0.0332, 0.0442};
+  const double want_fine[2] = {0.0327, 0.0432};
+  const double want_raw_fine[2] = {0.01195, 0.01802}, want_tdc_fine[2] = {0.00080, 0.00120};
+  const double want_delay_raw[2] = {0.0450e-3, 0.0639e-3}, want_delay_tdc[2] = {0.0723e-3, 0.1055e-3};
+  const double want_delay_fine[2] = {0.0706e-3, 0.1028e-3};
   for (std::size_t r = 0; r < 2; ++r) {
     const Record& raw = coarse.raw[r];
     const Record& tdc = coarse.corrected[r];
@@ -334,5 +340,11 @@ TEST(TimeDispersionVerification, LambAtOneMetreRawAndCorrected) {
     // The figures of docs/verification.md (this configuration: staircase, mps weight).
     EXPECT_NEAR(m_raw, want_raw[r], 0.1 * want_raw[r]);
     EXPECT_NEAR(m_tdc, want_tdc[r], 0.1 * want_tdc[r]);
+    EXPECT_NEAR(m_fine, want_fine[r], 0.1 * want_fine[r]);
+    EXPECT_NEAR(raw_fine, want_raw_fine[r], 0.1 * want_raw_fine[r]);
+    EXPECT_NEAR(tdc_fine, want_tdc_fine[r], 0.2 * want_tdc_fine[r]);
+    EXPECT_NEAR(d_raw, want_delay_raw[r], 5e-6);
+    EXPECT_NEAR(d_tdc, want_delay_tdc[r], 5e-6);
+    EXPECT_NEAR(d_fine, want_delay_fine[r], 5e-6);
   }
 }
