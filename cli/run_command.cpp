@@ -740,12 +740,15 @@ int run_command(const RunOptions& given) {
              checkpoint_path(dir.string()) + " (continue with hpmseis run --resume " +
              fs::absolute(dir).lexically_normal().string() + ")");
   }
-  log.line(strprintf("  output       %s: seismograms every %d step(s) = %s s%s", dir.string().c_str(),
+  log.line(strprintf("  output       %s: seismograms every %d step(s) = %s s%s%s", dir.string().c_str(),
                      sample_every, num(sample_every * ts.dt).c_str(),
                      snapshot_every ? strprintf(", snapshots every %s s (%s)",
                                                 num(snapshot_every * ts.dt).c_str(),
                                                 snapshot_field_list(scene.snapshot_fields).c_str()).c_str()
-                                    : ""));
+                                    : "",
+                     scene.remove_time_dispersion && !scene.receivers.empty()
+                         ? "; at the end also NAME.tdc.csv, without Verlet's time dispersion"
+                         : ""));
 
   // Summary: written now as "running", rewritten atomically at the end.
   postproc::Json summary = postproc::Json::object();

@@ -47,6 +47,8 @@ done
 grep -q '"time_dispersion_removed"' "$work/summary.json" || fail "summary.json lacks time_dispersion_removed"
 grep -q "\"files\": $n" "$work/summary.json" || fail "summary.json does not count $n files"
 grep -q "^time dispersion removed from $n seismograms (NAME.tdc.csv" "$work/run.log" || fail "run.log does not say so"
+grep -q "^  output .*; at the end also NAME.tdc.csv, without Verlet's time dispersion" "$work/run.log" ||
+  fail "the banner does not announce it"
 if [ -n "$python" ]; then
   "$python" - "$scripts" "$work" "$n" <<'EOF' || fail "hpmseis_io.read_seismograms"
 import sys
@@ -67,4 +69,5 @@ fi
 "$exe" run "$scene" --out "$work" -q || fail "the run without the option failed"
 ls "$work"/seismograms/*.tdc.csv >/dev/null 2>&1 && fail "a run without the option left .tdc.csv files"
 grep -q '"time_dispersion_removed"' "$work/summary.json" && fail "summary.json names a correction not done"
+grep -q "NAME.tdc.csv" "$work/run.log" && fail "run.log announces a correction not done"
 echo "ok: $n corrected seismograms"

@@ -207,6 +207,9 @@ TEST(TimeDispersionVerification, FullSpaceHpmAndFemAgainstDtOver8FdmAgainstTheEx
   const double raw_fine = misfit(raw, ref, 0.0, kFullSpaceExactEnd);
   const double tdc_fine = misfit(tdc, ref, 0.0, kFullSpaceExactEnd);
   const double raw_fine_all = misfit(raw, ref, 0.0, end), tdc_fine_all = misfit(tdc, ref, 0.0, end);
+  // The dt/8 run recorded every 8th step, corrected too: both corrected runs are the same
+  // time-exact answer.
+  const double tdc_tdc = misfit(tdc, fine.corrected[0], 0.0, kFullSpaceExactEnd);
   const Record exact = full_space_exact(raw.t);
   const double raw_exact = misfit(raw, exact, 0.0, kFullSpaceExactEnd);
   const double tdc_exact = misfit(tdc, exact, 0.0, kFullSpaceExactEnd);
@@ -216,11 +219,16 @@ TEST(TimeDispersionVerification, FullSpaceHpmAndFemAgainstDtOver8FdmAgainstTheEx
               kFullSpaceExactEnd, raw_fine, tdc_fine, raw_fine / tdc_fine, raw_fine_all, tdc_fine_all);
   std::printf("HPM full space against the exact solution: raw %.4f, corrected %.4f, dt/8 %.4f\n",
               raw_exact, tdc_exact, fine_exact);
+  std::printf("HPM full space, corrected against dt/8 corrected (sampled every 8th step): %.3e\n",
+              tdc_tdc);
   // Measured: 2.69e-3 -> 4.6e-5 (58x) before the reflections, 2.96e-3 -> 2.9e-4 over the whole
   // trace (it ends while the reflections pass: the end of a trace, docs/method.md).
   EXPECT_GT(raw_fine, 2.4e-3);
   EXPECT_LT(tdc_fine, 8e-5);
   EXPECT_GT(raw_fine / tdc_fine, 30.0);
+  // Measured 1.76e-5: what is left of each run's Verlet error (1/64 of the raw run's in the
+  // dt/8 run, 4.2e-5) is gone from both.
+  EXPECT_LT(tdc_tdc, 3e-5);
   EXPECT_GT(raw_fine_all, 2.6e-3);
   EXPECT_LT(tdc_fine_all, 4.5e-4);
   // Against the exact solution the corrected run is the dt/8 run (within 1 % of its misfit):
