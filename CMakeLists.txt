@@ -37,6 +37,13 @@ if(HPMSEIS_BUILD_TESTS OR HPMSEIS_BUILD_BENCH)
   target_link_libraries(hpmseis_stability_cases PUBLIC hpmseis_hpm hpmseis_particlizer
                         hpmseis_geometry PRIVATE hpmseis_warnings)
   target_include_directories(hpmseis_stability_cases PUBLIC ${PROJECT_SOURCE_DIR})
+  # The dispersion analysis of the HPM operator (bench/dispersion, tests/verification).
+  add_library(hpmseis_dispersion STATIC bench/dispersion/dispersion.cpp)
+  target_link_libraries(hpmseis_dispersion PUBLIC hpmseis_hpm hpmseis_particlizer
+                        hpmseis_geometry hpmseis_postproc Eigen3::Eigen PRIVATE hpmseis_warnings)
+  target_include_directories(hpmseis_dispersion PUBLIC ${PROJECT_SOURCE_DIR})
+  # GCC 12 flags Eigen's AVX-512 complex kernels (a false positive inside the intrinsics).
+  target_compile_options(hpmseis_dispersion PRIVATE -Wno-maybe-uninitialized)
 endif()
 if(HPMSEIS_BUILD_TESTS)
   enable_testing()

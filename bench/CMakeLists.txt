@@ -7,3 +7,13 @@ target_link_libraries(stability_limit PRIVATE hpmseis_stability_cases hpmseis_wa
 
 add_executable(fill_throughput fill_throughput.cpp)
 target_link_libraries(fill_throughput PRIVATE hpmseis_particlizer hpmseis_geometry hpmseis_warnings)
+
+# Phase velocities of P, S and Rayleigh waves of the HPM operator (docs/method.md).
+add_executable(dispersion dispersion/main.cpp)
+target_link_libraries(dispersion PRIVATE hpmseis_dispersion hpmseis_warnings)
+if(HPMSEIS_BUILD_TESTS)
+  # The analysis against an independent re-implementation and the convergence measured today.
+  add_test(NAME dispersion.validate COMMAND dispersion --validate)
+  set_tests_properties(dispersion.validate PROPERTIES LABELS dispersion
+                       ENVIRONMENT OMP_WAIT_POLICY=passive TIMEOUT 300)
+endif()
