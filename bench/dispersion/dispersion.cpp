@@ -1,6 +1,7 @@
 #include "bench/dispersion/dispersion.hpp"
 
 #include <Eigen/SparseCholesky>
+#include <Eigen/SparseLU>
 #include <Eigen/Sparse>
 
 #include <algorithm>
@@ -345,39 +346,42 @@ struct Eigenpairs {
   Eigen::VectorXd values;    ///< ascending
   Eigen::MatrixXcd vectors;  ///< orthonormal columns
   int iterations = 0;
+  int below = 0;             ///< eigenvalues below the shift (not among the pairs)
   std::string how;
 };
 
-/// Lowest eigenpairs of the Hermitian A by shift-invert subspace iteration: A - sigma I is
-/// factorised once (sparse LDL^T, positive definite when sigma lies below the spectrum: its
-/// inertia counts the eigenvalues below sigma), then X <- (A - sigma I)^-1 X with Rayleigh-Ritz.
-/// `wanted(pairs)` returns how many of the lowest Ritz pairs must have converged.
-Eigenpairs lowest_modes(const SparseMatrix& a, double sigma_hint,
-                        const std::function<int(const Eigenpairs&)>& wanted) {
+/// Eigenpairs of the Hermitian A nearest sigma by shift-invert subspace iteration:
+/// X <- (A - sigma I)^-1 X with Rayleigh-Ritz. A - sigma I is factorised once: sparse LDL^T,
+/// whose inertia counts the eigenvalues below sigma (`below`); when there are none it is
+/// positive definite and the pairs found are the lowest of A, else (spurious low modes, e.g.
+/// without the artificial force) a sparse LU with 16 vectors gives the pairs around sigma.
+/// `wanted(pairs)` returns the Ritz pair that must have converged (-1: none yet), and with
+/// it every pair nearer sigma.
+Eigenpairs modes_near(const SparseMatrix& a, double sigma,
+                      const std::function<int(const Eigenpairs&)>& wanted) {
   const Eigen::Index n = a.rows();
-  SparseMatrix identity(n, n);
-  identity.setIdentity();
-  double sigma = sigma_hint;
-  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> ldlt;
+  SparseMatrix shifted = a;
+  for (Eigen::Index i = 0; i < n; ++i) shifted.coeffRef(i, i) -= sigma;
+  shifted.makeCompressed();
+  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> ldlt(shifted);
+  if (ldlt.info() != Eigen::Success) throw std::runtime_error("sparse LDL^T failed");
   int below = 0;
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    ldlt.compute(a - Complex(sigma) * identity);
-    if (ldlt.info() != Eigen::Success) throw std::runtime_error("sparse LDL^T failed");
-    below = 0;
-    for (Eigen::Index i = 0; i < n; ++i) below += ldlt.vectorD()(i).real() < 0.0;
-    if (below == 0) break;
-    sigma = -0.05 * std::fabs(sigma_hint);  // eigenvalues below the hint: start below zero
+  for (Eigen::Index i = 0; i < n; ++i) below += ldlt.vectorD()(i).real() < 0.0;
+  Eigen::SparseLU<SparseMatrix> lu;
+  if (below > 0) {
+    lu.compute(shifted);
+    if (lu.info() != Eigen::Success) throw std::runtime_error("sparse LU failed");
   }
-  if (below != 0) throw std::runtime_error("the strip operator is not positive definite");
-  const Eigen::Index m = std::min<Eigen::Index>(n, 8);
+  const Eigen::Index m = std::min<Eigen::Index>(n, below > 0 ? 16 : 8);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Eigen::MatrixXcd x(n, m);
   for (Eigen::Index j = 0; j < m; ++j)
     for (Eigen::Index i = 0; i < n; ++i) x(i, j) = Complex(u(rng), u(rng));
   Eigenpairs e;
+  e.below = below;
   for (int it = 1; it <= 2000; ++it) {
-    const Eigen::MatrixXcd y = ldlt.solve(x);
+    const Eigen::MatrixXcd y = below > 0 ? Eigen::MatrixXcd(lu.solve(x)) : Eigen::MatrixXcd(ldlt.solve(x));
     const Eigen::HouseholderQR<Eigen::MatrixXcd> qr(y);
     const Eigen::MatrixXcd q = qr.householderQ() * Eigen::MatrixXcd::Identity(n, m);
     const Eigen::MatrixXcd aq = a * q;
@@ -389,21 +393,31 @@ Eigenpairs lowest_modes(const SparseMatrix& a, double sigma_hint,
     e.values = es.eigenvalues();
     e.vectors = x;
     e.iterations = it;
-    const int need = std::min<int>(static_cast<int>(m) - 1, wanted(e));
+    const int w = wanted(e);
+    if (w < 0 || w == m - 1) {  // none yet, or the outermost pair (it converges last)
+      bool settled = true;
+      for (Eigen::Index j = 0; j + 1 < m && settled; ++j)
+        settled = (ax.col(j) - e.values(j) * x.col(j)).norm() <= 1e-10 * std::fabs(e.values(j));
+      if (settled && w < 0)
+        throw std::runtime_error(strprintf("no smooth surface-localised mode among the %d "
+                                           "modes nearest the shift", static_cast<int>(m) - 1));
+      continue;
+    }
     bool done = true;
-    for (int j = 0; j < need && done; ++j) {
-      const double res = (ax.col(j) - e.values(j) * x.col(j)).norm() / std::fabs(e.values(j));
-      done = res <= 1e-10;
+    const double reach = std::fabs(e.values(w) - sigma);
+    for (Eigen::Index j = 0; j < m && done; ++j) {
+      if (std::fabs(e.values(j) - sigma) > reach) continue;
+      done = (ax.col(j) - e.values(j) * x.col(j)).norm() <= 1e-10 * std::fabs(e.values(j));
     }
     if (done) {
-      e.how = strprintf("shift-invert subspace iteration (%d vectors, %d iterations)",
-                        static_cast<int>(m), it);
+      e.how = strprintf("shift-invert subspace iteration (%s, %d vectors, %d iterations, %d "
+                        "eigenvalues below the shift)", below > 0 ? "LU" : "LDL^T",
+                        static_cast<int>(m), it, below);
       return e;
     }
   }
   throw std::runtime_error("subspace iteration did not converge");
 }
-
 
 /// The strip's shape: `columns` lattice columns, the cell `margin` columns from the left edge.
 struct StripShape {
@@ -536,10 +550,42 @@ double RayleighAnalysis::max_depth_wavelengths(double ppw) const {
 }
 
 RayleighResult RayleighAnalysis::at(double ppw, double courant, double depth_wavelengths,
-                                    bool dense, double k_scale) const {
+                                    bool dense, double k_scale,
+                                    std::vector<ModeInfo>* spectrum) const {
+  dense = dense || spectrum;
+  const double cr = medium_.rayleigh(), vp = medium_.vp();
+  const double omega0 = 2.0 * kPi * medium_.vs() / ppw;
+  const double k0 = k_scale * omega0 / cr;
+  RayleighResult res = solve_at(ppw, courant, depth_wavelengths, dense, k0, spectrum);
+  // Newton's method for the wavenumber of the frequency omega0, d omega / dk the group
+  // velocity; stop when the step is below 1e-4 k (the next one would change c by ~1e-8 c).
+  double k = k0, omega = res.v.c_k * k0, group = res.v.group;
+  for (int it = 0; it < 20; ++it) {
+    const double next = k + (omega0 - omega) / group;
+    if (std::fabs(next / k - 1.0) <= 1e-4) break;
+    try {
+      const RayleighResult r = solve_at(ppw, courant, depth_wavelengths, dense, next, nullptr);
+      k = next;
+      omega = r.v.c_k * next;
+      group = r.v.group;
+    } catch (const std::runtime_error&) {
+      // No Rayleigh mode at the wavenumber of that frequency (it hybridises with spurious
+      // modes where the wave is far too slow, e.g. without the artificial force): no value.
+      res.v.c_f = res.v.c_f_verlet = NAN;
+      return res;
+    }
+  }
+  res.v.c_f = omega0 / (k + (omega0 - omega) / group);
+  // Verlet: the semi-discrete frequency that Verlet turns into omega0 (a step of ~1e-3).
+  res.v.c_f_verlet = omega0 / (k + (verlet_inverse(omega0, courant, vp) - omega) / group);
+  return res;
+}
+
+RayleighResult RayleighAnalysis::solve_at(double ppw, double courant, double depth_wavelengths,
+                                          bool dense, double k_exact,
+                                          std::vector<ModeInfo>* spectrum) const {
   const double cr = medium_.rayleigh(), vp = medium_.vp();
   const double lambda_r = ppw * cr / medium_.vs();
-  const double omega0 = cr * 2.0 * kPi / lambda_r, k_exact = k_scale * omega0 / cr;
   const double free_depth = depth_wavelengths * lambda_r;
   if (free_depth > strip_depth_ - clamp_band_ + 1e-9)
     throw std::invalid_argument(strprintf(
@@ -602,7 +648,7 @@ RayleighResult RayleighAnalysis::at(double ppw, double courant, double depth_wav
                            disp(static_cast<std::size_t>(r2), comp));
     mi.top_fraction = top / total;
     mi.roughness = rough / total;
-    mi.rayleigh = mi.top_fraction > 0.5 && mi.roughness < 0.5;
+    mi.rayleigh = mi.top_fraction > 0.5 && mi.roughness < 1.0;
     return mi;
   };
   auto select = [&](const Eigenpairs& e) {
@@ -611,25 +657,42 @@ RayleighResult RayleighAnalysis::at(double ppw, double courant, double depth_wav
     return -1;
   };
 
+  // Shift below the exact Rayleigh eigenvalue at this k: positive definite unless spurious
+  // modes lie below.
+  const double shift = 0.8 * (cr * k_exact) * (cr * k_exact);
   Eigenpairs e;
+  if (!dense) {
+    try {
+      e = modes_near(a, shift, select);
+    } catch (const std::runtime_error&) {
+      // Spurious modes crowd the shift (no artificial force, a coarse wave): solve it all.
+      if (nfree > 1500) throw;
+      dense = true;
+    }
+  }
   if (dense) {
     const Eigen::MatrixXcd full = Eigen::MatrixXcd(a);
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> es(0.5 * (full + full.adjoint()));
     e.values = es.eigenvalues();
     e.vectors = es.eigenvectors();
     e.how = "dense";
-  } else {
-    e = lowest_modes(a, 0.8 * omega0 * omega0, [&](const Eigenpairs& p) {
-      const int s = select(p);
-      return s < 0 ? 1000 : s + 1;
-    });
+  }
+  if (spectrum) {
+    spectrum->clear();
+    for (Eigen::Index j = 0; j < e.values.size(); ++j)
+      spectrum->push_back(info_of(e.vectors.col(j), e.values(j)));
   }
   const int chosen = select(e);
   if (chosen < 0)
     throw std::runtime_error(strprintf("no smooth surface-localised mode among the %d lowest at "
                                        "%g ppw", static_cast<int>(e.values.size()), ppw));
   RayleighResult res;
+  // Position among all modes: the pairs below the shift were not computed.
   res.mode_index = chosen;
+  if (e.below > 0) {
+    res.mode_index = e.below;
+    for (int j = 0; j < chosen; ++j) res.mode_index += e.values(j) >= shift;
+  }
   res.free_dofs = static_cast<std::size_t>(nfree);
   res.free_depth = free_depth;
   res.solver = e.how;
@@ -645,9 +708,6 @@ RayleighResult RayleighAnalysis::at(double ppw, double courant, double depth_wav
   v.group = group;
   v.c_k = omega / k_exact;
   v.c_k_verlet = verlet_frequency(omega, courant, vp) / k_exact;
-  // Newton step to the wavenumber of the frequency (the error is third order in c / c_R - 1).
-  v.c_f = omega0 / (k_exact + (omega0 - omega) / group);
-  v.c_f_verlet = omega0 / (k_exact + (verlet_inverse(omega0, courant, vp) - omega) / group);
   return res;
 }
 

@@ -15,8 +15,8 @@
 // are lambda_S / h at the wave's frequency f: ppw = vs / (f h). Phase velocities are given
 //  * at fixed wavenumber k: the wavenumber the exact wave of that frequency has (the
 //    definition of the independent re-implementation the analysis was checked against), and
-//  * at fixed frequency: the wavenumber the discrete wave of that frequency has, found by a
-//    Newton step from the fixed-k solution with the group velocity from the eigenvector
+//  * at fixed frequency: the wavenumber the discrete wave of that frequency has, found by
+//    Newton's method from the fixed-k solution with the group velocity from the eigenvector
 //    (Hellmann-Feynman); what a run with a source of frequency f propagates.
 // Stormer-Verlet at time step dt (Courant number C = vp dt / h) maps a semi-discrete frequency
 // omega to omega_d = (2 / dt) asin(omega dt / 2).
@@ -145,7 +145,9 @@ struct ModeInfo {
   double top_fraction = 0.0;  ///< share of sum |u|^2 within lambda_R / 2 of the surface
   double roughness = 0.0;     ///< sum |u_a - u_b|^2 over vertical neighbours / sum |u|^2
   double group = 0.0;         ///< d omega / dk (Hellmann-Feynman)
-  bool rayleigh = false;      ///< smooth (roughness < 0.5) and localised (top > 0.5)
+  /// smooth (roughness < 1; a mode alternating along the column has about 4) and localised
+  /// (top > 0.5)
+  bool rayleigh = false;
 };
 
 struct RayleighResult {
@@ -164,8 +166,11 @@ class RayleighAnalysis {
   /// depth_wavelengths Rayleigh wavelengths of the surface, the rest clamped). `dense` solves
   /// the whole eigenproblem (a check of the targeted solver); k_scale != 1 solves at k_scale
   /// times the exact wavenumber (c_k is then omega / k there; a check of the Newton step).
+  /// `spectrum` (optional; forces the dense solver) receives every mode's selection data,
+  /// from the lowest.
   RayleighResult at(double ppw, double courant, double depth_wavelengths = 3.5,
-                    bool dense = false, double k_scale = 1.0) const;
+                    bool dense = false, double k_scale = 1.0,
+                    std::vector<ModeInfo>* spectrum = nullptr) const;
   /// Deepest free depth the strip supports in Rayleigh wavelengths at ppw.
   double max_depth_wavelengths(double ppw) const;
   const OperatorChecks& checks() const { return checks_; }
@@ -175,6 +180,9 @@ class RayleighAnalysis {
   double period() const { return period_; }   ///< |T| (h)
 
  private:
+  /// The mode at wavenumber k (c_k = omega / k, c_k_verlet, group; not c_f).
+  RayleighResult solve_at(double ppw, double courant, double depth_wavelengths, bool dense,
+                          double k, std::vector<ModeInfo>* spectrum) const;
   Medium medium_;
   StripSpec spec_;
   BlochOperator op_;
