@@ -1,8 +1,9 @@
 # Verification against exact solutions at production resolution (minutes, run alone).
 add_executable(test_verification test_fullspace.cpp test_sponge.cpp test_lamb.cpp test_hill.cpp
                                  test_sources.cpp test_initial_wave.cpp
-                                 test_layers.cpp test_cpml.cpp)
-target_link_libraries(test_verification PRIVATE hpmseis_app GTest::gtest_main hpmseis_warnings)
+                                 test_layers.cpp test_cpml.cpp test_rayleigh_dispersion.cpp)
+target_link_libraries(test_verification PRIVATE hpmseis_app hpmseis_dispersion GTest::gtest_main
+                      hpmseis_warnings)
 target_include_directories(test_verification PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_verification PRIVATE HPMSEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME verification.fullspace_paper_fig2 COMMAND test_verification
@@ -29,6 +30,10 @@ add_test(NAME verification.initial_waves COMMAND test_verification
          --gtest_filter=InitialWaveVerification.*)
 set_tests_properties(verification.initial_waves PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 600)
+add_test(NAME verification.rayleigh_dispersion COMMAND test_verification
+         --gtest_filter=RayleighDispersion.*)
+set_tests_properties(verification.rayleigh_dispersion PROPERTIES LABELS "verification;dispersion"
+                     ENVIRONMENT OMP_WAIT_POLICY=passive RUN_SERIAL TRUE TIMEOUT 600)
 add_test(NAME verification.two_layers_three_methods COMMAND test_verification
          --gtest_filter=LayerVerification.*)
 set_tests_properties(verification.two_layers_three_methods PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive

@@ -1,0 +1,151 @@
+// The dispersion analysis (bench/dispersion) against time-domain runs: a narrow-band Rayleigh
+// packet ([initial_wave] type = "rayleigh", cycles = 3) on a flat box surface is run with the
+// scene's defaults (whatever surface treatment, weight and artificial force they are) at the
+// default time step, and its phase velocity at f0 between two surface receivers 10 Rayleigh
+// wavelengths apart (from the phase of the traces' Fourier transforms at f0) must equal the
+// analysis' phase velocity of the same operator at that frequency with Verlet's time dispersion
+// at the run's Courant number. Two resolutions, 18.5 and 37 points per S wavelength (h = 2 m),
+// where the analysis predicts different errors: the runs must follow. The packet's amplitude
+// spectrum exp(-((k - k0) L / 2)^2), L = 3 wavelengths, falls to 1/e at k0 (1 -+ 1/(3 pi)) =
+// k0 (1 -+ 0.106), i.e. 16.7-20.7 and 33.4-41.4 points per S wavelength; the phase is read at
+// f0 itself.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <string>
+
+#include "bench/dispersion/dispersion.hpp"
+#include "cli/method_setup.hpp"
+#include "cli/pipeline.hpp"
+#include "cli/scene.hpp"
+#include "core/format.hpp"
+#include "postproc/lamb2d.hpp"
+#include "tests/support/scene_run.hpp"
+#include "tests/support/temp_files.hpp"
+
+using namespace hpmseis;
+
+namespace {
+
+constexpr double kVp = 4000.0, kVs = 2310.0, kH = 2.0, kPi = 3.14159265358979323846;
+constexpr double kCycles = 3.0, kSeparation = 10.0;  // envelope L and receiver distance, in lambda_R
+
+struct Measurement {
+  double measured = 0.0;        ///< c / c_R - 1 from the run (vy)
+  double measured_vx = 0.0;     ///< the same from vx
+  double predicted = 0.0;       ///< analysis with Verlet at the run's Courant number
+  double semi_discrete = 0.0;   ///< analysis without time dispersion
+  double courant = 0.0;
+};
+
+/// Phase of sum_n v(t_n) exp(-i w t_n).
+std::complex<double> fourier(const std::vector<double>& t, const std::vector<double>& v, double w) {
+  std::complex<double> s = 0.0;
+  for (std::size_t n = 0; n < t.size(); ++n) s += v[n] * std::exp(std::complex<double>(0.0, -w * t[n]));
+  return s;
+}
+
+/// Phase velocity from the phase delay of b behind a at angular frequency w over distance dx,
+/// the 2 pi ambiguity resolved with the speed `guess`.
+double phase_velocity(const std::vector<double>& t, const std::vector<double>& a,
+                      const std::vector<double>& b, double w, double dx, double guess) {
+  const double arg = std::arg(fourier(t, b, w) / fourier(t, a, w));  // -w tau mod 2 pi
+  const double n = std::round((w * dx / guess + arg) / (2.0 * kPi));
+  return w * dx / (2.0 * kPi * n - arg);
+}
+
+Measurement measure(double ppw) {
+  const double cr = postproc::rayleigh_speed(kVp, kVs), f0 = kVs / (ppw * kH);
+  const double lambda = cr / f0, envelope = kCycles * lambda, sponge = kVp / f0;
+  // Packet at x0 (spanning x0 -+ 3 L), receivers at x0 + 3.5 L and 10 wavelengths further,
+  // the right sponge 3.5 L beyond the second: both receivers see the whole packet before any
+  // reflection; depth 3 wavelengths above the bottom sponge (the mode is e^-7 there).
+  auto on_lattice = [](double x) { return kH * std::round(x / kH); };
+  const double x0 = on_lattice(sponge + 3.5 * envelope), x1 = on_lattice(x0 + 3.5 * envelope);
+  const double x2 = on_lattice(x1 + kSeparation * lambda);
+  const double xmax = on_lattice(x2 + 3.5 * envelope + sponge), depth = on_lattice(3 * lambda + sponge);
+  const double duration = (x2 - x0 + 3.5 * envelope) / cr;
+  const std::string text = strprintf(R"(
+[domain]
+type = "box"
+xmin = 0.0
+xmax = %.1f
+ymin = %.1f
+ymax = 0.0
+[[material]]
+name = "rock"
+vp = %g
+vs = %g
+rho = 2700.0
+[particles]
+spacing = %g
+[boundary]
+absorbing = ["left", "right", "bottom"]
+[time]
+duration = %.6f
+[initial_wave]
+type = "rayleigh"
+f0 = %.8g
+x0 = %.1f
+cycles = %g
+[[receiver]]
+name = "near"
+position = [%.1f, 0.0]
+[[receiver]]
+name = "far"
+position = [%.1f, 0.0]
+)",
+                                     xmax, -depth, kVp, kVs, kH, duration, f0, x0, kCycles, x1, x2);
+  const std::string path = hpmseis::testing::write_temp_file(
+      strprintf("rayleigh_dispersion_%g", ppw), "scene.toml", text);
+  const app::Scene scene = app::load_scene(path, {});
+  app::Discretisation disc = app::place_points(scene);
+  app::MethodSetup setup = app::setup_hpm(scene, disc);
+  hpmseis::testing::CollectTraces traces;
+  setup.sim->run(traces);
+  const double w = 2.0 * kPi * f0, dx = x2 - x1;
+  Measurement m;
+  m.courant = setup.sim->time_step().courant;
+  const auto& a = traces.traces[0];
+  const auto& b = traces.traces[1];
+  m.measured = phase_velocity(a.t, a.vy, b.vy, w, dx, cr) / cr - 1.0;
+  m.measured_vx = phase_velocity(a.t, a.vx, b.vx, w, dx, cr) / cr - 1.0;
+
+  // The analysis of the scene's own operator (h = rho = vs = 1 units: only vp / vs matters).
+  dispersion::Medium medium;
+  const double r2 = (kVp / kVs) * (kVp / kVs);
+  medium.poisson = (r2 - 2.0) / (2.0 * (r2 - 1.0));
+  dispersion::StripSpec spec;
+  spec.surface = scene.surface;
+  spec.depth = 3.5 * ppw * medium.rayleigh() + 2.0 * scene.hpm.influence_radius + 3.0;
+  const dispersion::RayleighAnalysis ra(scene.hpm, medium, spec);
+  const dispersion::RayleighResult r = ra.at(ppw, m.courant);
+  m.predicted = r.v.c_f_verlet / medium.rayleigh() - 1.0;
+  m.semi_discrete = r.v.c_f / medium.rayleigh() - 1.0;
+  std::printf("%g points per S wavelength (f0 = %.3f Hz, %s surface, %zu particles, %zu steps, "
+              "Courant %.4f): c/c_R - 1 measured %+.5f %% (vx %+.5f %%), analysis with Verlet "
+              "%+.5f %%, semi-discrete %+.5f %%\n",
+              ppw, f0, particles::surface_mode_name(scene.surface), setup.n_points,
+              setup.sim->time_step().n_steps, m.courant, 100 * m.measured, 100 * m.measured_vx,
+              100 * m.predicted, 100 * m.semi_discrete);
+  return m;
+}
+
+}  // namespace
+
+TEST(RayleighDispersion, TimeDomainSpeedFollowsTheAnalysisWithVerlet) {
+  const Measurement coarse = measure(18.5), fine = measure(37.0);
+  for (const Measurement* m : {&coarse, &fine}) {
+    // Measured (docs/method.md, "Dispersion of the operator"): the run and the analysis agree
+    // to 3e-7 (18.5 ppw) and 5e-7 (37 ppw) of c_R, from vy and from vx.
+    EXPECT_NEAR(m->measured, m->predicted, 2e-6);
+    EXPECT_NEAR(m->measured_vx, m->predicted, 2e-6);
+  }
+  // The runs follow the change the analysis predicts between the resolutions (-0.1916 % of
+  // c_R; measured -0.1915 %) ...
+  EXPECT_NEAR(fine.measured - coarse.measured, fine.predicted - coarse.predicted, 2e-6);
+  // ... and Verlet's time dispersion is seen: at 18.5 ppw it moves the speed by +0.122 %.
+  EXPECT_GT(std::fabs(coarse.measured - coarse.semi_discrete), 1e-3);
+}
