@@ -42,8 +42,9 @@ if(HPMSEIS_BUILD_TESTS OR HPMSEIS_BUILD_BENCH)
   target_link_libraries(hpmseis_dispersion PUBLIC hpmseis_hpm hpmseis_particlizer
                         hpmseis_geometry hpmseis_postproc Eigen3::Eigen PRIVATE hpmseis_warnings)
   target_include_directories(hpmseis_dispersion PUBLIC ${PROJECT_SOURCE_DIR})
-  # GCC 12 flags Eigen's AVX-512 complex kernels (a false positive inside the intrinsics).
-  target_compile_options(hpmseis_dispersion PRIVATE -Wno-maybe-uninitialized)
+  # GCC 12 flags Eigen's AVX-512 complex kernels (a false positive inside the intrinsics);
+  # complex products without the C99 inf/nan recovery (__muldc3): the matrices are finite.
+  target_compile_options(hpmseis_dispersion PRIVATE -Wno-maybe-uninitialized -fcx-limited-range)
 endif()
 if(HPMSEIS_BUILD_TESTS)
   enable_testing()

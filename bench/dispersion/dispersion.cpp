@@ -110,22 +110,14 @@ Eigen::MatrixXcd BlochOperator::matrix(double kx, double ky) const {
   return k;
 }
 
-Eigen::MatrixXcd BlochOperator::derivative(double kx, double ky, double dx, double dy) const {
-  const auto n = static_cast<Eigen::Index>(dofs());
-  Eigen::MatrixXcd k = Eigen::MatrixXcd::Zero(n, n);
-  for (const Entry& e : entries)
-    k(e.row, e.col) += e.value * Complex(0.0, -(dx * e.sx + dy * e.sy)) *
-                       std::exp(Complex(0.0, -(kx * e.sx + ky * e.sy)));
-  return k;
-}
-
 BlochOperator probe_operator(const solver::HpmModel& m, const std::vector<std::size_t>& cell,
                              const Classifier& classify, OperatorChecks* checks) {
   const double h = m.spacing(), re = m.parameters().influence_radius * h;
   const double reach = 2.0 * re * (1.0 + 1e-9), gap = 4.0 * re + kProbeGap * h;
   const std::size_t n = m.size();
-  auto dist = [&](std::size_t a, std::size_t b) {
-    return std::hypot(m.ref_x[a] - m.ref_x[b], m.ref_y[a] - m.ref_y[b]);
+  auto dist2 = [&](std::size_t a, std::size_t b) {
+    const double dx = m.ref_x[a] - m.ref_x[b], dy = m.ref_y[a] - m.ref_y[b];
+    return dx * dx + dy * dy;
   };
   // Groups of cell particles probed together (greedy: first group far enough from all).
   std::vector<std::vector<std::size_t>> groups;  // positions in `cell`
@@ -134,7 +126,7 @@ BlochOperator probe_operator(const solver::HpmModel& m, const std::vector<std::s
     for (auto& g : groups) {
       bool far = true;
       for (std::size_t o : g)
-        if (dist(cell[o], cell[c]) <= gap) {
+        if (dist2(cell[o], cell[c]) <= gap * gap) {
           far = false;
           break;
         }
@@ -158,7 +150,11 @@ BlochOperator probe_operator(const solver::HpmModel& m, const std::vector<std::s
   }
   std::vector<double> ux(n, 0.0), uy(n, 0.0), fx, fy;
   std::size_t probes = 0;
-  for (const auto& g : groups)
+  for (const auto& g : groups) {
+    // The group's particles by height, to find the one a response belongs to.
+    std::vector<std::pair<double, std::size_t>> by_y;
+    for (std::size_t c : g) by_y.push_back({m.ref_y[cell[c]], c});
+    std::sort(by_y.begin(), by_y.end());
     for (int a = 0; a < 2; ++a) {
       std::vector<double>& u = a == 0 ? ux : uy;
       for (std::size_t c : g) u[cell[c]] = 1.0;
@@ -169,10 +165,12 @@ BlochOperator probe_operator(const solver::HpmModel& m, const std::vector<std::s
         if (fx[i] == 0.0 && fy[i] == 0.0) continue;
         // The probed particle this response belongs to: the one within 2 r_e (unique).
         long owner = -1;
-        for (std::size_t c : g)
-          if (dist(i, cell[c]) <= reach) {
+        for (auto it = std::lower_bound(by_y.begin(), by_y.end(),
+                                        std::make_pair(m.ref_y[i] - reach, std::size_t{0}));
+             it != by_y.end() && it->first <= m.ref_y[i] + reach; ++it)
+          if (dist2(i, cell[it->second]) <= reach * reach) {
             if (owner >= 0) throw std::runtime_error("probe responses overlap");
-            owner = static_cast<long>(c);
+            owner = static_cast<long>(it->second);
           }
         if (owner < 0)
           throw std::runtime_error(strprintf(
@@ -189,37 +187,53 @@ BlochOperator probe_operator(const solver::HpmModel& m, const std::vector<std::s
         if (fy[i] != 0.0) op.entries.push_back({2 * r + 1, col, sx / h, sy / h, fy[i]});
       }
     }
+  }
 
   if (checks) {
     checks->particles = n;
     checks->probes = probes;
     global_checks(m, *checks);
     // Every entry K[r + s, r'] must equal its mirror K[r' - s, r] (symmetry with periodicity).
-    std::map<std::tuple<int, int, long, long>, double> by_key;
-    auto key = [](int row, int col, double sx, double sy) {
-      return std::make_tuple(row, col, std::lround(sx * 1e6), std::lround(sy * 1e6));
-    };
+    using Key = std::tuple<int, int, long, long>;
+    std::vector<std::pair<Key, double>> merged;
     double largest = 0.0;
     for (const auto& e : op.entries) {
-      by_key[key(e.row, e.col, e.sx, e.sy)] += e.value;
+      merged.push_back({Key(e.row, e.col, std::lround(e.sx * 1e6), std::lround(e.sy * 1e6)), e.value});
       largest = std::max(largest, std::fabs(e.value));
     }
+    std::sort(merged.begin(), merged.end());
+    std::size_t out = 0;
+    for (std::size_t k = 0; k < merged.size(); ++k) {
+      if (out > 0 && merged[out - 1].first == merged[k].first) merged[out - 1].second += merged[k].second;
+      else merged[out++] = merged[k];
+    }
+    merged.resize(out);
+    auto value_at = [&](const Key& k) {
+      const auto it = std::lower_bound(merged.begin(), merged.end(), k,
+                                       [](const auto& x, const Key& y) { return x.first < y; });
+      return it != merged.end() && it->first == k ? it->second : 0.0;
+    };
     double worst = 0.0;
-    for (const auto& [k, v] : by_key) {
-      const auto mirror = by_key.find(key(std::get<1>(k), std::get<0>(k),
-                                          -std::get<2>(k) * 1e-6, -std::get<3>(k) * 1e-6));
-      const double other = mirror == by_key.end() ? 0.0 : mirror->second;
-      worst = std::max(worst, std::fabs(v - other));
+    for (const auto& [k, v] : merged) {
+      const Key mirror(std::get<1>(k), std::get<0>(k), -std::get<2>(k), -std::get<3>(k));
+      worst = std::max(worst, std::fabs(v - value_at(mirror)));
     }
     checks->translation = worst / largest;
-    // K_b Hermitian at a generic wave vector (sparse: a deep strip's K_b is large).
-    std::map<std::pair<int, int>, Complex> kb;
-    for (const auto& e : op.entries)
-      kb[{e.row, e.col}] += e.value * std::exp(Complex(0.0, -(0.37 * e.sx + 0.21 * e.sy)));
+    // K_b Hermitian at a generic wave vector.
+    std::vector<std::pair<std::pair<int, int>, Complex>> kb;
+    for (const auto& [k, v] : merged) {
+      const Complex term = v * std::exp(Complex(0.0, -(0.37 * std::get<2>(k) + 0.21 * std::get<3>(k)) * 1e-6));
+      const std::pair<int, int> rc(std::get<0>(k), std::get<1>(k));
+      if (!kb.empty() && kb.back().first == rc) kb.back().second += term;
+      else kb.push_back({rc, term});
+    }
     double off = 0.0, total = 0.0;
     for (const auto& [rc, v] : kb) {
-      const auto t = kb.find({rc.second, rc.first});
-      off += std::norm(v - (t == kb.end() ? Complex(0.0) : std::conj(t->second)));
+      const auto t = std::lower_bound(
+          kb.begin(), kb.end(), std::make_pair(std::make_pair(rc.second, rc.first), Complex(0.0)),
+          [](const auto& x, const auto& y) { return x.first < y.first; });
+      const Complex mirror = t != kb.end() && t->first == std::make_pair(rc.second, rc.first) ? t->second : Complex(0.0);
+      off += std::norm(v - std::conj(mirror));
       total += std::norm(v);
     }
     checks->hermitian = std::sqrt(off / total);
@@ -357,6 +371,10 @@ struct Eigenpairs {
 /// without the artificial force) a sparse LU with 16 vectors gives the pairs around sigma.
 /// `wanted(pairs)` returns the Ritz pair that must have converged (-1: none yet), and with
 /// it every pair nearer sigma.
+/// Relative residual |A x - lambda x| / lambda of a converged Ritz pair: its eigenvalue is then
+/// accurate to about kResidual^2 lambda / gap (1e-16 relative).
+constexpr double kResidual = 1e-8;
+
 Eigenpairs modes_near(const SparseMatrix& a, double sigma,
                       const std::function<int(const Eigenpairs&)>& wanted) {
   const Eigen::Index n = a.rows();
@@ -397,7 +415,7 @@ Eigenpairs modes_near(const SparseMatrix& a, double sigma,
     if (w < 0 || w == m - 1) {  // none yet, or the outermost pair (it converges last)
       bool settled = true;
       for (Eigen::Index j = 0; j + 1 < m && settled; ++j)
-        settled = (ax.col(j) - e.values(j) * x.col(j)).norm() <= 1e-10 * std::fabs(e.values(j));
+        settled = (ax.col(j) - e.values(j) * x.col(j)).norm() <= kResidual * std::fabs(e.values(j));
       if (settled && w < 0)
         throw std::runtime_error(strprintf("no smooth surface-localised mode among the %d "
                                            "modes nearest the shift", static_cast<int>(m) - 1));
@@ -407,7 +425,7 @@ Eigenpairs modes_near(const SparseMatrix& a, double sigma,
     const double reach = std::fabs(e.values(w) - sigma);
     for (Eigen::Index j = 0; j < m && done; ++j) {
       if (std::fabs(e.values(j) - sigma) > reach) continue;
-      done = (ax.col(j) - e.values(j) * x.col(j)).norm() <= 1e-10 * std::fabs(e.values(j));
+      done = (ax.col(j) - e.values(j) * x.col(j)).norm() <= kResidual * std::fabs(e.values(j));
     }
     if (done) {
       e.how = strprintf("shift-invert subspace iteration (%s, %d vectors, %d iterations, %d "
@@ -495,7 +513,7 @@ particles::ParticleSet strip_particles(const StripSpec& spec, const solver::HpmP
 
 RayleighAnalysis::RayleighAnalysis(const solver::HpmParameters& params, const Medium& medium,
                                    const StripSpec& spec)
-    : medium_(medium), spec_(spec) {
+    : medium_(medium) {
   const solver::HpmParameters p = small_strain(params);
   const int q = spec.slope_q, pp = spec.slope_p;
   if (q < 1 || pp < 0 || pp > q)
@@ -558,11 +576,19 @@ RayleighResult RayleighAnalysis::at(double ppw, double courant, double depth_wav
   const double k0 = k_scale * omega0 / cr;
   RayleighResult res = solve_at(ppw, courant, depth_wavelengths, dense, k0, spectrum);
   // Newton's method for the wavenumber of the frequency omega0, d omega / dk the group
-  // velocity; stop when the step is below 1e-4 k (the next one would change c by ~1e-8 c).
+  // velocity. A step dk leaves an error (omega''/2) dk^2, about 3 (c/c_R - 1) (dk/k)^2 of
+  // omega for a second-order dispersion: below 1e-7 once dk < 3e-3 k, so stop there.
   double k = k0, omega = res.v.c_k * k0, group = res.v.group;
   for (int it = 0; it < 20; ++it) {
     const double next = k + (omega0 - omega) / group;
-    if (std::fabs(next / k - 1.0) <= 1e-4) break;
+    if (std::fabs(next / k - 1.0) <= 3e-3) break;
+    if (next * period_ > 0.95 * kPi) {
+      // Within 5 % of the cell's Bragg condition k |T| = pi (a wave 2 |T| long, |T| the
+      // period along the slope): the surface's periodicity reflects it, the branch folds and
+      // the wave of that frequency has no phase velocity of its own.
+      res.v.c_f = res.v.c_f_verlet = NAN;
+      return res;
+    }
     try {
       const RayleighResult r = solve_at(ppw, courant, depth_wavelengths, dense, next, nullptr);
       k = next;
@@ -666,7 +692,7 @@ RayleighResult RayleighAnalysis::solve_at(double ppw, double courant, double dep
       e = modes_near(a, shift, select);
     } catch (const std::runtime_error&) {
       // Spurious modes crowd the shift (no artificial force, a coarse wave): solve it all.
-      if (nfree > 1500) throw;
+      if (nfree > 600) throw;
       dense = true;
     }
   }

@@ -72,9 +72,8 @@ struct BlochOperator {
   std::vector<double> mass;  ///< rho V of each cell particle (1 / HpmModel::inv_mass)
   std::vector<double> x, y;  ///< reference positions of the cell particles (h)
   std::size_t dofs() const { return 2 * mass.size(); }
-  /// K_b(k) and its derivative along the unit direction (dx, dy) of k (dense).
+  /// K_b(k) (dense).
   Eigen::MatrixXcd matrix(double kx, double ky) const;
-  Eigen::MatrixXcd derivative(double kx, double ky, double dx, double dy) const;
 };
 
 /// Maps particle i of the probed set to its cell particle r and the period vector
@@ -96,9 +95,12 @@ double default_courant(const solver::HpmModel& model, double vp);
 struct PhaseVelocity {
   double ppw = 0.0;           ///< lambda_S / h at the frequency
   double c_k = 0.0;           ///< semi-discrete, at the exact wave's wavenumber
-  double c_f = 0.0;           ///< semi-discrete, at the frequency
+  /// semi-discrete, at the frequency; NaN when the strip has no Rayleigh mode at the
+  /// wavenumber of that frequency (it hybridises with spurious modes) or that wavenumber lies
+  /// within 5 % of the Bragg condition k |T| = pi of a slope's cell
+  double c_f = 0.0;
   double c_k_verlet = 0.0;    ///< with Verlet's time dispersion, at the exact wavenumber
-  double c_f_verlet = 0.0;    ///< with Verlet's time dispersion, at the frequency
+  double c_f_verlet = 0.0;    ///< with Verlet's time dispersion, at the frequency (NaN as c_f)
   double group = 0.0;         ///< semi-discrete group velocity d omega / dk at the exact k
 };
 
@@ -132,8 +134,9 @@ class BulkAnalysis {
 struct StripSpec {
   particles::SurfaceMode surface = particles::SurfaceMode::staircase;
   int slope_p = 0, slope_q = 1;  ///< surface y = y0 + x p / q (q columns per cell)
-  /// Height of the surface above the lattice row it lies on, in h, at x = 0 (0: a box whose
-  /// top row lies h/2 below the surface; a generic value avoids lattice points on a slope).
+  /// Fractional part of the strip's vertical thickness (h): at x = 0 the surface lies this far
+  /// above a lattice cell edge (0: the box, its top row h/2 below the surface; on a slope a
+  /// generic value keeps lattice points off the surface).
   double offset = 0.0;
   double depth = 100.0;          ///< depth of the strip perpendicular to the surface (h)
   int extra_columns = 0;         ///< columns added on each side beyond the margin
@@ -184,7 +187,6 @@ class RayleighAnalysis {
   RayleighResult solve_at(double ppw, double courant, double depth_wavelengths, bool dense,
                           double k, std::vector<ModeInfo>* spectrum) const;
   Medium medium_;
-  StripSpec spec_;
   BlochOperator op_;
   OperatorChecks checks_;
   std::vector<double> depth_;    ///< perpendicular depth of each cell particle below the surface

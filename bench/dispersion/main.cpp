@@ -2,13 +2,14 @@
 // (bench/dispersion/dispersion.hpp; docs/method.md, "Dispersion of the operator").
 //
 //   dispersion [--weight mps|quadratic|uniform[,...]] [--radius 1.9[,...]] [--ehat 0.5[,...]]
-//              [--factor 2] [--nu 0.25 | --vpvs 1.732] [--surface staircase|fitted|conforming[,...]]
+//              [--factor 2] [--nu 0.25 | --vpvs 1.732] [--surface NAME[:p/q][,...]]
 //              [--slope p/q[,...]] [--offset F] [--ppw 10,12.5,...] [--angles 0,22.5,45]
 //              [--courant default|off|C] [--depth 3.5] [--what bulk,rayleigh] [--json]
 //   dispersion --validate
 //
-// Lists (comma-separated) run every combination; the conforming surface is analysed on flat
-// surfaces only (skipped on slopes). --courant default is the project's default time step
+// Lists (comma-separated) run every combination; a surface NAME (staircase, fitted, conforming)
+// with a slope (fitted:1/4) takes that slope only, a bare one every --slope. The conforming
+// surface is analysed on flat surfaces only (skipped on slopes). --courant default is the project's default time step
 // (0.8 x the stability estimate of the particle set: a lattice block for the bulk waves, the
 // strip itself for the Rayleigh wave). --json prints one JSON object per line.
 #include <chrono>
@@ -135,7 +136,10 @@ Options parse(int argc, char** argv) {
       o.poisson = (r * r - 2.0) / (2.0 * (r * r - 1.0));
     } else if (k == "--surface") {
       o.surfaces = split(v);
-      for (const auto& s : o.surfaces) parse_surface(s);
+      for (const auto& s : o.surfaces) {
+        parse_surface(s.substr(0, s.find(':')));
+        if (s.find(':') != std::string::npos) parse_slope(s.substr(s.find(':') + 1));
+      }
     } else if (k == "--slope") {
       o.slopes.clear();
       for (const auto& s : split(v)) o.slopes.push_back(parse_slope(s));
@@ -171,6 +175,19 @@ double courant_of(const Options& o, double default_value) {
   if (o.courant == "default") return default_value;
   if (o.courant == "off") return 0.0;
   return std::stod(o.courant);
+}
+
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out;
 }
 
 std::string json_number(double v) { return std::isfinite(v) ? strprintf("%.10g", v) : "null"; }
@@ -464,7 +481,7 @@ int validate() {
 
 const char* kUsage =
     "usage: dispersion [--weight mps|quadratic|uniform[,...]] [--radius R[,...]] [--ehat E[,...]]\n"
-    "                  [--factor D] [--nu NU | --vpvs R] [--surface staircase|fitted|conforming[,...]]\n"
+    "                  [--factor D] [--nu NU | --vpvs R] [--surface staircase|fitted|conforming[:p/q][,...]]\n"
     "                  [--slope p/q[,...]] [--offset F] [--ppw P[,...]] [--angles DEG[,...]]\n"
     "                  [--courant default|off|C] [--depth WAVELENGTHS] [--what bulk,rayleigh] [--json]\n"
     "       dispersion --validate\n";
@@ -488,25 +505,47 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     Medium medium;
     medium.poisson = o.poisson;
+    std::vector<std::string> failures;
     for (const std::string& w : o.weights)
       for (double r : o.radii)
-        for (double e : o.ehats) {
-          const Config cfg{w, r, e};
+        for (double e_hat : o.ehats) {
+          const Config cfg{w, r, e_hat};
           if (o.bulk) run_bulk(cfg, o, medium);
           if (!o.rayleigh) continue;
-          for (const std::string& s : o.surfaces)
-            for (const Slope& sl : o.slopes) {
+          for (const std::string& entry : o.surfaces) {
+            // "fitted:1/4" names its own slope; a bare name takes every --slope.
+            const auto colon = entry.find(':');
+            const std::string s = entry.substr(0, colon);
+            const std::vector<Slope> slopes = colon == std::string::npos
+                                                  ? o.slopes
+                                                  : std::vector<Slope>{parse_slope(entry.substr(colon + 1))};
+            for (const Slope& sl : slopes) {
               if (sl.p != 0 && s == "conforming") {
-                if (o.surfaces.size() == 1 && o.slopes.size() == 1)
+                if (o.surfaces.size() == 1 && slopes.size() == 1)
                   throw UsageError("the conforming surface is analysed on flat surfaces only");
                 continue;
               }
-              run_rayleigh(cfg, s, sl, o, medium);
+              try {
+                run_rayleigh(cfg, s, sl, o, medium);
+              } catch (const std::runtime_error& e) {
+                // One configuration failing (no Rayleigh mode found, a particle set HpmModel
+                // refuses) does not stop a table: it is reported and the exit status is 1.
+                failures.push_back(strprintf("surface %s, slope %s, weight %s, r_e %g, E_hat/E %g: %s",
+                                             s.c_str(), sl.text().c_str(), w.c_str(), r, e_hat, e.what()));
+                if (o.json)
+                  std::printf("{\"kind\": \"error\", \"surface\": \"%s\", \"slope\": \"%s\", %s, "
+                              "\"message\": \"%s\"}\n",
+                              s.c_str(), sl.text().c_str(), config_json(cfg, o, medium).c_str(),
+                              json_escape(e.what()).c_str());
+              }
             }
+          }
         }
     if (!o.json)
       std::printf("\ntotal %.1f s\n",
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    for (const std::string& f : failures) std::fprintf(stderr, "dispersion: failed: %s\n", f.c_str());
+    if (!failures.empty()) return 1;
   } catch (const UsageError& e) {
     std::fprintf(stderr, "dispersion: error: %s\n", e.what());
     return 2;
