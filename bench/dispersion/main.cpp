@@ -3,7 +3,7 @@
 //
 //   dispersion [--weight mps|quadratic|uniform[,...]] [--radius 1.9[,...]] [--ehat 0.5[,...]]
 //              [--factor 2] [--nu 0.25 | --vpvs 1.732] [--surface NAME[:p/q][,...]]
-//              [--slope p/q[,...]] [--offset F] [--ppw 10,12.5,...] [--angles 0,22.5,45]
+//              [--slope p/q[,...]] [--offset F[,...]] [--ppw 10,12.5,...] [--angles 0,22.5,45]
 //              [--courant default|off|C] [--depth 3.5] [--what bulk,rayleigh] [--json]
 //   dispersion --validate
 //
@@ -100,7 +100,9 @@ struct Options {
   double factor = 2.0, poisson = 0.25;
   std::vector<std::string> surfaces = {"staircase"};
   std::vector<Slope> slopes = {Slope{}};
-  double offset = -1.0;  ///< < 0: 0 on a flat surface, 0.3 on a slope
+  /// Surface offsets (h) at x = 0 above a lattice cell edge; empty: 0 on a flat surface, 0.3
+  /// on a slope.
+  std::vector<double> offsets;
   std::vector<double> ppw = {10, 12.5, 18.5, 26, 37, 52, 74};
   std::vector<double> angles = {0, 22.5, 45};
   std::string courant = "default";
@@ -143,7 +145,11 @@ Options parse(int argc, char** argv) {
     } else if (k == "--slope") {
       o.slopes.clear();
       for (const auto& s : split(v)) o.slopes.push_back(parse_slope(s));
-    } else if (k == "--offset") o.offset = to_number(k, v);
+    } else if (k == "--offset") {
+      o.offsets = numbers(k, v);
+      for (double f : o.offsets)
+        if (!(f >= 0.0 && f < 1.0)) throw UsageError("--offset values must lie in [0, 1) (h)");
+    }
     else if (k == "--ppw") o.ppw = numbers(k, v);
     else if (k == "--angles") o.angles = numbers(k, v);
     else if (k == "--courant") o.courant = v;
@@ -160,6 +166,24 @@ Options parse(int argc, char** argv) {
     }
   }
   if (!(o.poisson > 0.0 && o.poisson < 0.5)) throw UsageError("--nu must lie in (0, 0.5)");
+  for (double r : o.radii)
+    if (!(r > 1.0 && r <= 4.0)) throw UsageError("--radius values must lie in (1, 4] (r_e / h)");
+  for (double e : o.ehats)
+    if (!(e >= 0.0)) throw UsageError("--ehat values must be >= 0 (E_hat / E)");
+  if (!(o.factor > 0.0)) throw UsageError("--factor must be > 0");
+  // The conforming surface is analysed on flat surfaces only: a list that has nothing else
+  // to run is refused here, before any output.
+  bool runnable = false;
+  for (const std::string& entry : o.surfaces) {
+    const auto colon = entry.find(':');
+    const bool conforming = entry.substr(0, colon) == "conforming";
+    if (colon != std::string::npos)
+      runnable |= !conforming || parse_slope(entry.substr(colon + 1)).p == 0;
+    else
+      for (const Slope& sl : o.slopes) runnable |= !conforming || sl.p == 0;
+  }
+  if (o.rayleigh && !runnable)
+    throw UsageError("the conforming surface is analysed on flat surfaces only (--slope 0/1)");
   for (double p : o.ppw)
     if (!(p >= 4.0)) throw UsageError("--ppw values must be >= 4 points per S wavelength");
   if (o.courant != "default" && o.courant != "off") {
@@ -264,7 +288,7 @@ void run_bulk(const Config& cfg, const Options& o, const Medium& medium) {
 }
 
 void run_rayleigh(const Config& cfg, const std::string& surface, const Slope& slope,
-                  const Options& o, const Medium& medium) {
+                  double offset, const Options& o, const Medium& medium) {
   const auto t0 = std::chrono::steady_clock::now();
   double max_ppw = 0.0;
   for (double p : o.ppw) max_ppw = std::max(max_ppw, p);
@@ -272,7 +296,7 @@ void run_rayleigh(const Config& cfg, const std::string& surface, const Slope& sl
   spec.surface = parse_surface(surface);
   spec.slope_p = slope.p;
   spec.slope_q = slope.q;
-  spec.offset = o.offset >= 0.0 ? o.offset : (slope.p == 0 ? 0.0 : 0.3);
+  spec.offset = offset;
   spec.depth = o.depth * max_ppw * medium.rayleigh() / medium.vs() + 2.0 * cfg.radius + 3.0;
   const RayleighAnalysis ra(parameters(cfg, o.factor), medium, spec);
   const double courant = courant_of(o, ra.courant());
@@ -482,7 +506,7 @@ int validate() {
 const char* kUsage =
     "usage: dispersion [--weight mps|quadratic|uniform[,...]] [--radius R[,...]] [--ehat E[,...]]\n"
     "                  [--factor D] [--nu NU | --vpvs R] [--surface staircase|fitted|conforming[:p/q][,...]]\n"
-    "                  [--slope p/q[,...]] [--offset F] [--ppw P[,...]] [--angles DEG[,...]]\n"
+    "                  [--slope p/q[,...]] [--offset F[,...]] [--ppw P[,...]] [--angles DEG[,...]]\n"
     "                  [--courant default|off|C] [--depth WAVELENGTHS] [--what bulk,rayleigh] [--json]\n"
     "       dispersion --validate\n";
 
@@ -497,7 +521,7 @@ int main(int argc, char** argv) {
       std::printf("%s", kUsage);
       return 0;
     }
-    std::fprintf(stderr, "dispersion: error: %s\n%s", e.what(), kUsage);
+    std::fprintf(stderr, "dispersion: error: %s (dispersion --help lists the options)\n", e.what());
     return 2;
   }
   try {
@@ -520,23 +544,24 @@ int main(int argc, char** argv) {
                                                   ? o.slopes
                                                   : std::vector<Slope>{parse_slope(entry.substr(colon + 1))};
             for (const Slope& sl : slopes) {
-              if (sl.p != 0 && s == "conforming") {
-                if (o.surfaces.size() == 1 && slopes.size() == 1)
-                  throw UsageError("the conforming surface is analysed on flat surfaces only");
-                continue;
-              }
-              try {
-                run_rayleigh(cfg, s, sl, o, medium);
-              } catch (const std::runtime_error& e) {
-                // One configuration failing (no Rayleigh mode found, a particle set HpmModel
-                // refuses) does not stop a table: it is reported and the exit status is 1.
-                failures.push_back(strprintf("surface %s, slope %s, weight %s, r_e %g, E_hat/E %g: %s",
-                                             s.c_str(), sl.text().c_str(), w.c_str(), r, e_hat, e.what()));
-                if (o.json)
-                  std::printf("{\"kind\": \"error\", \"surface\": \"%s\", \"slope\": \"%s\", %s, "
-                              "\"message\": \"%s\"}\n",
-                              s.c_str(), sl.text().c_str(), config_json(cfg, o, medium).c_str(),
-                              json_escape(e.what()).c_str());
+              if (sl.p != 0 && s == "conforming") continue;  // flat only (checked in parse)
+              const std::vector<double> offsets =
+                  o.offsets.empty() ? std::vector<double>{sl.p == 0 ? 0.0 : 0.3} : o.offsets;
+              for (double offset : offsets) {
+                try {
+                  run_rayleigh(cfg, s, sl, offset, o, medium);
+                } catch (const std::runtime_error& e) {
+                  // One configuration failing (no Rayleigh mode found, a particle set that
+                  // HpmModel refuses) does not stop a table: it is reported, exit status 1.
+                  failures.push_back(strprintf("surface %s, slope %s, offset %g, weight %s, r_e %g, "
+                                               "E_hat/E %g: %s", s.c_str(), sl.text().c_str(),
+                                               offset, w.c_str(), r, e_hat, e.what()));
+                  if (o.json)
+                    std::printf("{\"kind\": \"error\", \"surface\": \"%s\", \"slope\": \"%s\", "
+                                "\"offset\": %g, %s, \"message\": \"%s\"}\n",
+                                s.c_str(), sl.text().c_str(), offset,
+                                config_json(cfg, o, medium).c_str(), json_escape(e.what()).c_str());
+                }
               }
             }
           }
