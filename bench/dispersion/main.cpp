@@ -404,6 +404,19 @@ int validate() {
   v.against("bulk P at 45 degrees at 18.5 S-ppw", p_err(18.5, 45), -0.5046, 4);
   v.within("bulk S order between 37 and 74 ppw", order(s_err(37, 0), 37, s_err(74, 0), 74),
            1.95, 2.05);
+  // The same re-implementation printed to 7 decimals (of a percent): the bulk agrees to all of
+  // them (within half a unit of the last).
+  auto close = [&](const std::string& what, double value, double ref, double tol) {
+    v.check(std::fabs(value - ref) <= tol,
+            strprintf("%s: %+.7f %% (7-decimal reference %+.7f %%, |difference| %.1e <= %.1e)",
+                      what.c_str(), value, ref, std::fabs(value - ref), tol));
+  };
+  close("bulk S along x at 18.5 ppw", s_err(18.5, 0), -0.1252605, 5e-8);
+  close("bulk S along x at 37 ppw", s_err(37, 0), -0.0303603, 5e-8);
+  close("bulk S along x at 74 ppw", s_err(74, 0), -0.0075299, 5e-8);
+  close("bulk S at 45 degrees at 18.5 ppw", s_err(18.5, 45), -0.1450501, 5e-8);
+  close("bulk P along x at 18.5 S-ppw", p_err(18.5, 0), -0.4395409, 5e-8);
+  close("bulk P at 45 degrees at 18.5 S-ppw", p_err(18.5, 45), -0.5045637, 5e-8);
   {
     const BulkAnalysis larger(p, medium, 3);
     double worst = 0.0;
@@ -431,6 +444,12 @@ int validate() {
     err[i] = 100 * (r.v.c_k / cr - 1);
     v.against(strprintf("Rayleigh, flat staircase, at %g ppw", ppws[i]), err[i], refs[i], 4);
   }
+  // To 7 decimals the Rayleigh numbers differ by up to 7e-7 %: the reference's strip ends 2 rows
+  // below the free depth with a free bottom, clamped; this one clamps particles that have full
+  // neighbourhoods below (an exp(-2 s D) effect, measured 1.2e-7 in c).
+  const double refs7[] = {-0.0053027, -0.1147211, -0.1058380, -0.0725088, -0.0437736};
+  for (int i = 0; i < 5; ++i)
+    close(strprintf("Rayleigh, flat staircase, at %g ppw", ppws[i]), err[i], refs7[i], 1.5e-6);
   // The surfaces as they are today: errors at 18.5, 37 and 74 ppw within 1 % of the value
   // measured (either way: an improvement fails too, so that it is noticed and these numbers
   // are updated) and the observed order between 37 and 74 ppw within 0.03.
