@@ -15,5 +15,5 @@ if(HPMSEIS_BUILD_TESTS)
   # The analysis against an independent re-implementation and the convergence measured today.
   add_test(NAME dispersion.validate COMMAND dispersion --validate)
   set_tests_properties(dispersion.validate PROPERTIES LABELS dispersion
-                       ENVIRONMENT OMP_WAIT_POLICY=passive TIMEOUT 300)
+                       ENVIRONMENT OMP_WAIT_POLICY=passive TIMEOUT 120)
 endif()
