@@ -9,6 +9,7 @@
 #include "postproc/lamb2d.hpp"
 #include "solver/hpm/hpm_model.hpp"
 #include "solver/hpm/hpm_simulation.hpp"
+#include "solver/hpm/surface_closure.hpp"
 
 namespace hpmseis::app {
 namespace {
@@ -247,6 +248,15 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
                       num(disc.fill.max_fit_shift).c_str()).c_str()
           : "",
       num(scene.hpm.influence_radius).c_str(), solver::weight_name(scene.hpm.weight)));
+  if (model->closure)
+    s.banner.push_back(strprintf(
+        "  free surface consistent: ghost particles over %zu columns (%zu ghosts, %zu particles' "
+        "energies), O(h^2) boundary terms (docs/method.md)",
+        model->closure->n_columns(), model->closure->n_ghosts(), model->closure->owned().size()));
+  else
+    s.banner.push_back(std::string("  free surface natural (the particles' own truncated "
+                                   "neighbourhoods") +
+                       (scene.hpm_free_surface == "natural" ? ", as asked)" : ")"));
   s.banner.push_back(strprintf(
       "  neighbours   min %zu / mean %.2f / max %zu per particle; %zu interior (stencil) + %zu "
       "surface/irregular; max cond(A_i) %.3g",
@@ -331,6 +341,7 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   s.summary["hpm"]["weight"] = solver::weight_name(scene.hpm.weight);
   s.summary["hpm"]["artificial_force"] = scene.hpm.artificial_force_ratio;
   s.summary["hpm"]["stabiliser"] = solver::stabiliser_name(scene.hpm.stabiliser);
+  s.summary["hpm"]["free_surface"] = model->closure ? "consistent" : "natural";
   s.summary["hpm"]["nonlinear"] = scene.hpm.nonlinear;
   s.summary["hpm"]["active_region"] = scene.hpm.active_region;
   describe_limiting_mode(*sim, *model, s);

@@ -892,12 +892,31 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
         r.fail("artificial_force", "applies to hpm.stabiliser = \"kondo\" only; remove it "
                                    "(the dispersion-free stabiliser has no E_hat)");
     }
+    scene.hpm_free_surface = r.string_or_default("free_surface");
+    if (scene.hpm_free_surface != "auto" && scene.hpm_free_surface != "consistent" &&
+        scene.hpm_free_surface != "natural")
+      r.fail("free_surface", "'" + scene.hpm_free_surface + "': use \"auto\" (the default: "
+                             "consistent where it applies), \"consistent\" or \"natural\" "
+                             "(docs/method.md)");
     if (const auto absorber = r.string("absorber")) {
       if (*absorber != "sponge" && *absorber != "cpml")
         r.fail("absorber", "'" + *absorber + "': use \"sponge\" (default) or \"cpml\" "
                            "(experimental convolutional PML; box and profile domains, small strain)");
       scene.hpm_cpml = *absorber == "cpml";
     }
+    // The consistent free surface (solver/hpm/surface_closure.hpp) where it applies.
+    std::string why_not;
+    if (scene.hpm.stabiliser != solver::Stabiliser::dispersion_free)
+      why_not = "it needs hpm.stabiliser = \"dispersion_free\"";
+    else if (scene.surface == particles::SurfaceMode::conforming)
+      why_not = "it needs lattice columns (particles.surface = \"staircase\" or \"fitted\")";
+    else if (scene.hpm.nonlinear)
+      why_not = "it is small strain only (hpm.nonlinear = false)";
+    else if (scene.hpm_cpml)
+      why_not = "it does not combine with hpm.absorber = \"cpml\" (experimental)";
+    if (scene.hpm_free_surface == "consistent" && !why_not.empty())
+      r.fail("free_surface", "\"consistent\": " + why_not + "; or use \"natural\"");
+    scene.hpm.consistent_surface = scene.hpm_free_surface != "natural" && why_not.empty();
     r.finish();
   }
 

@@ -40,6 +40,8 @@ struct Scene {
   int fdm_order = 4;              ///< [fdm] order: 2 or 4
   bool fdm_cpml = false;          ///< [fdm] absorber = "cpml" (default "sponge")
   bool hpm_cpml = false;          ///< [hpm] absorber = "cpml" (experimental; default "sponge")
+  /// [hpm] free_surface: "auto" (consistent where it applies), "consistent" or "natural".
+  std::string hpm_free_surface = "auto";
   double fdm_spacing = 0.0;       ///< [fdm] spacing (m); default particles.spacing
   double fem_element_size = 0.0;  ///< [fem] element_size (m); default particles.spacing
   solver::TimeSettings time;  ///< duration, dt, safety (steps intervals filled by the app)

@@ -109,6 +109,8 @@ const std::vector<SceneKey>& scene_keys() {
       {"hpm", "stabiliser", "string", "", false, "\"kondo\"",
        "\"kondo\" (the paper's artificial force) or \"dispersion_free\""},
       {"hpm", "artificial_force", "number", "", false, "0.5", "kondo: E_hat / E, in [0, 10]; 0 = off"},
+      {"hpm", "free_surface", "string", "", false, "\"auto\"",
+       "\"auto\", \"consistent\" (ghosts and boundary terms) or \"natural\""},
       {"hpm", "artificial_force_factor", "number", "", false, "2",
        "d in C_i = d V_i E_hat / tr(A_i), in (0, 10]"},
       {"hpm", "nonlinear", "boolean", "", false, "false",

@@ -31,6 +31,14 @@ using SparseMatrix = Eigen::SparseMatrix<Complex>;
 /// reaches 2 r_e, so two responses never meet.
 constexpr double kProbeGap = 1.0;
 
+/// How far a particle's force reaches (m): 2 r_e for the kernel (its neighbours' moment
+/// matrices), farther with the consistent surface (ghosts extrapolate the top three particles
+/// of a column; the boundary terms use the neighbours' gradients).
+double operator_reach(const solver::HpmParameters& p, double h) {
+  const double re = p.influence_radius * h;
+  return p.consistent_surface ? 3.0 * re + 3.0 * h : 2.0 * re;
+}
+
 long floor_div(long a, long b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
 /// -f(u) of the model, small strain.
@@ -113,7 +121,9 @@ Eigen::MatrixXcd BlochOperator::matrix(double kx, double ky) const {
 BlochOperator probe_operator(const solver::HpmModel& m, const std::vector<std::size_t>& cell,
                              const Classifier& classify, OperatorChecks* checks) {
   const double h = m.spacing(), re = m.parameters().influence_radius * h;
-  const double reach = 2.0 * re * (1.0 + 1e-9), gap = 4.0 * re + kProbeGap * h;
+  (void)re;
+  const double reach = operator_reach(m.parameters(), h) * (1.0 + 1e-9),
+               gap = 2.0 * reach + kProbeGap * h;
   const std::size_t n = m.size();
   auto dist2 = [&](std::size_t a, std::size_t b) {
     const double dx = m.ref_x[a] - m.ref_x[b], dy = m.ref_y[a] - m.ref_y[b];
@@ -174,7 +184,7 @@ BlochOperator probe_operator(const solver::HpmModel& m, const std::vector<std::s
           }
         if (owner < 0)
           throw std::runtime_error(strprintf(
-              "particle %zu at (%g, %g) responds to a probe farther than 2 r_e away: the "
+              "particle %zu at (%g, %g) responds to a probe farther than the reach away: the "
               "operator is not local as assumed", i, m.ref_x[i], m.ref_y[i]));
         int r = 0;
         double sx = 0.0, sy = 0.0;
@@ -455,7 +465,7 @@ particles::ParticleSet strip_particles(const StripSpec& spec, const solver::HpmP
   g.cos_t = 1.0 / std::hypot(1.0, g.slope);
   // Rows of the central cell see particles within 4 r_e (their own 2 r_e reach, and the
   // moment matrices of the particles they interact with): a margin of columns on each side.
-  g.margin = static_cast<int>(std::ceil(4.0 * re)) + 2 + spec.extra_columns;
+  g.margin = static_cast<int>(std::ceil(2.0 * operator_reach(p, 1.0))) + 2 + spec.extra_columns;
   g.columns = 2 * g.margin + q;
   const double width = g.columns;
   // Vertical thickness: the depth perpendicular to the surface, its fractional part the offset.
@@ -487,7 +497,7 @@ particles::ParticleSet strip_particles(const StripSpec& spec, const solver::HpmP
   particles::ParticleSet ps = particles::fill_lattice(d, ls);
   // A slope meets the strip's vertical sides at acute corners (bottom left, top right), where
   // a particle may have too few neighbours for HpmModel: trim those, far from the cell.
-  const long reach = static_cast<long>(std::ceil(4.0 * re)) + 1;
+  const long reach = static_cast<long>(std::ceil(2.0 * operator_reach(p, 1.0))) + 1;
   for (;;) {
     std::vector<int> count;
     std::vector<double> cond;

@@ -2,7 +2,8 @@
 // (bench/dispersion/dispersion.hpp; docs/method.md, "Dispersion of the operator").
 //
 //   dispersion [--weight mps|quadratic|uniform[,...]] [--radius 1.9[,...]] [--ehat 0.5[,...]]
-//              [--factor 2] [--nu 0.25 | --vpvs 1.732] [--surface NAME[:p/q][,...]]
+//              [--factor 2] [--stabiliser kondo|dispersion_free] [--nu 0.25 | --vpvs 1.732]
+//              [--surface NAME[:p/q][,...]]
 //              [--slope p/q[,...]] [--offset F[,...]] [--ppw 10,12.5,...] [--angles 0,22.5,45]
 //              [--courant default|off|C] [--depth 3.5] [--what bulk,rayleigh] [--json]
 //   dispersion --validate
@@ -98,6 +99,8 @@ struct Options {
   std::vector<std::string> weights = {"mps"};
   std::vector<double> radii = {1.9}, ehats = {0.5};
   double factor = 2.0, poisson = 0.25;
+  solver::Stabiliser stabiliser = solver::Stabiliser::kondo;
+  bool closure = false;  ///< the consistent free surface (surface_closure.hpp)
   std::vector<std::string> surfaces = {"staircase"};
   std::vector<Slope> slopes = {Slope{}};
   /// Surface offsets (h) at x = 0 above a lattice cell edge; empty: 0 on a flat surface, 0.3
@@ -131,6 +134,15 @@ Options parse(int argc, char** argv) {
     } else if (k == "--radius") o.radii = numbers(k, v);
     else if (k == "--ehat") o.ehats = numbers(k, v);
     else if (k == "--factor") o.factor = to_number(k, v);
+    else if (k == "--closure") {
+      if (v == "on") o.closure = true;
+      else if (v == "off") o.closure = false;
+      else throw UsageError("--closure: use on or off");
+    } else if (k == "--stabiliser") {
+      if (v == "kondo") o.stabiliser = solver::Stabiliser::kondo;
+      else if (v == "dispersion_free") o.stabiliser = solver::Stabiliser::dispersion_free;
+      else throw UsageError("--stabiliser: use kondo or dispersion_free");
+    }
     else if (k == "--nu") o.poisson = to_number(k, v);
     else if (k == "--vpvs") {
       const double r = to_number(k, v);
@@ -226,8 +238,11 @@ struct Config {
   double radius, ehat;
 };
 
-solver::HpmParameters parameters(const Config& c, double factor) {
+solver::HpmParameters parameters(const Config& c, const Options& o) {
+  const double factor = o.factor;
   solver::HpmParameters p;
+  p.stabiliser = o.stabiliser;
+  p.consistent_surface = o.closure;
   p.weight = parse_weight(c.weight);
   p.influence_radius = c.radius;
   p.artificial_force_ratio = c.ehat;
@@ -237,13 +252,14 @@ solver::HpmParameters parameters(const Config& c, double factor) {
 
 std::string config_json(const Config& c, const Options& o, const Medium& m) {
   return strprintf("\"weight\": \"%s\", \"radius\": %g, \"ehat\": %g, \"factor\": %g, \"nu\": %g, "
-                   "\"vp_vs\": %.6f",
-                   c.weight.c_str(), c.radius, c.ehat, o.factor, m.poisson, m.vp());
+                   "\"vp_vs\": %.6f, \"stabiliser\": \"%s\", \"closure\": %s",
+                   c.weight.c_str(), c.radius, c.ehat, o.factor, m.poisson, m.vp(),
+                   solver::stabiliser_name(o.stabiliser), o.closure ? "true" : "false");
 }
 
 void run_bulk(const Config& cfg, const Options& o, const Medium& medium) {
   const auto t0 = std::chrono::steady_clock::now();
-  const BulkAnalysis bulk(parameters(cfg, o.factor), medium);
+  const BulkAnalysis bulk(parameters(cfg, o), medium);
   const double courant = courant_of(o, bulk.courant());
   const OperatorChecks& ch = bulk.checks();
   if (!o.json) {
@@ -298,7 +314,7 @@ void run_rayleigh(const Config& cfg, const std::string& surface, const Slope& sl
   spec.slope_q = slope.q;
   spec.offset = offset;
   spec.depth = o.depth * max_ppw * medium.rayleigh() / medium.vs() + 2.0 * cfg.radius + 3.0;
-  const RayleighAnalysis ra(parameters(cfg, o.factor), medium, spec);
+  const RayleighAnalysis ra(parameters(cfg, o), medium, spec);
   const double courant = courant_of(o, ra.courant());
   const OperatorChecks& ch = ra.checks();
   const double angle = std::atan2(slope.p, slope.q) * 180.0 / kPi;
@@ -524,7 +540,9 @@ int validate() {
 
 const char* kUsage =
     "usage: dispersion [--weight mps|quadratic|uniform[,...]] [--radius R[,...]] [--ehat E[,...]]\n"
-    "                  [--factor D] [--nu NU | --vpvs R] [--surface staircase|fitted|conforming[:p/q][,...]]\n"
+    "                  [--factor D] [--stabiliser kondo|dispersion_free] [--closure on|off]\n"
+    "                  [--nu NU | --vpvs R]\n"
+    "                  [--surface staircase|fitted|conforming[:p/q][,...]]\n"
     "                  [--slope p/q[,...]] [--offset F[,...]] [--ppw P[,...]] [--angles DEG[,...]]\n"
     "                  [--courant default|off|C] [--depth WAVELENGTHS] [--what bulk,rayleigh] [--json]\n"
     "       dispersion --validate\n";

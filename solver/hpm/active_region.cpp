@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "solver/hpm/surface_closure.hpp"
+
 namespace hpmseis::solver {
 
 ActiveRegion::ActiveRegion(const HpmModel& model, const std::vector<std::size_t>& seeds,
@@ -12,6 +14,12 @@ ActiveRegion::ActiveRegion(const HpmModel& model, const std::vector<std::size_t>
   n_blocks_ = static_cast<std::int32_t>((n + kBlock - 1) / kBlock);
   // Block adjacency from the neighbour lists (each block is adjacent to itself).
   std::vector<std::int32_t> nb;
+  // The consistent surface couples particles beyond the neighbour lists: its blocks join too.
+  std::vector<std::vector<std::int32_t>> extra(static_cast<std::size_t>(n_blocks_));
+  if (model.closure)
+    model.closure->for_each_coupling([&](std::size_t i, std::size_t j) {
+      extra[i / kBlock].push_back(static_cast<std::int32_t>(j / kBlock));
+    });
   adj_begin_.assign(static_cast<std::size_t>(n_blocks_) + 1, 0);
   for (std::int32_t b = 0; b < n_blocks_; ++b) {
     nb.clear();
@@ -21,6 +29,8 @@ ActiveRegion::ActiveRegion(const HpmModel& model, const std::vector<std::size_t>
       model.for_each_neighbour(i, [&](std::size_t j, double, double, double, double, double) {
         nb.push_back(static_cast<std::int32_t>(j / kBlock));
       });
+    nb.insert(nb.end(), extra[static_cast<std::size_t>(b)].begin(),
+              extra[static_cast<std::size_t>(b)].end());
     std::sort(nb.begin(), nb.end());
     nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
     adj_.insert(adj_.end(), nb.begin(), nb.end());

@@ -4,6 +4,7 @@
 
 #include "core/fpu.hpp"
 #include "core/reduce.hpp"
+#include "solver/hpm/surface_closure.hpp"
 
 namespace hpmseis::solver {
 
@@ -361,6 +362,7 @@ void stress_pass_df(const HpmModel& m, const double* ux, const double* uy, HpmSc
   double* hxy = s.hxy.data();
   double* hyx = s.hyx.data();
   double* hyy = s.hyy.data();
+  const std::uint8_t* owned = m.closure_owned.empty() ? nullptr : m.closure_owned.data();
   const LatticeStencil& st = m.stencil;
   const SymmetricStencil sym(st);
   const double h = m.spacing();
@@ -440,6 +442,7 @@ void stress_pass_df(const HpmModel& m, const double* ux, const double* uy, HpmSc
       const double axx = m.irr_ainv_xx[pp], axy = m.irr_ainv_xy[pp], ayy = m.irr_ainv_yy[pp];
       double a0, a1, a2, a3;
       stress_matrix<Nonlinear, false>(g, vlam[i], vmu[i], 0.0, axx, axy, ayy, a0, a1, a2, a3);
+      if (owned && owned[i]) a0 = a1 = a2 = a3 = 0.0;  // its energy is the closure's (P = 0 too)
       mxx[i] = static_cast<StressScalar>(a0 - (txx * axx + txy * axy));
       mxy[i] = static_cast<StressScalar>(a1 - (txx * axy + txy * ayy));
       myx[i] = static_cast<StressScalar>(a2 - (tyx * axx + tyy * axy));
@@ -666,6 +669,8 @@ void energy_pass(const HpmModel& m, const double* ux, const double* uy, double* 
       const std::ptrdiff_t i = m.irregular[pp];
       const PairNeighbours nb{m, m.pair_begin[pp], m.pair_begin[pp + 1]};
       energy_at<Nonlinear>(i, nb, m, ux, uy, e_el[i], e_art[i]);
+      if (!m.closure_owned.empty() && m.closure_owned[static_cast<std::size_t>(i)])
+        e_el[i] = 0.0;  // the closure's
     }
   }
 }
@@ -761,6 +766,7 @@ void internal_acceleration(const HpmModel& m, const double* ux, const double* uy
     else
       stress_pass_df<false>(m, ux, uy, s, work);
     force_pass_df(m, ux, uy, s, ax, ay, vx, vy, half_dt, work);
+    if (m.closure) m.closure->add_accelerations(ux, uy, m.inv_mass.data(), ax, ay, vx, vy, half_dt);
     return;
   }
   if (use_nonlinear(m, strain))
@@ -834,6 +840,7 @@ StrainEnergy strain_energy(const HpmModel& m, const double* ux, const double* uy
     else
       stabiliser_energy_pass_df<false>(m, ux, uy, e_st);
     e.artificial = deterministic_sum(m.size(), [&](std::size_t i) { return 0.5 * e_st[i]; });
+    if (m.closure) e.elastic += m.closure->energy(ux, uy);
   } else {
     const double* c = m.art_coeff.data();
     e.artificial =

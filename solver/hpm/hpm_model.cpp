@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "solver/hpm/neighbours.hpp"
+#include "solver/hpm/surface_closure.hpp"
 
 namespace hpmseis::solver {
 
@@ -37,6 +39,9 @@ void validate(const HpmParameters& p) {
     throw InputError("[hpm] artificial_force_factor must be > 0 (default 2, the dimension)");
   if (!(p.max_condition_number > 1.0))
     throw InputError("[hpm] max_condition_number must be > 1");
+  if (p.consistent_surface && (p.stabiliser != Stabiliser::dispersion_free || p.nonlinear))
+    throw InputError("the consistent free surface needs hpm.stabiliser = \"dispersion_free\" "
+                     "and small strain (hpm.nonlinear = false)");
   if (p.stabiliser == Stabiliser::dispersion_free && !p.artificial_force_per_material.empty())
     throw InputError("[[material]] artificial_force (E_hat of Kondo's artificial force) does not "
                      "apply with hpm.stabiliser = \"dispersion_free\"; remove it or use "
@@ -275,6 +280,18 @@ HpmModel::HpmModel(const particles::ParticleSet& ps, const std::vector<Material>
     }
   }
 
+  if (params.consistent_surface) {
+    closure = std::make_shared<SurfaceClosure>(*this, ps);
+    closure_owned.assign(n, 0);
+    for (std::int32_t i : closure->owned()) {
+      const auto k = static_cast<std::size_t>(i);
+      if (is_regular[k])
+        throw std::logic_error("surface closure: an owned particle is on the lattice stencil path");
+      closure_owned[k] = 1;
+      // Its stabiliser is the closure's: the kernel's pairs to and from it get P = 0.
+      st_axis_l[k] = st_axis_t[k] = st_diag_l[k] = st_diag_t[k] = 0.0;
+    }
+  }
   if (dispersion_free()) {
     pair_pxx.resize(n_pairs);
     pair_pxy.resize(n_pairs);

@@ -10,6 +10,7 @@
 // (surfaces, corners, irregular sets) carries explicit pair lists.
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,9 @@ struct HpmParameters {
   std::vector<double> artificial_force_per_material;
   double artificial_force_factor = 2.0;   ///< the d in C_i = d V_i E_hat / tr(A_i)
   bool nonlinear = false;                 ///< true: Green-Lagrange + St Venant-Kirchhoff; false: small strain
+  /// The consistent free surface of lattice columns (surface_closure.hpp): ghost particles and
+  /// the O(h^2) boundary terms. Needs the dispersion-free stabiliser and small strain.
+  bool consistent_surface = false;
   double max_condition_number = 1.0e3;    ///< reject particles with cond(A_i) above this
   /// Skip particles whose two neighbour rings are still exactly at rest (active_region.hpp);
   /// bitwise identical results, so on by default. Used by the stepper, not by the model.
@@ -64,6 +68,8 @@ struct RegularRun {
   std::int32_t begin, end, down, up;
 };
 
+class SurfaceClosure;
+
 class HpmModel {
  public:
   /// Precomputes everything; throws InputError naming the particles whose A_i is singular or
@@ -86,6 +92,10 @@ class HpmModel {
   /// s_i = mu_i V_i / h^2 tr(A_lattice) / tr(A_i) and k from the particle's lambda/mu.
   std::vector<double> st_axis_l, st_axis_t, st_diag_l, st_diag_t;
   bool dispersion_free() const { return params_.stabiliser == Stabiliser::dispersion_free; }
+  /// The consistent free surface (null without it) and, per particle, 1 where its own energy
+  /// is the closure's (the kernel then leaves it out).
+  std::shared_ptr<const SurfaceClosure> closure;
+  std::vector<std::uint8_t> closure_owned;
 
   // Row runs of interior particles sharing `stencil`, sorted by begin.
   LatticeStencil stencil;

@@ -65,8 +65,9 @@ for k in raw:
 EOF
 fi
 
-# Without the option: no .tdc.csv (an older run's are removed).
-"$exe" run "$scene" --out "$work" -q || fail "the run without the option failed"
+# Without the option, over the same directory (--overwrite): no .tdc.csv (an older run's
+# are removed).
+"$exe" run "$scene" --out "$work" -q --overwrite || fail "the run without the option failed"
 ls "$work"/seismograms/*.tdc.csv >/dev/null 2>&1 && fail "a run without the option left .tdc.csv files"
 grep -q '"time_dispersion_removed"' "$work/summary.json" && fail "summary.json names a correction not done"
 grep -q "NAME.tdc.csv" "$work/run.log" && fail "run.log announces a correction not done"
