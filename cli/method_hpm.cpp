@@ -182,6 +182,7 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   check_source_resolution(scene, scene.spacing, s.spacing_key, "particles");
   fill_particles(scene, disc);
   s.wall.emplace_back("particles", disc.seconds_particles);
+  if (const auto w = fill_warning(disc.fill, scene.spacing)) s.warnings.push_back(*w);
 
   auto t0 = clock_type::now();
   auto model = std::make_shared<const solver::HpmModel>(disc.particles, scene.materials, scene.hpm);
@@ -325,6 +326,10 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   s.summary["hpm"]["artificial_force"] = scene.hpm.artificial_force_ratio;
   s.summary["hpm"]["nonlinear"] = scene.hpm.nonlinear;
   s.summary["hpm"]["active_region"] = scene.hpm.active_region;
+  // Features thinner than h (the warning says where): ground no particle represents (m^2) and
+  // particles removed at the tips of one-particle-wide features.
+  s.summary["hpm"]["lost_ground_m2"] = disc.fill.lost_area;
+  s.summary["hpm"]["removed_unsupported_particles"] = disc.fill.n_unsupported;
   describe_limiting_mode(*sim, *model, s);
 #ifdef HPMSEIS_MIXED_PRECISION
   s.summary["hpm"]["precision"] = "mixed (M_i in single precision)";

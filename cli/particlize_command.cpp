@@ -1,5 +1,7 @@
 #include <cmath>
 #include <filesystem>
+#include <optional>
+#include <string>
 
 #include "cli/commands.hpp"
 #include "cli/pipeline.hpp"
@@ -73,6 +75,8 @@ int particlize_command(const CommonOptions& options) {
                      n_free, n_absorbing));
   log.line(strprintf("  area         domain %.10g m^2, sum of volumes %.10g m^2 (%+.4f %%)",
                      f.domain_area, f.total_volume, 100.0 * area_error));
+  const std::optional<std::string> approximated = fill_warning(f, scene.spacing);
+  if (approximated) log.line("  warning      " + *approximated);
   log.line(strprintf("  neighbours   min %zu / mean %.2f / max %zu within %s h; worst cond(A_i) "
                      "%.4g at particle %zu (%s, %s) m",
                      model.min_neighbours, model.mean_neighbours, model.max_neighbours,
@@ -130,6 +134,10 @@ int particlize_command(const CommonOptions& options) {
   j["mean_neighbours"] = model.mean_neighbours;
   j["max_condition_number"] = worst;
   j["fill_seconds"] = f.seconds;
+  j["lost_ground_m2"] = f.lost_area;
+  j["removed_unsupported_particles"] = f.n_unsupported;
+  j["warnings"] = postproc::Json::array();
+  if (approximated) j["warnings"].push_back(*approximated);
   j["particles_per_material"] = postproc::Json::object();
   for (std::size_t m = 0; m < scene.materials.size(); ++m)
     j["particles_per_material"][scene.materials[m].name] =

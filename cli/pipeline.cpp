@@ -11,6 +11,7 @@
 #include "geometry/gmsh_domain.hpp"
 #include "geometry/profile.hpp"
 #include "geometry/validate.hpp"
+#include "particlizer/representation.hpp"
 
 namespace hpmseis::app {
 namespace {
@@ -217,13 +218,49 @@ void fill_particles(const Scene& scene, Discretisation& d) {
     if (msg.find(" m does not divide") != std::string::npos ||
         msg.find("lattice cells over the domain") != std::string::npos)
       throw InputError(scene.where("particles.spacing") + ": particles.spacing: " + msg);
-    if (msg.find("too coarse to resolve") != std::string::npos)
+    if (msg.rfind("particles.spacing = ", 0) == 0)
       throw InputError(scene.where("particles.spacing") + ": " + msg);
     throw;
   }
   d.seconds_particles = seconds_since(t0);
 }
 
+std::optional<std::string> fill_warning(const particles::FillReport& fill, double h) {
+  if (fill.lost.empty() && fill.n_unsupported == 0) return std::nullopt;
+  std::string text = strprintf("features thinner than the spacing h = %s m are approximated",
+                               num(h).c_str());
+  if (!fill.lost.empty()) {
+    text += strprintf(": %s m^2 of ground (%.3g %% of the domain's %s m^2) lies farther than "
+                      "%s h from every particle and is not represented, ",
+                      num(fill.lost_area).c_str(), 100.0 * fill.lost_area / fill.domain_area,
+                      num(fill.domain_area).c_str(), num(particles::kRepresentedRadius).c_str());
+    constexpr std::size_t kShown = 4;  // the largest places
+    for (std::size_t k = 0; k < fill.lost.size() && k < kShown; ++k) {
+      const particles::LostGround& g = fill.lost[k];
+      text += strprintf("%sat x = %s..%s m, y = %s..%s m (%s m^2)", k ? "; " : "",
+                        num(g.xmin).c_str(), num(g.xmax).c_str(), num(g.ymin).c_str(),
+                        num(g.ymax).c_str(), num(g.area).c_str());
+    }
+    if (fill.lost.size() > kShown) {
+      double rest = 0.0;
+      for (std::size_t k = kShown; k < fill.lost.size(); ++k) rest += fill.lost[k].area;
+      text += strprintf(" and %zu smaller places (%s m^2)", fill.lost.size() - kShown,
+                        num(rest).c_str());
+    }
+  }
+  if (fill.n_unsupported) {
+    std::string at;
+    for (std::size_t k = 0; k < fill.unsupported_at.size(); ++k)
+      at += strprintf("%s(%s, %s)", k ? ", " : "", num(fill.unsupported_at[k].x).c_str(),
+                      num(fill.unsupported_at[k].y).c_str());
+    text += strprintf("%s%zu particle(s) at the tips of features one particle wide were removed "
+                      "(their moment matrix A_i was singular or ill-conditioned): at %s m%s",
+                      fill.lost.empty() ? ": " : "; ", fill.n_unsupported, at.c_str(),
+                      fill.n_unsupported > fill.unsupported_at.size() ? ", ..." : "");
+  }
+  return text + "; a smaller particles.spacing resolves them (docs/geometry.md, features "
+                "thinner than the spacing)";
+}
 
 Discretisation discretise(const Scene& scene) {
   Discretisation d = place_points(scene);

@@ -1,5 +1,6 @@
 #pragma once
 // Scene -> geometry -> particlizer: the stages every command shares.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,11 @@ Discretisation place_points(const Scene& scene);
 
 /// Fills the domain of `disc` with particles (HPM), after a memory check.
 void fill_particles(const Scene& scene, Discretisation& disc);
+
+/// The warning about features thinner than the spacing that the fill approximated (ground no
+/// particle represents, particles removed at the tips of one-particle-wide features), or
+/// nullopt when it represented everything.
+std::optional<std::string> fill_warning(const particles::FillReport& fill, double spacing);
 
 /// place_points + fill_particles.
 Discretisation discretise(const Scene& scene);

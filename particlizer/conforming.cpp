@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "particlizer/particle_grid.hpp"
+#include "particlizer/representation.hpp"
 
 namespace hpmseis::particles {
 namespace {
@@ -25,30 +26,7 @@ using Delaunay = CGAL::Delaunay_triangulation_2<K, Tds>;
 constexpr double kRemoveBelow = 0.7;  // lattice particles closer than this x h to the surface go
 constexpr double kBand = 3.0;         // volumes from Voronoi cells within this x h of the boundary
 constexpr double kMinVolume = 0.1;    // cells below this x h^2 are slivers: their particle goes
-
-/// Sutherland-Hodgman: the polygon `subject` clipped to the half-plane left of a->b. The
-/// subject may be non-convex; bridges along the clip line have zero area, so the shoelace
-/// area of the result is the area of subject inside the half-plane.
-std::vector<Vec2> clip_half_plane(const std::vector<Vec2>& subject, Vec2 a, Vec2 b) {
-  std::vector<Vec2> out;
-  if (subject.empty()) return out;
-  const Vec2 d = b - a;
-  auto side = [&](Vec2 p) { return d.x * (p.y - a.y) - d.y * (p.x - a.x); };  // > 0: inside
-  Vec2 prev = subject.back();
-  double sp = side(prev);
-  for (const Vec2& cur : subject) {
-    const double sc = side(cur);
-    if (sc >= 0) {
-      if (sp < 0) out.push_back(prev + (sp / (sp - sc)) * (cur - prev));
-      out.push_back(cur);
-    } else if (sp >= 0) {
-      out.push_back(prev + (sp / (sp - sc)) * (cur - prev));
-    }
-    prev = cur;
-    sp = sc;
-  }
-  return out;
-}
+constexpr int kSliverRounds = 5;      // rounds of sliver removal (each recomputes the cells)
 
 double ring_area_in_cell(const geometry::Ring& ring, const std::vector<Vec2>& cell) {
   // Only the part of the ring near the cell matters: start from the ring clipped to the cell's
@@ -149,54 +127,6 @@ void place_surface_particles(const geometry::Domain& d, const LatticeSpec& spec,
   }
 }
 
-/// The domain's rings clipped to one square window: the only part of the boundary a cell
-/// near the window's centre can meet. Built lazily per block of a coarse grid.
-class LocalBoundary {
- public:
-  LocalBoundary(const geometry::Domain& d, double block, double margin)
-      : d_(d), block_(block), margin_(margin) {}
-
-  /// Area of the convex cell (counter-clockwise) inside the domain, using the window of the
-  /// block that contains `site`.
-  double clipped(const std::vector<Vec2>& cell, Vec2 site) {
-    const auto key = std::make_pair(static_cast<long>(std::floor((site.x - d_.xmin) / block_)),
-                                    static_cast<long>(std::floor((site.y - d_.ymin) / block_)));
-    auto it = windows_.find(key);
-    if (it == windows_.end()) it = windows_.emplace(key, make_window(key)).first;
-    double a = area_in(it->second.front(), cell);
-    for (std::size_t k = 1; k < it->second.size(); ++k) a -= area_in(it->second[k], cell);
-    return a;
-  }
-
- private:
-  std::vector<std::vector<Vec2>> make_window(std::pair<long, long> key) const {
-    const double x0 = d_.xmin + static_cast<double>(key.first) * block_ - margin_;
-    const double y0 = d_.ymin + static_cast<double>(key.second) * block_ - margin_;
-    const double x1 = x0 + block_ + 2.0 * margin_, y1 = y0 + block_ + 2.0 * margin_;
-    auto clip_box = [&](const geometry::Ring& ring) {
-      std::vector<Vec2> poly(ring.begin(), ring.end());
-      if (geometry::signed_area(poly) < 0) std::reverse(poly.begin(), poly.end());
-      poly = clip_half_plane(poly, {x0, y0}, {x1, y0});
-      poly = clip_half_plane(poly, {x1, y0}, {x1, y1});
-      poly = clip_half_plane(poly, {x1, y1}, {x0, y1});
-      poly = clip_half_plane(poly, {x0, y1}, {x0, y0});
-      return poly;
-    };
-    std::vector<std::vector<Vec2>> out = {clip_box(d_.outer)};
-    for (const auto& hole : d_.holes) out.push_back(clip_box(hole));
-    return out;
-  }
-  static double area_in(std::vector<Vec2> poly, const std::vector<Vec2>& cell) {
-    for (std::size_t k = 0; k < cell.size() && poly.size() >= 3; ++k)
-      poly = clip_half_plane(poly, cell[k], cell[(k + 1) % cell.size()]);
-    return poly.size() < 3 ? 0.0 : std::fabs(geometry::signed_area(poly));
-  }
-
-  const geometry::Domain& d_;
-  double block_, margin_;
-  std::map<std::pair<long, long>, std::vector<std::vector<Vec2>>> windows_;
-};
-
 /// Voronoi volumes (clipped to the domain) of the particles within kBand h of the boundary;
 /// the others keep their exact square cells h^2. Cells that do not reach the boundary need no
 /// clipping; the others are clipped against the boundary near them only (LocalBoundary).
@@ -249,12 +179,82 @@ void voronoi_volumes(const geometry::Domain& d, ParticleSet& ps) {
       if (clean.empty() || norm(c - clean.back()) > 1e-9 * std::max(h, radius)) clean.push_back(c);
     while (clean.size() > 1 && norm(clean.front() - clean.back()) <= 1e-9 * std::max(h, radius))
       clean.pop_back();
+    // Ground farther than kRepresentedRadius h from the site is farther than that from every
+    // particle (the site is the nearest): no particle represents it (the fill reports it as
+    // lost), and the cell of a particle next to a thin feature does not take it. The cell is
+    // cut by the 16-gon around that circle.
+    if (radius > kRepresentedRadius * h) {
+      const double rc = kRepresentedRadius * h / std::cos(M_PI / 16.0);
+      for (int k = 0; k < 16 && clean.size() >= 3; ++k) {
+        const double a0 = 2.0 * M_PI * k / 16.0, a1 = 2.0 * M_PI * (k + 1) / 16.0;
+        clean = clip_half_plane(clean, site + rc * Vec2{std::cos(a0), std::sin(a0)},
+                                site + rc * Vec2{std::cos(a1), std::sin(a1)});
+      }
+      radius = rc;
+    }
     const auto ii = static_cast<std::size_t>(i);
-    ps.volume[ii] = near[ii] > radius ? geometry::signed_area(clean) : local.clipped(clean, site);
+    ps.volume[ii] = clean.size() < 3   ? 0.0
+                    : near[ii] > radius ? geometry::signed_area(clean)
+                                        : local.clipped(clean, site);
   }
 }
 
 }  // namespace
+
+std::vector<Vec2> clip_half_plane(const std::vector<Vec2>& subject, Vec2 a, Vec2 b) {
+  std::vector<Vec2> out;
+  if (subject.empty()) return out;
+  const Vec2 d = b - a;
+  auto side = [&](Vec2 p) { return d.x * (p.y - a.y) - d.y * (p.x - a.x); };  // > 0: inside
+  Vec2 prev = subject.back();
+  double sp = side(prev);
+  for (const Vec2& cur : subject) {
+    const double sc = side(cur);
+    if (sc >= 0) {
+      if (sp < 0) out.push_back(prev + (sp / (sp - sc)) * (cur - prev));
+      out.push_back(cur);
+    } else if (sp >= 0) {
+      out.push_back(prev + (sp / (sp - sc)) * (cur - prev));
+    }
+    prev = cur;
+    sp = sc;
+  }
+  return out;
+}
+
+
+double LocalBoundary::clipped(const std::vector<Vec2>& cell, Vec2 site) {
+  const auto key = std::make_pair(static_cast<long>(std::floor((site.x - d_.xmin) / block_)),
+                                  static_cast<long>(std::floor((site.y - d_.ymin) / block_)));
+  auto it = windows_.find(key);
+  if (it == windows_.end()) it = windows_.emplace(key, make_window(key)).first;
+  auto area_in = [&](std::vector<Vec2> poly) {
+    for (std::size_t k = 0; k < cell.size() && poly.size() >= 3; ++k)
+      poly = clip_half_plane(poly, cell[k], cell[(k + 1) % cell.size()]);
+    return poly.size() < 3 ? 0.0 : std::fabs(geometry::signed_area(poly));
+  };
+  double a = area_in(it->second.front());
+  for (std::size_t k = 1; k < it->second.size(); ++k) a -= area_in(it->second[k]);
+  return a;
+}
+
+std::vector<std::vector<Vec2>> LocalBoundary::make_window(std::pair<long, long> key) const {
+  const double x0 = d_.xmin + static_cast<double>(key.first) * block_ - margin_;
+  const double y0 = d_.ymin + static_cast<double>(key.second) * block_ - margin_;
+  const double x1 = x0 + block_ + 2.0 * margin_, y1 = y0 + block_ + 2.0 * margin_;
+  auto clip_box = [&](const geometry::Ring& ring) {
+    std::vector<Vec2> poly(ring.begin(), ring.end());
+    if (geometry::signed_area(poly) < 0) std::reverse(poly.begin(), poly.end());
+    poly = clip_half_plane(poly, {x0, y0}, {x1, y0});
+    poly = clip_half_plane(poly, {x1, y0}, {x1, y1});
+    poly = clip_half_plane(poly, {x1, y1}, {x0, y1});
+    poly = clip_half_plane(poly, {x0, y1}, {x0, y0});
+    return poly;
+  };
+  std::vector<std::vector<Vec2>> out = {clip_box(d_.outer)};
+  for (const auto& hole : d_.holes) out.push_back(clip_box(hole));
+  return out;
+}
 
 int material_of(const geometry::Domain& d, const LatticeSpec& spec, Vec2 p) {
   const std::string m = d.material_at(p);
@@ -308,39 +308,24 @@ void make_conforming(const geometry::Domain& d, const LatticeSpec& spec, Particl
   ps.filter(keep);
   // 2. Particles on the free surface.
   place_surface_particles(d, spec, ps, rep);
-  // 3. Volumes, and repairs of bad neighbourhoods, until none is left.
-  for (int round = 0; round < 5; ++round) {
+  // 3. Volumes, and repairs until none is needed: particles whose cell is a sliver, or whose
+  // A_i is singular or ill-conditioned (a whole one-particle-wide cascade at once), are
+  // removed and the volumes recomputed. After kSliverRounds slivers are kept (their particles
+  // are sound, only small), so the loop ends.
+  const std::size_t unsupported_before = rep.n_unsupported;
+  for (int round = 0;; ++round) {
     voronoi_volumes(d, ps);
-    std::vector<int> count;
-    std::vector<double> cond;
-    neighbourhood_quality(ps, spec.influence_radius * h, spec.weight, count, cond);
-    std::vector<char> ok(ps.size(), 1);
-    std::size_t bad = 0, first_bad = 0;
-    for (std::size_t i = 0; i < ps.size(); ++i)
-      if (!(cond[i] <= spec.max_condition_number) || ps.volume[i] < kMinVolume * h * h) {
-        if (bad == 0) first_bad = i;
-        ok[i] = 0;
-        ++bad;
-      }
-    if (bad == 0) {
-      // The clipped cells tile the domain; anything else means a feature lost its particles.
-      const double area = d.area(), sum = ps.total_volume();
-      if (std::fabs(sum - area) > 1e-9 * area)
-        throw InputError(strprintf(
-            "conforming surface: the particle volumes add up to %.10g m^2 but the domain has "
-            "%.10g m^2: a feature of the domain is thinner than the spacing %s m and holds no "
-            "particle; refine the spacing or smooth the geometry",
-            sum, area, num(h).c_str()));
-      return;
-    }
-    if (round == 4)
-      throw InputError(strprintf("conforming surface: %zu particle(s) still have a bad "
-                                 "neighbourhood after 4 repairs (e.g. at (%s, %s) m); smooth "
-                                 "the surface or use surface = \"staircase\"",
-                                 bad, num(ps.x[first_bad]).c_str(), num(ps.y[first_bad]).c_str()));
-    rep.n_repaired += bad;
-    ps.filter(ok);
+    std::vector<char> sliver(ps.size(), 0);
+    if (round < kSliverRounds)
+      for (std::size_t i = 0; i < ps.size(); ++i) sliver[i] = ps.volume[i] < kMinVolume * h * h;
+    const std::size_t removed = remove_unsupported(d, spec, sliver, ps, rep);
+    if (removed == 0) break;
+    rep.n_repaired += removed;
   }
+  // These removals are part of building the conforming surface (the Voronoi cells of the
+  // others take their ground), not losses to report.
+  rep.n_unsupported = unsupported_before;
+  rep.unsupported_at.resize(std::min(rep.unsupported_at.size(), unsupported_before));
 }
 
 }  // namespace hpmseis::particles

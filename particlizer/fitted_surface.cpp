@@ -55,6 +55,7 @@ void fit_to_surface(const geometry::Domain& d, const LatticeSpec& spec, Particle
                                          {xc + 0.5 * h, hi}, {xc - 0.5 * h, hi}};
       ps.volume[members[members.size() - 1 - k]] = clipped_area(segment, d);
     }
+    ps.flags[top] |= kStripVolume;  // its strip reaches up to the surface
     ++rep.n_fitted_columns;
     rep.max_fit_shift = std::max(rep.max_fit_shift, std::fabs(shift));
   }

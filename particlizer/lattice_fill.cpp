@@ -12,6 +12,7 @@
 #include "particlizer/conforming.hpp"
 #include "particlizer/fitted_surface.hpp"
 #include "particlizer/particle_grid.hpp"
+#include "particlizer/representation.hpp"
 
 namespace hpmseis::particles {
 namespace {
@@ -79,31 +80,6 @@ double polyline_y(const std::vector<Vec2>& line, double x) {
                                    [](const Vec2& v, double xx) { return v.x < xx; });
   const Vec2 b = *it, a = *(it - 1);
   return a.y + (x - a.x) / (b.x - a.x) * (b.y - a.y);
-}
-
-/// Every point of the boundary must have a particle within 1.5 h (a cell-centre fill keeps one
-/// within h / sqrt(2) of any resolved boundary); farther means a feature thinner than h was lost.
-void check_resolution(const geometry::Domain& d, const ParticleSet& ps) {
-  const double h = ps.spacing, limit = 1.5 * h;
-  const Grid grid(ps, 2.0 * h);
-  for (const geometry::BoundarySegment& s : d.boundary) {
-    const double len = norm(s.b - s.a);
-    const int n = std::max(1, static_cast<int>(std::ceil(len / (0.5 * h))));
-    for (int k = 0; k <= n; ++k) {
-      const Vec2 p = s.a + (static_cast<double>(k) / n) * (s.b - s.a);
-      double best = INFINITY;
-      grid.around(p.x, p.y, limit, [&](std::size_t j) {
-        best = std::min(best, std::hypot(ps.x[j] - p.x, ps.y[j] - p.y));
-      });
-      if (!(best <= limit))
-        throw InputError(strprintf(
-            "particles.spacing = %s m is too coarse to resolve the domain near %s, at (%s, %s) m: "
-            "no particle lies within %s m of the boundary there (a feature thinner than the "
-            "spacing); use a smaller spacing or smooth the geometry",
-            num(h).c_str(), s.origin.c_str(), num(p.x).c_str(), num(p.y).c_str(),
-            num(limit).c_str()));
-    }
-  }
 }
 
 /// Free-surface flags, distances and normals, and absorbing-edge flags (within one spacing).
@@ -299,13 +275,21 @@ ParticleSet fill_lattice(const geometry::Domain& domain, const LatticeSpec& spec
   if (ps.size() == 0)
     throw InputError(strprintf("the domain holds no lattice point at spacing %s m; use a smaller "
                                "spacing", num(h).c_str()));
-  check_resolution(domain, ps);
 
   FillReport rep;
   rep.n_lattice = ps.size();
   if (spec.surface == SurfaceMode::fitted) fit_to_surface(domain, spec, ps, rep);
   mark_boundaries(domain, ps);
-  if (spec.surface == SurfaceMode::conforming) make_conforming(domain, spec, ps, rep);
+  // Features thinner than h: the tips of one-particle-wide ones go (their A_i is singular;
+  // conforming does this with its volume repairs), and the ground no particle represents is
+  // measured for the warning. A model that falls apart or loses a layer is refused.
+  if (spec.surface == SurfaceMode::conforming)
+    make_conforming(domain, spec, ps, rep);
+  else
+    remove_unsupported(domain, spec, {}, ps, rep);
+  check_connected(spec, ps);
+  check_materials_represented(domain, spec, ps);
+  measure_lost_ground(domain, spec, ps, rep);
   rep.per_material.assign(std::max<std::size_t>(spec.material_names.size(), 1), 0);
   for (int m : ps.material)
     if (m >= 0 && static_cast<std::size_t>(m) < rep.per_material.size()) ++rep.per_material[static_cast<std::size_t>(m)];

@@ -34,9 +34,24 @@ struct LatticeSpec {
   double max_condition_number = 1e3;
 };
 
+/// A connected place of ground that no particle represents (representation.hpp).
+struct LostGround {
+  double xmin = 0, xmax = 0, ymin = 0, ymax = 0;  ///< its bounding box (m)
+  double area = 0.0;                              ///< m^2
+};
+
 /// What the fill did, for the particlize report.
 struct FillReport {
+  /// n_removed: conforming lattice particles that made room on the surface; n_repaired:
+  /// conforming particles removed for a sliver cell or a bad neighbourhood.
   std::size_t n_lattice = 0, n_surface_particles = 0, n_removed = 0, n_repaired = 0;
+  /// Particles removed (any mode) because their A_i was singular or ill-conditioned: the tips
+  /// of features one particle wide; the first few positions (m).
+  std::size_t n_unsupported = 0;
+  std::vector<Vec2> unsupported_at;
+  /// Ground farther than kRepresentedRadius h from every particle, largest place first.
+  std::vector<LostGround> lost;
+  double lost_area = 0.0;  ///< m^2, the sum over `lost`
   std::size_t n_fitted_columns = 0;  ///< fitted mode: columns bent to the surface
   double max_fit_shift = 0.0;        ///< fitted mode: largest vertical move of a particle (m)
   std::vector<std::size_t> per_material;
@@ -47,8 +62,12 @@ struct FillReport {
 /// "staircase", "conforming" or "fitted" (the scene's spelling).
 const char* surface_mode_name(SurfaceMode m);
 
-/// Fills the domain. Throws InputError when h does not divide a box's sides, when the fill
-/// leaves fewer than 3 particles across, or when a region/interface names an unknown material.
+/// Fills the domain. Features thinner than h are approximated: the particles whose A_i would
+/// be singular are removed and the ground no particle represents is reported (report.lost).
+/// Throws InputError when h does not divide a box's sides, when the fill leaves fewer than 3
+/// particles across or none at all, when a region/interface names an unknown material, and
+/// when the model cannot be represented: particles in more than one piece, a region or layer
+/// that holds no particle (representation.hpp).
 ParticleSet fill_lattice(const geometry::Domain& domain, const LatticeSpec& spec,
                          FillReport* report = nullptr);
 

@@ -17,6 +17,7 @@ enum ParticleFlag : std::uint8_t {
   kFreeSurface = 1u << 0,    ///< within one spacing of a traction-free boundary
   kAbsorbingEdge = 1u << 1,  ///< within one spacing of an absorbing boundary
   kOnSurface = 1u << 2,      ///< placed exactly on the free surface (conforming mode)
+  kStripVolume = 1u << 3,    ///< volume is its column's strip up to the surface (fitted mode)
 };
 
 struct ParticleSet {

@@ -378,3 +378,4 @@ cli_test(guard_banner_names_peak sh -c "rm -rf ${WORK}/guard_peak && ${HPMSEIS} 
 cli_test(guard_banner_quiet_on_flat sh -c "rm -rf ${WORK}/guard_flat && ${HPMSEIS} run ${SCENES}/flat.toml --out ${WORK}/guard_flat -q && grep -q \"dt limit     100 % of a regular particle block's .* no feature lowers dt much\" ${WORK}/guard_flat/run.log && ! grep -q 'the stable dt is' ${WORK}/guard_flat/run.log")
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/input_checks.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/steep_terrain.cmake)
