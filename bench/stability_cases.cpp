@@ -97,6 +97,48 @@ Case build_case(const std::string& g, double nu, int size, double jitter, double
                            {xc, b}, {0, b}});
     c.description = strprintf("%dx%d block with a column %d particles wide and %d tall", size,
                               size / 2, n, hgt);
+  } else if (g.rfind("wavy", 0) == 0 || g.rfind("peaks", 0) == 0 ||
+             g.rfind("cliffends", 0) == 0) {
+    std::string name = g;
+    for (const auto& [suffix, mode] : {std::pair<std::string, particles::SurfaceMode>{
+                                           "_fitted", particles::SurfaceMode::fitted},
+                                       {"_conforming", particles::SurfaceMode::conforming}})
+      if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+        spec.surface = mode;
+        name.resize(name.size() - suffix.size());
+      }
+    // The ring runs counter-clockwise: bottom left, bottom right, then the surface from right
+    // to left.
+    geometry::Ring ring;
+    std::vector<Vec2> top;  // left to right
+    double bottom = -20.0;
+    if (parse_suffix(name, "wavy", a)) {
+      if (!(a > 0 && a < 90)) throw InputError("slope angle must be in (0, 90): " + g);
+      const double wavelength = 0.5 * s, amp = std::tan(a * kPi / 180.0) * wavelength / (2 * kPi);
+      for (int k = 0; k <= 4 * size; ++k) {
+        const double x = 0.25 * k;
+        top.push_back({x, amp * std::sin(2 * kPi * x / wavelength)});
+      }
+      bottom = -amp - 10.0;
+    } else if (name == "peaks") {
+      // The spike lies between two lattice columns (centres at k + 1/2).
+      const double xp = std::floor(0.3 * s), xs = std::floor(0.7 * s) + 0.55;
+      top = {{0, 0}, {xp, 0}, {xp + 0.5, 5}, {xp + 1, 0}, {xs, 0}, {xs + 0.2, 15}, {xs + 0.4, 0},
+             {s, 0}};
+    } else if (name == "cliffends") {
+      top = {{0, 20}, {0.2, 0}, {s - 0.25, 0}, {s, 20}};
+    } else {
+      throw InputError("unknown steep geometry '" + g + "' (wavyA, peaks, cliffends)");
+    }
+    ring = {{0, bottom}, {s, bottom}};
+    for (std::size_t k = top.size(); k-- > 0;) ring.push_back(top[k]);
+    d = polygon_domain(g, ring);
+    c.description = strprintf("%s surface, %s", particles::surface_mode_name(spec.surface),
+                              name == "peaks"       ? "a one-particle peak and a spike 0.4 h wide"
+                              : name == "cliffends" ? "a profile starting and ending on a cliff"
+                                                    : strprintf("a wavy profile with %d-degree "
+                                                                "slopes ending on its steepest "
+                                                                "slope", a).c_str());
   } else if (g == "cavity") {
     const double r = 3.0, cx = 0.5 * s, cy = b - 2.0 - r;
     geometry::Ring hole;

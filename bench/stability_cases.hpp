@@ -15,10 +15,18 @@
 //                  its top squared off so the tip particle has 3 neighbours
 //   columnN        a vertical column N particles wide and 4 tall on the block;
 //   columnNxH      the same H particles tall (a one-wide column taller than 2 has collinear
-//                  neighbours at every r_e <= 3 h: HpmModel refuses it)
+//                  neighbours at every r_e <= 3 h: the fill removes all of it but its base)
 //   cavity         a circular hole of radius 3 h whose top is 2 h below the top of the block
 //   contrast10     size x size block, the upper half a soft material with 1/10 of the impedance
 //                  (vp 800 m/s, rho 1350 kg/m^3; same Poisson ratio) over the rock
+// Steep terrain the user brings (the fixtures tests/cli/scenes/steep_*.csv at h = 1 m, the
+// width `size`), each with a suffix _fitted or _conforming for those surfaces (none: staircase):
+//   wavyA          y = A' sin(2 pi x / (size/2)) with slopes up to A degrees, ending on its
+//                  steepest slope at both sides, bottom 10 h below its lowest point
+//   peaks          a flat surface with a peak one particle wide and 5 h tall and a spike 0.4 h
+//                  wide and 15 h tall (no lattice point in it), 20 h deep
+//   cliffends      a flat surface that starts and ends on a cliff 20 h tall and 0.2 h / 0.25 h
+//                  wide, 20 h deep
 #include <string>
 #include <vector>
 

@@ -330,6 +330,7 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   // particles removed at the tips of one-particle-wide features.
   s.summary["hpm"]["lost_ground_m2"] = disc.fill.lost_area;
   s.summary["hpm"]["removed_unsupported_particles"] = disc.fill.n_unsupported;
+  s.summary["hpm"]["removed_detached_particles"] = disc.fill.n_detached;
   describe_limiting_mode(*sim, *model, s);
 #ifdef HPMSEIS_MIXED_PRECISION
   s.summary["hpm"]["precision"] = "mixed (M_i in single precision)";

@@ -136,6 +136,7 @@ int particlize_command(const CommonOptions& options) {
   j["fill_seconds"] = f.seconds;
   j["lost_ground_m2"] = f.lost_area;
   j["removed_unsupported_particles"] = f.n_unsupported;
+  j["removed_detached_particles"] = f.n_detached;
   j["warnings"] = postproc::Json::array();
   if (approximated) j["warnings"].push_back(*approximated);
   j["particles_per_material"] = postproc::Json::object();

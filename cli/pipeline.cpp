@@ -226,7 +226,7 @@ void fill_particles(const Scene& scene, Discretisation& d) {
 }
 
 std::optional<std::string> fill_warning(const particles::FillReport& fill, double h) {
-  if (fill.lost.empty() && fill.n_unsupported == 0) return std::nullopt;
+  if (fill.lost.empty() && fill.n_unsupported == 0 && fill.n_detached == 0) return std::nullopt;
   std::string text = strprintf("features thinner than the spacing h = %s m are approximated",
                                num(h).c_str());
   if (!fill.lost.empty()) {
@@ -257,6 +257,16 @@ std::optional<std::string> fill_warning(const particles::FillReport& fill, doubl
                       "(their moment matrix A_i was singular or ill-conditioned): at %s m%s",
                       fill.lost.empty() ? ": " : "; ", fill.n_unsupported, at.c_str(),
                       fill.n_unsupported > fill.unsupported_at.size() ? ", ..." : "");
+  }
+  if (fill.n_detached) {
+    std::string at;
+    for (std::size_t k = 0; k < fill.detached_at.size(); ++k)
+      at += strprintf("%s(%s, %s)", k ? ", " : "", num(fill.detached_at[k].x).c_str(),
+                      num(fill.detached_at[k].y).c_str());
+    text += strprintf("%s%zu particle(s) in slivers that no neighbour links to the rest were "
+                      "removed: at %s m%s",
+                      fill.lost.empty() && fill.n_unsupported == 0 ? ": " : "; ", fill.n_detached,
+                      at.c_str(), fill.n_detached > fill.detached_at.size() ? ", ..." : "");
   }
   return text + "; a smaller particles.spacing resolves them (docs/geometry.md, features "
                 "thinner than the spacing)";

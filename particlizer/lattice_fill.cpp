@@ -286,7 +286,8 @@ ParticleSet fill_lattice(const geometry::Domain& domain, const LatticeSpec& spec
   if (spec.surface == SurfaceMode::conforming)
     make_conforming(domain, spec, ps, rep);
   else
-    remove_unsupported(domain, spec, {}, ps, rep);
+    while (remove_unsupported(domain, spec, {}, ps, rep) + remove_detached(spec, ps, rep) > 0) {
+    }
   check_connected(spec, ps);
   check_materials_represented(domain, spec, ps);
   measure_lost_ground(domain, spec, ps, rep);

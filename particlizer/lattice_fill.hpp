@@ -49,6 +49,11 @@ struct FillReport {
   /// of features one particle wide; the first few positions (m).
   std::size_t n_unsupported = 0;
   std::vector<Vec2> unsupported_at;
+  /// Particles removed (any mode) because they formed a sliver cut off from the rest (a piece
+  /// with no particle farther than one spacing from the boundary), e.g. the tip of a wedge;
+  /// the first few positions (m).
+  std::size_t n_detached = 0;
+  std::vector<Vec2> detached_at;
   /// Ground farther than kRepresentedRadius h from every particle, largest place first.
   std::vector<LostGround> lost;
   double lost_area = 0.0;  ///< m^2, the sum over `lost`

@@ -17,7 +17,8 @@ namespace {
 
 /// Positions of removed particles kept for the report.
 constexpr std::size_t kKeepPositions = 5;
-/// Sub-cells per lattice cell side for the lost-ground measure.
+/// Sub-cells per lattice cell side for the lost-ground measure (and parts per sub-cell side
+/// where a 1.5 h circle crosses it): the measure is resolved to h / 64.
 constexpr int kSub = 8;
 
 /// Even-odd point-in-ring test (a point on the ring may count either way).
@@ -127,13 +128,18 @@ std::size_t remove_unsupported(const geometry::Domain& d, const LatticeSpec& spe
   return removed;
 }
 
-void check_connected(const LatticeSpec& spec, const ParticleSet& ps) {
+namespace {
+
+/// Labels the pieces of the particle set (particles linked when closer than the influence
+/// radius): piece[i] for every particle, and each piece's size.
+void label_pieces(const LatticeSpec& spec, const ParticleSet& ps, std::vector<std::int32_t>& piece,
+                  std::vector<std::size_t>& size) {
   const std::size_t n = ps.size();
+  piece.assign(n, -1);
+  size.clear();
   if (n == 0) return;
   const double re = spec.influence_radius * spec.spacing, r2 = re * re * (1.0 - 1e-9);
   const Grid grid(ps, re);
-  std::vector<std::int32_t> piece(n, -1);
-  std::vector<std::size_t> size;
   std::vector<std::size_t> stack;
   for (std::size_t s = 0; s < n; ++s) {
     if (piece[s] >= 0) continue;
@@ -154,7 +160,39 @@ void check_connected(const LatticeSpec& spec, const ParticleSet& ps) {
       });
     }
   }
-  if (size.size() == 1) return;
+}
+
+}  // namespace
+
+std::size_t remove_detached(const LatticeSpec& spec, ParticleSet& ps, FillReport& rep) {
+  std::vector<std::int32_t> piece;
+  std::vector<std::size_t> size;
+  label_pieces(spec, ps, piece, size);
+  if (size.size() <= 1) return 0;
+  const auto largest = static_cast<std::int32_t>(std::max_element(size.begin(), size.end()) - size.begin());
+  std::vector<char> has_interior(size.size(), 0);
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (!(ps.flags[i] & (kFreeSurface | kAbsorbingEdge))) has_interior[static_cast<std::size_t>(piece[i])] = 1;
+  std::vector<char> keep(ps.size(), 1);
+  std::size_t removed = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (piece[i] != largest && !has_interior[static_cast<std::size_t>(piece[i])]) {
+      keep[i] = 0;
+      ++removed;
+      if (rep.detached_at.size() < kKeepPositions) rep.detached_at.push_back(ps.position(i));
+    }
+  rep.n_detached += removed;
+  if (removed) ps.filter(keep);
+  return removed;
+}
+
+void check_connected(const LatticeSpec& spec, const ParticleSet& ps) {
+  const std::size_t n = ps.size();
+  const double re = spec.influence_radius * spec.spacing;
+  std::vector<std::int32_t> piece;
+  std::vector<std::size_t> size;
+  label_pieces(spec, ps, piece, size);
+  if (size.size() <= 1) return;
   // Name the smallest piece: where it is and how big.
   const auto small = static_cast<std::int32_t>(std::min_element(size.begin(), size.end()) - size.begin());
   double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
@@ -283,7 +321,7 @@ void measure_lost_ground(const geometry::Domain& d, const LatticeSpec& spec, Par
   // Lost sub-cells, keyed by their global sub-cell indices.
   std::unordered_map<std::uint64_t, double> lost;
   LocalBoundary local(d, 8.0 * h, 2.0 * h);
-  const double cell_half_diagonal = h / std::sqrt(2.0);
+  const double cell_half_diagonal = h / std::sqrt(2.0), half_sub_diagonal = sub / std::sqrt(2.0);
   for (const auto& [key, unused] : cells) {
     (void)unused;
     const long ci = static_cast<std::int32_t>(static_cast<std::uint32_t>(key >> 32));
@@ -296,9 +334,23 @@ void measure_lost_ground(const geometry::Domain& d, const LatticeSpec& spec, Par
         const double x0 = d.xmin + static_cast<double>(ci) * h + si * sub;
         const double y0 = d.ymin + static_cast<double>(cj) * h + sj * sub;
         const Vec2 q{x0 + 0.5 * sub, y0 + 0.5 * sub};
-        if (nearest(q, radius) <= radius) continue;
-        const std::vector<Vec2> square = {{x0, y0}, {x0 + sub, y0}, {x0 + sub, y0 + sub}, {x0, y0 + sub}};
-        const double a = local.clipped(square, q);
+        const double dq = nearest(q, radius + sub);
+        if (dq <= radius - half_sub_diagonal) continue;  // all of it within 1.5 h
+        double a = 0.0;
+        if (dq > radius + half_sub_diagonal) {
+          // All of it farther than 1.5 h.
+          a = local.clipped({{x0, y0}, {x0 + sub, y0}, {x0 + sub, y0 + sub}, {x0, y0 + sub}}, q);
+        } else {
+          // The circle of 1.5 h around a particle crosses it: judge kSub x kSub parts.
+          const double fine = sub / kSub;
+          for (int fj = 0; fj < kSub; ++fj)
+            for (int fi = 0; fi < kSub; ++fi) {
+              const double u0 = x0 + fi * fine, v0 = y0 + fj * fine;
+              const Vec2 f{u0 + 0.5 * fine, v0 + 0.5 * fine};
+              if (nearest(f, radius) <= radius) continue;
+              a += local.clipped({{u0, v0}, {u0 + fine, v0}, {u0 + fine, v0 + fine}, {u0, v0 + fine}}, f);
+            }
+        }
         // (Round-off leaves ~1e-16 h^2 of a sub-cell that only touches the boundary.)
         if (a > 1e-9 * h * h) lost[cell_key(ci * kSub + si, cj * kSub + sj)] = a;
       }

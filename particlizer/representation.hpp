@@ -29,9 +29,15 @@ std::size_t remove_unsupported(const geometry::Domain& domain, const LatticeSpec
                                const std::vector<char>& also_bad, ParticleSet& ps,
                                FillReport& report);
 
-/// Throws InputError when the particles (linked when closer than the influence radius) fall
-/// apart into more than one piece: a piece joined to the rest only through ground thinner than
-/// h would move freely.
+/// Removes the pieces of the particle set (particles linked when closer than the influence
+/// radius) other than the largest whose particles all lie within one spacing of the boundary
+/// (kFreeSurface or kAbsorbingEdge): slivers cut off from the rest, such as the tip of a wedge,
+/// that would move freely. Adds the count and the first positions to `report`; returns the
+/// number removed.
+std::size_t remove_detached(const LatticeSpec& spec, ParticleSet& ps, FillReport& report);
+
+/// Throws InputError when the particles still fall apart into more than one piece: a body
+/// joined to the rest only through ground thinner than h would move freely.
 void check_connected(const LatticeSpec& spec, const ParticleSet& ps);
 
 /// Throws InputError when a material region, or a layer under an interface (or above all of
@@ -40,7 +46,8 @@ void check_materials_represented(const geometry::Domain& domain, const LatticeSp
                                  const ParticleSet& ps);
 
 /// Measures the ground farther than kRepresentedRadius h from every particle (on sub-cells of
-/// h/8, each clipped to the domain exactly and judged by its centre) into report.lost and
+/// h/8, each clipped to the domain exactly and judged by its centre, or by 64 parts where a
+/// 1.5 h circle crosses it: resolved to h/64) into report.lost and
 /// report.lost_area. In fitted mode the volume of a column's top particle (its strip of the
 /// column, up to the surface) gives that ground back, so that the volumes hold only the
 /// ground the particles represent.

@@ -66,7 +66,20 @@ INSTANTIATE_TEST_SUITE_P(
                       MapPoint{"contrast10", "contrast10", 1.9, 0.5, 0.25, 0.0},
                       MapPoint{"jitter30", "block", 1.9, 0.5, 0.25, 0.3},
                       MapPoint{"ehat2", "block", 1.9, 2.0, 0.25, 0.0},
-                      MapPoint{"poisson045", "slope80", 1.9, 0.5, 0.45, 0.0}),
+                      MapPoint{"poisson045", "slope80", 1.9, 0.5, 0.45, 0.0},
+                      // Steep terrain the user brings, in the three surface modes.
+                      MapPoint{"wavy65", "wavy65", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"wavy65_fitted", "wavy65_fitted", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"wavy65_conforming", "wavy65_conforming", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"wavy80", "wavy80", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"wavy80_fitted", "wavy80_fitted", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"wavy80_conforming", "wavy80_conforming", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"peaks", "peaks", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"peaks_fitted", "peaks_fitted", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"peaks_conforming", "peaks_conforming", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"cliffends", "cliffends", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"cliffends_fitted", "cliffends_fitted", 1.9, 0.5, 0.25, 0.0},
+                      MapPoint{"cliffends_conforming", "cliffends_conforming", 1.9, 0.5, 0.25, 0.0}),
     [](const ::testing::TestParamInfo<MapPoint>& point) { return std::string(point.param.name); });
 
 }  // namespace

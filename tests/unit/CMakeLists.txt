@@ -22,6 +22,8 @@ target_link_libraries(test_dem_profile PRIVATE GDAL::GDAL PROJ::proj)
 hpmseis_unit_test(test_geometry test_geometry.cpp)
 target_link_libraries(test_geometry PRIVATE hpmseis_gmsh)
 target_compile_definitions(test_geometry PRIVATE HPMSEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+hpmseis_unit_test(test_steep_terrain test_steep_terrain.cpp)
+target_compile_definitions(test_steep_terrain PRIVATE HPMSEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 hpmseis_unit_test(test_lamb2d test_lamb2d.cpp)
 hpmseis_unit_test(test_pipeline test_pipeline.cpp)
 

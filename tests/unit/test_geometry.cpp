@@ -461,16 +461,20 @@ TEST(Fill, MirrorImageProfilesGiveMirrorImageParticles) {
 }
 
 TEST(Fill, ThinFeaturesAreReportedAndCavitiesTiled) {
-  // A spike 1 m wide at spacing 2 m holds no particle: refused with the numbers.
+  // A spike 1 m wide at spacing 2 m holds no particle: approximated, its ground reported as
+  // not represented where it lies (tests/unit/test_steep_terrain.cpp checks the figure).
   const std::string spike = write("spike.csv", "0,0\n49.5,0\n50,30\n50.5,0\n100,0\n");
   geometry::ProfileDomainSpec spec;
   spec.file = spike;
   spec.bottom = -40.0;
   spec.spacing = 2.0;
   const geometry::Domain d = geometry::make_profile_domain(spec, {});
-  EXPECT_NE(error_of([&] { particles::fill_lattice(d, spec_for(2.0, particles::SurfaceMode::staircase)); })
-                .find("particles.spacing = 2 m is too coarse to resolve the domain near"),
-            std::string::npos);
+  particles::FillReport spike_report;
+  particles::fill_lattice(d, spec_for(2.0, particles::SurfaceMode::staircase), &spike_report);
+  ASSERT_EQ(spike_report.lost.size(), 1u);
+  EXPECT_DOUBLE_EQ(spike_report.lost[0].xmin, 49.5);
+  EXPECT_DOUBLE_EQ(spike_report.lost[0].xmax, 50.5);
+  EXPECT_GT(spike_report.lost_area, 0.5 * 15.0);  // of the spike's 15 m^2
   // A circular cavity (a hole, free surface all round) in a block: conforming volumes tile it.
   geometry::Domain c = geometry::make_box({0.0, 100.0, -100.0, 0.0, {}});
   geometry::Ring hole;
