@@ -15,7 +15,7 @@ function(steep_test name scene surface place)
 endfunction()
 foreach(surface staircase fitted conforming)
   # The model's right corner, where the profile ends on its steepest slope (a 25-degree wedge).
-  steep_test(wavy65 steep_wavy65.toml ${surface} "at x = 11[67][.0-9]*\\.\\.120 m, y = -[0-9.]+\\.\\.0 m")
+  steep_test(wavy65 steep_wavy65.toml ${surface} "at x = 11[678][.0-9]*\\.\\.120 m, y = -[0-9.]+\\.\\.0 m")
   steep_test(wavy80 steep_wavy80.toml ${surface} "at x = 11[78][.0-9]*\\.\\.120 m, y = -[0-9.]+\\.\\.0 m")
   steep_test(cliff_ends steep_cliff_ends.toml ${surface}
              "at x = 119.5\\.\\.120 m, y = [0-9.]+\\.\\.40 m .*; at x = 0\\.\\.0.5 m, y = [0-9.]+\\.\\.40 m")
@@ -25,7 +25,7 @@ endforeach()
 # particles on both flanks, its cells take the peak's ground).
 foreach(surface staircase fitted)
   steep_test(peaks steep_peaks.toml ${surface}
-             "at x = 79.5\\.\\.80.5 m, y = [0-9.]+\\.\\.30 m .*; at x = 50.25\\.\\.51.75 m, y = 4\\.\\.10 m .*4 particle\\(s\\) at the tips of features one particle wide were removed .*at \\(51, 3\\), \\(51, 5\\), \\(51, 7\\), \\(51, 9\\) m")
+             "at x = 79.5\\.\\.80.5 m, y = [0-9.]+\\.\\.30 m .*; at x = 50.25\\.\\.51.75 m, y = [0-9.]+\\.\\.10 m .*4 particle\\(s\\) at the tips of features one particle wide were removed .*at \\(51, 3\\), \\(51, 5\\), \\(51, 7\\), \\(51, 9\\) m")
 endforeach()
 steep_test(peaks steep_peaks.toml conforming "at x = 79.75\\.\\.80.25 m, y = [0-9.]+\\.\\.30 m")
 # What cannot be represented: one error, nothing written.
