@@ -183,6 +183,7 @@ TEST(SteepTerrain, WhereTheGroundIsLost) {
   const particles::ParticleSet ps =
       particles::fill_lattice(d, spec_for(h, SurfaceMode::staircase), &rep);
   ASSERT_EQ(rep.lost.size(), 2u);
+  EXPECT_NEAR(rep.lost_area, 16.7848, 1e-4);  // the figure of docs/geometry.md's example
   EXPECT_DOUBLE_EQ(rep.lost[0].xmin, 79.5);
   EXPECT_DOUBLE_EQ(rep.lost[0].xmax, 80.5);
   EXPECT_DOUBLE_EQ(rep.lost[0].ymax, 30.0);
@@ -200,6 +201,12 @@ TEST(SteepTerrain, WhereTheGroundIsLost) {
   const double missing = d.area() - ps.total_volume();
   EXPECT_NEAR(missing, 0.5 * 1.0 * 30.0 + 0.5 * 2.0 * 10.0 - 4.0, 1e-9);  // spike + peak - (51, 1)
   EXPECT_LT(rep.lost_area, missing);
+  // The conforming surface puts particles on the spike's flanks: only its top is lost.
+  particles::FillReport conforming;
+  particles::fill_lattice(d, spec_for(h, SurfaceMode::conforming), &conforming);
+  ASSERT_EQ(conforming.lost.size(), 1u);
+  EXPECT_NEAR(conforming.lost_area, 1.3896, 1e-4);
+  EXPECT_GE(conforming.lost[0].ymin, 20.0);
 }
 
 TEST(SteepTerrain, NoParticleIsLeftWithABadMomentMatrixOrIsolated) {
