@@ -318,7 +318,7 @@ void make_conforming(const geometry::Domain& d, const LatticeSpec& spec, Particl
     std::vector<char> sliver(ps.size(), 0);
     if (round < kSliverRounds)
       for (std::size_t i = 0; i < ps.size(); ++i) sliver[i] = ps.volume[i] < kMinVolume * h * h;
-    std::size_t removed = remove_unsupported(d, spec, sliver, ps, rep);
+    std::size_t removed = remove_unsupported(spec, sliver, ps, rep);
     // Slivers cut off from the rest go too (reported: their ground is lost); the cells of
     // the others are recomputed without them.
     removed += remove_detached(spec, ps, rep);

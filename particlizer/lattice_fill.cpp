@@ -286,9 +286,9 @@ ParticleSet fill_lattice(const geometry::Domain& domain, const LatticeSpec& spec
   if (spec.surface == SurfaceMode::conforming)
     make_conforming(domain, spec, ps, rep);
   else
-    while (remove_unsupported(domain, spec, {}, ps, rep) + remove_detached(spec, ps, rep) > 0) {
-    }
-  check_connected(spec, ps);
+    remove_unsupported(spec, {}, ps, rep);
+  // (Cut-off pieces are no neighbours of the rest: removing them changes no other A_i.)
+  remove_detached(spec, ps, rep);
   check_materials_represented(domain, spec, ps);
   measure_lost_ground(domain, spec, ps, rep);
   rep.per_material.assign(std::max<std::size_t>(spec.material_names.size(), 1), 0);

@@ -60,9 +60,8 @@ long layer_of(const geometry::Domain& d, Vec2 p) {
 
 }  // namespace
 
-std::size_t remove_unsupported(const geometry::Domain& d, const LatticeSpec& spec,
-                               const std::vector<char>& also_bad, ParticleSet& ps,
-                               FillReport& rep) {
+std::size_t remove_unsupported(const LatticeSpec& spec, const std::vector<char>& also_bad,
+                               ParticleSet& ps, FillReport& rep) {
   const std::size_t n = ps.size();
   if (n == 0) return 0;
   const double h = spec.spacing, re = spec.influence_radius * h;
@@ -86,16 +85,14 @@ std::size_t remove_unsupported(const geometry::Domain& d, const LatticeSpec& spe
     });
     return count < 3 || !(condition_number_2x2(axx, axy, ayy) <= spec.max_condition_number);
   };
-  // Interior particles have the full lattice stencil: only particles near the boundary (and
-  // the neighbours of removed ones) can be bad.
-  std::vector<double> near(n, std::numeric_limits<double>::infinity());
-  for (auto kind : {geometry::BoundaryKind::free, geometry::BoundaryKind::absorbing}) {
-    const std::vector<double> dk = boundary_distance(ps, d, kind, re + 2.0 * h);
-    for (std::size_t i = 0; i < n; ++i) near[i] = std::min(near[i], dk[i]);
-  }
+  // A particle farther than one spacing from the boundary (no flag) has the disk of radius h
+  // around it in the ground, so its four lattice neighbours exist (the conforming surface
+  // removes at most the ones towards the surface, within 0.7 h of it): its A_i is sound. Only
+  // flagged particles (and the neighbours of removed ones) can be bad.
   std::deque<std::size_t> work;
   for (std::size_t i = 0; i < n; ++i)
-    if (std::isfinite(near[i]) || (!also_bad.empty() && also_bad[i])) {
+    if ((ps.flags[i] & (kFreeSurface | kAbsorbingEdge | kOnSurface)) ||
+        (!also_bad.empty() && also_bad[i])) {
       work.push_back(i);
       queued[i] = 1;
     }
@@ -162,9 +159,54 @@ void label_pieces(const LatticeSpec& spec, const ParticleSet& ps, std::vector<st
   }
 }
 
+/// A sufficient test that the particle set is one piece, in O(N) without a radius search for
+/// most particles: links to the previous particle in storage order and to the previous one in
+/// the same lattice column (the fill stores rows bottom-up, so that is the one below), and all
+/// links of the particles near the boundary, each kept when shorter than the influence radius
+/// (so every link found is a true one). In the interior every particle has its four lattice
+/// neighbours, so a connected fill is found connected; false means "look closer".
+bool quickly_connected(const LatticeSpec& spec, const ParticleSet& ps) {
+  const std::size_t n = ps.size();
+  if (n <= 1) return true;
+  const double h = spec.spacing, re = spec.influence_radius * h, r2 = re * re * (1.0 - 1e-9);
+  std::vector<std::size_t> parent(n);
+  for (std::size_t i = 0; i < n; ++i) parent[i] = i;
+  auto find = [&](std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::size_t pieces = n;
+  auto link = [&](std::size_t i, std::size_t j) {
+    const double rx = ps.x[j] - ps.x[i], ry = ps.y[j] - ps.y[i];
+    if (!(rx * rx + ry * ry < r2)) return;
+    const std::size_t a = find(i), b = find(j);
+    if (a != b) {
+      parent[a] = b;
+      --pieces;
+    }
+  };
+  const auto [xlo, xhi] = std::minmax_element(ps.x.begin(), ps.x.end());
+  const double x0 = *xlo;
+  constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  std::vector<std::size_t> last_in_column(static_cast<std::size_t>((*xhi - x0) / h) + 2, kNone);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i > 0) link(i - 1, i);
+    std::size_t& last = last_in_column[static_cast<std::size_t>((ps.x[i] - x0) / h + 0.5)];
+    if (last != kNone) link(last, i);
+    last = i;
+  }
+  if (pieces == 1) return true;
+  const Grid grid(ps, re);
+  for (std::size_t i = 0; i < n && pieces > 1; ++i)
+    if (ps.flags[i] & (kFreeSurface | kAbsorbingEdge | kOnSurface))
+      grid.around(ps.x[i], ps.y[i], re, [&](std::size_t j) { link(i, j); });
+  return pieces == 1;
+}
+
 }  // namespace
 
 std::size_t remove_detached(const LatticeSpec& spec, ParticleSet& ps, FillReport& rep) {
+  if (quickly_connected(spec, ps)) return 0;
   std::vector<std::int32_t> piece;
   std::vector<std::size_t> size;
   label_pieces(spec, ps, piece, size);
@@ -173,43 +215,42 @@ std::size_t remove_detached(const LatticeSpec& spec, ParticleSet& ps, FillReport
   std::vector<char> has_interior(size.size(), 0);
   for (std::size_t i = 0; i < ps.size(); ++i)
     if (!(ps.flags[i] & (kFreeSurface | kAbsorbingEdge))) has_interior[static_cast<std::size_t>(piece[i])] = 1;
+  // A body other than the largest piece: the model falls apart (removing particles never joins
+  // pieces again, so this is final). Name the smallest such body: where it is and how big.
+  std::size_t bodies = 0, small = size.size();
+  for (std::size_t k = 0; k < size.size(); ++k)
+    if (static_cast<std::int32_t>(k) == largest || has_interior[k]) {
+      ++bodies;
+      if (small == size.size() || size[k] < size[small]) small = k;
+    }
+  if (bodies > 1) {
+    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      if (piece[i] == static_cast<std::int32_t>(small)) {
+        x0 = std::min(x0, ps.x[i]);
+        x1 = std::max(x1, ps.x[i]);
+        y0 = std::min(y0, ps.y[i]);
+        y1 = std::max(y1, ps.y[i]);
+      }
+    throw InputError(strprintf(
+        "particles.spacing = %s m: the particles fall apart into %zu pieces that no neighbour "
+        "(within the influence radius %s m) links: %zu particle(s) at x = %s..%s m, y = %s..%s m "
+        "are joined to the rest only through ground thinner than the spacing, and would move "
+        "freely; use a smaller spacing or widen the connection",
+        num(spec.spacing).c_str(), bodies, num(spec.influence_radius * spec.spacing).c_str(),
+        size[small], num(x0).c_str(), num(x1).c_str(), num(y0).c_str(), num(y1).c_str()));
+  }
   std::vector<char> keep(ps.size(), 1);
   std::size_t removed = 0;
   for (std::size_t i = 0; i < ps.size(); ++i)
-    if (piece[i] != largest && !has_interior[static_cast<std::size_t>(piece[i])]) {
+    if (piece[i] != largest) {
       keep[i] = 0;
       ++removed;
       if (rep.detached_at.size() < kKeepPositions) rep.detached_at.push_back(ps.position(i));
     }
   rep.n_detached += removed;
-  if (removed) ps.filter(keep);
+  ps.filter(keep);
   return removed;
-}
-
-void check_connected(const LatticeSpec& spec, const ParticleSet& ps) {
-  const std::size_t n = ps.size();
-  const double re = spec.influence_radius * spec.spacing;
-  std::vector<std::int32_t> piece;
-  std::vector<std::size_t> size;
-  label_pieces(spec, ps, piece, size);
-  if (size.size() <= 1) return;
-  // Name the smallest piece: where it is and how big.
-  const auto small = static_cast<std::int32_t>(std::min_element(size.begin(), size.end()) - size.begin());
-  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
-  for (std::size_t i = 0; i < n; ++i)
-    if (piece[i] == small) {
-      x0 = std::min(x0, ps.x[i]);
-      x1 = std::max(x1, ps.x[i]);
-      y0 = std::min(y0, ps.y[i]);
-      y1 = std::max(y1, ps.y[i]);
-    }
-  throw InputError(strprintf(
-      "particles.spacing = %s m: the particles fall apart into %zu pieces that no neighbour "
-      "(within the influence radius %s m) links: %zu particle(s) at x = %s..%s m, y = %s..%s m "
-      "are joined to the rest only through ground thinner than the spacing, and would move "
-      "freely; use a smaller spacing or widen the connection",
-      num(spec.spacing).c_str(), size.size(), num(re).c_str(), size[static_cast<std::size_t>(small)],
-      num(x0).c_str(), num(x1).c_str(), num(y0).c_str(), num(y1).c_str()));
 }
 
 void check_materials_represented(const geometry::Domain& d, const LatticeSpec& spec,
@@ -295,11 +336,12 @@ void measure_lost_ground(const geometry::Domain& d, const LatticeSpec& spec, Par
   const double h = spec.spacing, radius = kRepresentedRadius * h, sub = h / kSub;
   const Grid grid(ps, 2.0 * h);
   auto nearest = [&](Vec2 p, double within) {
-    double best = INFINITY;
+    double best2 = INFINITY;
     grid.around(p.x, p.y, within, [&](std::size_t j) {
-      best = std::min(best, std::hypot(ps.x[j] - p.x, ps.y[j] - p.y));
+      const double dx = ps.x[j] - p.x, dy = ps.y[j] - p.y;
+      best2 = std::min(best2, dx * dx + dy * dy);
     });
-    return best;
+    return std::sqrt(best2);
   };
   // Lattice cells the boundary passes through, and their neighbours: only there can ground lie
   // farther than 1.5 h from every particle (deeper ground has the particle of its own cell).
@@ -307,7 +349,7 @@ void measure_lost_ground(const geometry::Domain& d, const LatticeSpec& spec, Par
     return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) |
            static_cast<std::uint32_t>(j);
   };
-  std::unordered_map<std::uint64_t, char> cells;
+  std::vector<std::uint64_t> cells;
   for (const geometry::BoundarySegment& s : d.boundary) {
     const int steps = std::max(1, static_cast<int>(std::ceil(norm(s.b - s.a) / (0.25 * h))));
     for (int k = 0; k <= steps; ++k) {
@@ -315,20 +357,25 @@ void measure_lost_ground(const geometry::Domain& d, const LatticeSpec& spec, Par
       const long ci = static_cast<long>(std::floor((p.x - d.xmin) / h));
       const long cj = static_cast<long>(std::floor((p.y - d.ymin) / h));
       for (long dj = -1; dj <= 1; ++dj)
-        for (long di = -1; di <= 1; ++di) cells.emplace(cell_key(ci + di, cj + dj), 1);
+        for (long di = -1; di <= 1; ++di) cells.push_back(cell_key(ci + di, cj + dj));
     }
   }
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
   // Lost sub-cells, keyed by their global sub-cell indices.
   std::unordered_map<std::uint64_t, double> lost;
   LocalBoundary local(d, 8.0 * h, 2.0 * h);
   const double cell_half_diagonal = h / std::sqrt(2.0), half_sub_diagonal = sub / std::sqrt(2.0);
-  for (const auto& [key, unused] : cells) {
-    (void)unused;
+  for (const std::uint64_t key : cells) {
     const long ci = static_cast<std::int32_t>(static_cast<std::uint32_t>(key >> 32));
     const long cj = static_cast<std::int32_t>(static_cast<std::uint32_t>(key & 0xffffffffu));
     const Vec2 c{d.xmin + (static_cast<double>(ci) + 0.5) * h, d.ymin + (static_cast<double>(cj) + 0.5) * h};
     // A particle this near the centre is within 1.5 h of the whole cell.
     if (nearest(c, radius - cell_half_diagonal) <= radius - cell_half_diagonal) continue;
+    // A cell outside the domain (beside an absorbing side, above the surface) holds no ground.
+    const double x0c = d.xmin + static_cast<double>(ci) * h, y0c = d.ymin + static_cast<double>(cj) * h;
+    if (!(local.clipped({{x0c, y0c}, {x0c + h, y0c}, {x0c + h, y0c + h}, {x0c, y0c + h}}, c) > 0.0))
+      continue;
     for (int sj = 0; sj < kSub; ++sj)
       for (int si = 0; si < kSub; ++si) {
         const double x0 = d.xmin + static_cast<double>(ci) * h + si * sub;

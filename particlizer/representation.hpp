@@ -25,20 +25,16 @@ constexpr double kRepresentedRadius = 1.5;
 /// down to its base in one call. Afterwards every particle has at least 3 neighbours and a
 /// well-conditioned A_i, so none is isolated. Adds the count and the first positions to
 /// `report`; returns the number removed.
-std::size_t remove_unsupported(const geometry::Domain& domain, const LatticeSpec& spec,
-                               const std::vector<char>& also_bad, ParticleSet& ps,
-                               FillReport& report);
+std::size_t remove_unsupported(const LatticeSpec& spec, const std::vector<char>& also_bad,
+                               ParticleSet& ps, FillReport& report);
 
 /// Removes the pieces of the particle set (particles linked when closer than the influence
 /// radius) other than the largest whose particles all lie within one spacing of the boundary
 /// (kFreeSurface or kAbsorbingEdge): slivers cut off from the rest, such as the tip of a wedge,
 /// that would move freely. Adds the count and the first positions to `report`; returns the
-/// number removed.
+/// number removed. Throws InputError when another piece holds interior particles: a body
+/// joined to the rest only through ground thinner than h, which would move freely.
 std::size_t remove_detached(const LatticeSpec& spec, ParticleSet& ps, FillReport& report);
-
-/// Throws InputError when the particles still fall apart into more than one piece: a body
-/// joined to the rest only through ground thinner than h would move freely.
-void check_connected(const LatticeSpec& spec, const ParticleSet& ps);
 
 /// Throws InputError when a material region, or a layer under an interface (or above all of
 /// them), covers ground but holds no particle: it vanished at this spacing.
