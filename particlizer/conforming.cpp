@@ -179,23 +179,26 @@ void voronoi_volumes(const geometry::Domain& d, ParticleSet& ps) {
       if (clean.empty() || norm(c - clean.back()) > 1e-9 * std::max(h, radius)) clean.push_back(c);
     while (clean.size() > 1 && norm(clean.front() - clean.back()) <= 1e-9 * std::max(h, radius))
       clean.pop_back();
+    const auto ii = static_cast<std::size_t>(i);
+    ps.volume[ii] = near[ii] > radius ? geometry::signed_area(clean) : local.clipped(clean, site);
     // Ground farther than kRepresentedRadius h from the site is farther than that from every
     // particle (the site is the nearest): no particle represents it (the fill reports it as
     // lost), and the cell of a particle next to a thin feature does not take it. The cell is
-    // cut by the 16-gon around that circle.
+    // cut by the 16-gon around that circle; the cut cell's area is used only where it differs
+    // (a cell that holds no such ground keeps its area to the last bit).
     if (radius > kRepresentedRadius * h) {
       const double rc = kRepresentedRadius * h / std::cos(M_PI / 16.0);
-      for (int k = 0; k < 16 && clean.size() >= 3; ++k) {
+      std::vector<Vec2> cut = clean;
+      for (int k = 0; k < 16 && cut.size() >= 3; ++k) {
         const double a0 = 2.0 * M_PI * k / 16.0, a1 = 2.0 * M_PI * (k + 1) / 16.0;
-        clean = clip_half_plane(clean, site + rc * Vec2{std::cos(a0), std::sin(a0)},
-                                site + rc * Vec2{std::cos(a1), std::sin(a1)});
+        cut = clip_half_plane(cut, site + rc * Vec2{std::cos(a0), std::sin(a0)},
+                              site + rc * Vec2{std::cos(a1), std::sin(a1)});
       }
-      radius = rc;
+      const double cut_area = cut.size() < 3    ? 0.0
+                              : near[ii] > rc ? geometry::signed_area(cut)
+                                              : local.clipped(cut, site);
+      if (ps.volume[ii] - cut_area > 1e-9 * h * h) ps.volume[ii] = cut_area;
     }
-    const auto ii = static_cast<std::size_t>(i);
-    ps.volume[ii] = clean.size() < 3   ? 0.0
-                    : near[ii] > radius ? geometry::signed_area(clean)
-                                        : local.clipped(clean, site);
   }
 }
 
