@@ -8,6 +8,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -77,6 +78,14 @@ std::string checkpoint_path(const std::string& dir) {
 }
 
 void write_checkpoint(const std::string& dir, std::string payload) {
+  // For tests of interrupted runs (docs/scene.md, Checkpoint): with
+  // HPMSEIS_STOP_AT_CHECKPOINT=N the process suspends itself, as Ctrl-Z would, just before it
+  // writes its N-th checkpoint, so that a signal sent while it is stopped lands at a known step
+  // (for N >= 2, with the outputs one checkpoint interval ahead of the last checkpoint) on any
+  // machine.
+  static long written = 0;
+  if (const char* stop = std::getenv("HPMSEIS_STOP_AT_CHECKPOINT"))
+    if (std::strtol(stop, nullptr, 10) == ++written) ::raise(SIGSTOP);
   const std::uint64_t hash = fnv1a(payload.data(), payload.size());
   payload.append(reinterpret_cast<const char*>(&hash), sizeof hash);
   write_file_atomically(checkpoint_path(dir), payload, true);

@@ -18,12 +18,14 @@ if(HPMSEIS_FUZZ)
 endif()
 
 # The regression test: every committed input (seeds, minimised fuzz finds, regression-* files
-# of fixed crashes) must be accepted or refused with an InputError, each within 5 s.
+# of fixed crashes) must be accepted or refused with an InputError, each within 10 s of CPU time
+# (replay.cpp: CPU, not wall time, so a busy machine does not fail it; the slowest takes 0.16 s).
 if(HPMSEIS_BUILD_TESTS)
+  cmake_language(DEFER CALL hpmseis_require_test_timeouts)
   foreach(t IN LISTS FUZZ_TARGETS)
     add_test(NAME fuzz.corpus_${t}
              COMMAND fuzz_replay ${t} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
-    set_tests_properties(fuzz.corpus_${t} PROPERTIES LABELS fuzz TIMEOUT 60
+    set_tests_properties(fuzz.corpus_${t} PROPERTIES LABELS fuzz TIMEOUT 300
                          ENVIRONMENT OMP_WAIT_POLICY=passive)
   endforeach()
 endif()

@@ -1,10 +1,16 @@
 // Replays files (a committed corpus, or crash files) through a fuzz entry without libFuzzer:
-//   fuzz_replay TARGET [--verbose] [--max-seconds S] FILE_OR_FOLDER...
-// Exit 0 if every input was accepted or refused with an InputError within S seconds (default
-// 5), as its name says (seed-*, ok-*: accepted; bad-*, regression-*: refused; others: either),
-// 1 otherwise; a crash ends the process, and the input named last on stderr is the culprit. --verbose prints each input's outcome (the message).
+//   fuzz_replay TARGET [--verbose] [--max-cpu-seconds S] FILE_OR_FOLDER...
+// Exit 0 if every input was accepted or refused with an InputError, as its name says (seed-*,
+// ok-*: accepted; bad-*, regression-*: refused; others: either), each within S seconds of CPU
+// time (default 10; the process's own and its children's, e.g. the gmsh parser's child), 1
+// otherwise; a crash ends the process, and the input named last on stderr is the culprit.
+// CPU time, not wall time, so that a busy machine does not fail the replay; the limit is far
+// above the slowest input (printed at the end: 0.16 s on the test machine) so that a slower machine does not
+// either, while a hang or a pathological input still fails. --verbose prints each input's
+// outcome (the message) and its CPU time.
+#include <sys/resource.h>
+
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -18,9 +24,25 @@
 
 namespace fs = std::filesystem;
 
+namespace {
+
+/// CPU seconds (user + system) used so far by this process and its waited-for children.
+double cpu_seconds() {
+  double s = 0.0;
+  for (const int who : {RUSAGE_SELF, RUSAGE_CHILDREN}) {
+    rusage u{};
+    if (getrusage(who, &u) == 0)
+      s += static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  }
+  return s;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: fuzz_replay scene|profile|gmsh [--verbose] [--max-seconds S] "
+    std::fprintf(stderr, "usage: fuzz_replay scene|profile|gmsh [--verbose] [--max-cpu-seconds S] "
                          "FILE_OR_FOLDER...\n");
     return 2;
   }
@@ -30,13 +52,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   bool verbose = false;
-  double max_seconds = 5.0;
+  double max_seconds = 10.0;
   std::vector<fs::path> files;
   for (int k = 2; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--verbose") {
       verbose = true;
-    } else if (a == "--max-seconds" && k + 1 < argc) {
+    } else if (a == "--max-cpu-seconds" && k + 1 < argc) {
       max_seconds = std::atof(argv[++k]);
     } else if (fs::is_directory(a)) {
       std::vector<fs::path> in_dir;
@@ -56,11 +78,13 @@ int main(int argc, char** argv) {
     return 1;
   }
   int findings = 0, accepted = 0;
+  double slowest = 0.0;
+  std::string slowest_name;
   for (const fs::path& f : files) {
     std::ifstream in(f, std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (!verbose) std::fprintf(stderr, "%s\r", f.filename().c_str());  // the culprit of a crash
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = cpu_seconds();
     // The corpus names its hand-made files: seed-* and ok-* must be accepted, bad-* and
     // regression-* refused; libFuzzer's (hash names) may go either way.
     const std::string name = f.filename().string();
@@ -84,13 +108,17 @@ int main(int argc, char** argv) {
       ++findings;
       std::printf("FINDING %s: uncaught exception of unknown type\n", f.string().c_str());
     }
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double s = cpu_seconds() - t0;
+    if (verbose) std::printf("%s\t%.3f s CPU\n", f.string().c_str(), s);
+    if (s > slowest) slowest = s, slowest_name = f.filename().string();
     if (s > max_seconds) {
       ++findings;
-      std::printf("FINDING %s: took %.1f s (limit %.1f s)\n", f.string().c_str(), s, max_seconds);
+      std::printf("FINDING %s: took %.1f s of CPU time (limit %.1f s)\n", f.string().c_str(), s,
+                  max_seconds);
     }
   }
-  std::printf("%s: %zu inputs, %d accepted, %d findings\n", argv[1], files.size(), accepted,
-              findings);
+  std::printf("%s: %zu inputs, %d accepted, %d findings; slowest %s, %.3f s of CPU time (limit "
+              "%.0f s)\n",
+              argv[1], files.size(), accepted, findings, slowest_name.c_str(), slowest, max_seconds);
   return findings == 0 ? 0 : 1;
 }

@@ -1,3 +1,23 @@
+# Every test has a TIMEOUT, so that a hung test fails instead of stalling the suite. Each folder
+# that registers tests with add_test defers this check to its end:
+#   cmake_language(DEFER CALL hpmseis_require_test_timeouts)
+# (gtest_discover_tests registers its tests at ctest time: give TIMEOUT in its PROPERTIES.)
+function(hpmseis_require_test_timeouts)
+  get_property(tests DIRECTORY PROPERTY TESTS)
+  set(missing "")
+  foreach(t IN LISTS tests)
+    get_test_property(${t} TIMEOUT timeout)
+    if(NOT timeout)
+      list(APPEND missing ${t})
+    endif()
+  endforeach()
+  if(missing)
+    list(JOIN missing ", " missing)
+    message(FATAL_ERROR "tests without a TIMEOUT in ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt: "
+                        "${missing}; give each one (set_tests_properties(... TIMEOUT s))")
+  endif()
+endfunction()
+
 add_subdirectory(unit)
 add_subdirectory(cli)
 add_subdirectory(verification)

@@ -3,18 +3,20 @@
 # (no .tmp), each loads with meshio (check_series_meshio.py --killed) and in ParaView
 # (pvbatch, when installed), the seismograms parse, summary.json is valid JSON saying "running".
 #   kill_series_valid.sh EXE SCENE WORK METHOD PYTHON TESTS_PYTHON_DIR
-# The kill comes >= 2 s after the start, once 2 snapshots are listed, at the moment a .tmp file
-# (a snapshot or the .pvd being written) is seen, so it usually lands inside a write.
+# The kill comes once 2 snapshots are listed, at the moment a .tmp file (a snapshot or the .pvd
+# being written) is seen, so it usually lands inside a write. The run is far longer than any
+# machine needs to get there (it would take minutes here): its end can never come first.
 set -u
 exe=$1; scene=$2; work=$3; method=$4; python=$5; pydir=$6
 case $method in
-  hpm) name=particles; every=0.5; duration=40 ;;  # ~4.5 simulated s per wall s here
-  fdm) name=grid; every=0.5; duration=40 ;;
-  fem) name=mesh; every=0.25; duration=20 ;;  # ~2.8 simulated s per wall s
+  hpm) name=particles; every=0.5 ;;   # ~0.1 s of wall time between snapshots here
+  fdm) name=grid; every=0.5 ;;
+  fem) name=mesh; every=0.25 ;;
   *) echo "unknown method $method"; exit 2 ;;
 esac
-# ~10 s if never killed; snapshots ~0.1 s apart (every few steps would write ~100 MB/s here:
-# stepping 10^4 points takes 0.1 ms, a snapshot 5-20 ms).
+duration=1000
+# Snapshots ~0.1 s apart (every few steps would write ~100 MB/s here: stepping 10^4 points
+# takes 0.1 ms, a snapshot 5-20 ms).
 # Passive OpenMP waits: spinning threads crawl when other jobs share the cores.
 OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 export OMP_WAIT_POLICY
@@ -42,11 +44,9 @@ def finished():  # the run is our shell's child: exited = zombie until the shell
     except OSError:
         return True
 
-while listed() < 2 or time.monotonic() - t0 < 2.0:
+while listed() < 2:
     if finished():
-        sys.exit(f"the run ended after {time.monotonic() - t0:.1f} s, before the kill; lengthen it")
-    if time.monotonic() - t0 > 30:
-        sys.exit("no 2 snapshots after 30 s")
+        sys.exit(f"the run ended after {time.monotonic() - t0:.1f} s, before the kill")
     time.sleep(0.02)
 # Up to 1 s more for a write in progress, then kill regardless.
 deadline, tmp = time.monotonic() + 1.0, []
@@ -82,4 +82,5 @@ if [ "$pv" -eq 77 ]; then
 elif [ "$pv" -ne 0 ]; then
   fail=1
 fi
+[ "$fail" -eq 0 ] && rm -rf "$work" "$work.err"  # passed: the scratch run is not needed
 exit $fail

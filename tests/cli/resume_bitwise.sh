@@ -4,7 +4,7 @@
 # each continue with `hpmseis run --resume DIR` to outputs byte-identical to an uninterrupted
 # run: seismograms (CSV, SU, SAC), energy.csv and every snapshot file and .pvd.
 #   resume_bitwise.sh EXE SCENE WORK [hpmseis run options...]
-# The signals come once the first checkpoint exists, so they land inside the time loop.
+# The signals come while the run is stopped at a known step inside the time loop.
 set -u
 exe=$1; scene=$2; work=$3; shift 3
 OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
@@ -16,20 +16,29 @@ fail() { echo "FAIL: $*"; exit 1; }
 "$exe" run "$scene" --out "$work/ref" -q "$@" || fail "the uninterrupted run failed"
 [ -f "$work/ref/checkpoint/state.bin" ] && fail "a completed run left its checkpoint behind"
 
-# Starts a checkpointing run, waits for its first checkpoint plus $2 s, sends signal $1.
-interrupted_run() {
-  sig=$1; extra=$2; dir=$3; shift 3
-  "$exe" run "$scene" --out "$dir" -q "$@" --set checkpoint.every_steps=25 &
-  pid=$!
-  n=0
-  while [ ! -f "$dir/checkpoint/state.bin" ]; do
+# Waits until process $1 is stopped (SIGSTOP) and returns 0, or returns 1 if it ended first.
+wait_stopped() {
+  while :; do
+    state=$(sed 's/.*) //' "/proc/$1/stat" 2>/dev/null | cut -d' ' -f1)
+    [ "$state" = T ] && return 0
+    { [ -z "$state" ] || [ "$state" = Z ]; } && return 1
     sleep 0.01
-    n=$((n + 1))
-    [ $n -gt 6000 ] && { kill -9 $pid; fail "no checkpoint after 60 s"; }
-    kill -0 $pid 2>/dev/null || fail "the run ended before its first checkpoint; lengthen it"
   done
-  sleep "$extra"
-  kill -"$sig" $pid 2>/dev/null || fail "the run ended before the $sig; lengthen it"
+}
+
+# Starts a run that checkpoints every 25 steps and suspends itself just before its second
+# checkpoint (HPMSEIS_STOP_AT_CHECKPOINT, docs/scene.md), i.e. at step 50 with the outputs 25
+# steps ahead of the checkpoint of step 25; sends signal $1 while it is stopped and lets it
+# continue. The signal lands at the same step on any machine, however fast or busy.
+interrupted_run() {
+  sig=$1; dir=$2; shift 2
+  HPMSEIS_STOP_AT_CHECKPOINT=2 "$exe" run "$scene" --out "$dir" -q "$@" \
+    --set checkpoint.every_steps=25 &
+  pid=$!
+  wait_stopped $pid || { wait $pid; fail "the run ended (status $?) before its second checkpoint; lengthen it"; }
+  [ -f "$dir/checkpoint/state.bin" ] || fail "no checkpoint when the run stopped at its second one"
+  kill -"$sig" $pid
+  kill -CONT $pid 2>/dev/null  # gone already after SIGKILL
   wait $pid
   rc=$?
 }
@@ -50,7 +59,7 @@ compare() {
 }
 
 # SIGTERM: exit 143, an "interrupted" summary naming the checkpoint, closed valid outputs.
-interrupted_run TERM 0.05 "$work/term" "$@"
+interrupted_run TERM "$work/term" "$@"
 [ "$rc" -eq 143 ] || fail "SIGTERM: exit status $rc, expected 143"
 grep -q '"status": "interrupted"' "$work/term/summary.json" || fail "SIGTERM: summary.json not 'interrupted'"
 grep -q '"signal": "SIGTERM"' "$work/term/summary.json" || fail "SIGTERM: summary.json lacks the signal"
@@ -68,23 +77,29 @@ for pvd in "$work"/term/snapshots/*.pvd; do
 done
 "$exe" run --resume "$work/term" -q || fail "resume after SIGTERM failed"
 compare "$work/term" "SIGTERM + resume"
+# Stopped at the second checkpoint (step 50): the stop came after it, not before.
+step=$(grep -o '"resumed_from_step": [0-9]*' "$work/term/summary.json" | grep -o '[0-9]*$')
+[ "$step" -ge 50 ] || fail "SIGTERM: resumed from step $step, expected the stop at step 50 or after"
 
 # SIGKILL: nothing is closed; the resumed run cuts every file back to the last checkpoint. It
 # runs on one thread (the others on all cores): the results do not depend on the count.
-interrupted_run KILL 0.1 "$work/kill" "$@"
+interrupted_run KILL "$work/kill" "$@"
 "$exe" run --resume "$work/kill" -q --threads 1 || fail "resume after SIGKILL (1 thread) failed"
 compare "$work/kill" "SIGKILL + resume"
+# Killed just before the second checkpoint: the resume started from the first (step 25) and cut
+# the outputs written after it.
+grep -Eq '"resumed_from_step": 25([^0-9]|$)' "$work/kill/summary.json" || fail "SIGKILL: not resumed from step 25"
 
 # One run per directory: a resume while the run still writes is refused (exit 2, no damage).
-"$exe" run "$scene" --out "$work/busy" -q "$@" --set checkpoint.every_steps=25 --set time.duration=2 &
+# The run stops itself before its second checkpoint, holding the directory's lock.
+HPMSEIS_STOP_AT_CHECKPOINT=2 "$exe" run "$scene" --out "$work/busy" -q "$@" \
+  --set checkpoint.every_steps=25 &
 pid=$!
-while [ ! -f "$work/busy/checkpoint/state.bin" ]; do
-  sleep 0.01
-  kill -0 $pid 2>/dev/null || fail "busy: the run ended before its first checkpoint"
-done
+wait_stopped $pid || fail "busy: the run ended before its second checkpoint"
 "$exe" run --resume "$work/busy" -q 2>"$work/busy.err"
 rc=$?
-kill -TERM $pid 2>/dev/null
+kill -TERM $pid
+kill -CONT $pid
 wait $pid
 [ "$rc" -eq 2 ] || fail "a resume of a directory in use: exit status $rc, expected 2"
 grep -q "is in use by process $pid" "$work/busy.err" || fail "busy: $(cat "$work/busy.err")"
@@ -95,3 +110,4 @@ rc=$?
 [ "$rc" -eq 2 ] || fail "a resume with energy.csv deleted: exit status $rc, expected 2"
 grep -q "energy.csv is missing since the checkpoint" "$work/busy.err" || fail "changed outputs: $(cat "$work/busy.err")"
 echo "busy directory and changed outputs refused"
+rm -rf "$work"  # passed: the scratch runs are not needed

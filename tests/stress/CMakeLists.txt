@@ -6,4 +6,4 @@ target_link_libraries(test_stability_map PRIVATE hpmseis_stability_cases GTest::
                       hpmseis_warnings)
 target_include_directories(test_stability_map PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(test_stability_map DISCOVERY_TIMEOUT 60
-                     PROPERTIES LABELS stress ENVIRONMENT OMP_WAIT_POLICY=passive)
+                     PROPERTIES LABELS stress ENVIRONMENT OMP_WAIT_POLICY=passive TIMEOUT 300)

@@ -39,3 +39,13 @@ hpmseis_stage_test(test_mesher test_mesher.cpp hpmseis_mesher hpmseis_gmsh)
 target_compile_definitions(test_mesher PRIVATE HPMSEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 hpmseis_unit_test(test_seismogram_formats test_seismogram_formats.cpp)
 hpmseis_unit_test(test_material_grid test_material_grid.cpp)
+
+# Their scratch folders are removed (the fast binaries that write scratch files, once each).
+cmake_language(DEFER CALL hpmseis_require_test_timeouts)
+add_test(NAME unit.scratch_directories_removed
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scratch_removed.sh $<TARGET_FILE:test_scene>
+                 $<TARGET_FILE:test_dem_profile> $<TARGET_FILE:test_outputs> $<TARGET_FILE:test_plots>
+                 $<TARGET_FILE:test_pipeline> $<TARGET_FILE:test_seismogram_formats>
+                 $<TARGET_FILE:test_material_grid>)
+set_tests_properties(unit.scratch_directories_removed PROPERTIES LABELS unit TIMEOUT 300
+                     ENVIRONMENT OMP_WAIT_POLICY=passive)

@@ -20,6 +20,7 @@
 #include "cli/profile_command.hpp"
 #include "core/error.hpp"
 #include "geometry/dem_profile.hpp"
+#include "tests/support/temp_files.hpp"
 
 using namespace hpmseis;
 using geometry::dem_cross_section;
@@ -30,17 +31,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kWgs84A = 6378137.0, kWgs84F = 1.0 / 298.257223563;
 
-fs::path scratch() {
-  static const fs::path d = [] {
-    // One directory per process: ctest runs the test cases of this file concurrently.
-    const fs::path p =
-        fs::temp_directory_path() / ("hpmseis_dem_profile_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
+// One directory per process (ctest runs the test cases of this file concurrently), removed at exit.
+fs::path scratch() { return hpmseis::testing::scratch_dir("dem_profile"); }
 
 struct RasterSpec {
   int width = 0, height = 0;
@@ -462,16 +454,50 @@ TEST(ProfileCommand, WritesTheCsvAndParsesPointsStrictly) {
   EXPECT_NE(message_of([&] { app::profile_command(o); }).find("--step -1"), std::string::npos);
 }
 
-TEST(DemProfile, PrintErrorMessages) {  // for the record: what the user sees
+// What the user sees: every refusal is one line (the program prints it as one "hpmseis: error:"
+// line) that starts with what it is about (the raster, the step, the option) and says what to do.
+TEST(DemProfile, EveryErrorIsOneLineSayingWhatToDo) {
   const std::string tif = planar_tif();
-  for (const auto& f : std::vector<std::function<void()>>{
-           [&] { dem_cross_section(tif, {kX0 + 100, kY0 + 100}, {kX0 + 2500, kY0 + 100}, 10.0); },
-           [&] { dem_cross_section((scratch() / "missing.tif").string(), {0, 0}, {1, 1}, 1.0); },
-           [&] { dem_cross_section((scratch() / "not_a_raster.tif").string(), {0, 0}, {1, 1}, 1.0); },
-           [&] { dem_cross_section((scratch() / "nocrs.tif").string(), {kX0 + 100, kY0 + 100}, {kX0 + 200, kY0 + 100}, 1.0); },
-           [&] { dem_cross_section((scratch() / "holes.tif").string(), {kX0 + 100, kY0 + 500}, {kX0 + 1900, kY0 + 500}, 10.0); },
-           [&] { dem_cross_section(tif, {kX0 + 100, kY0 + 100}, {kX0 + 200, kY0 + 100}, 0.0); },
-           [&] { dem_cross_section(tif, {kX0 + 100, kY0 + 100}, {kX0 + 1100, kY0 + 100}, 1e-5); },
-           [&] { app::parse_point("1;2", "--from"); }})
-    std::printf("  %s\n", message_of(f).c_str());
+  const std::string holes = (scratch() / "holes.tif").string();
+  {
+    RasterSpec s = utm_spec(planar);
+    s.has_nodata = true;
+    s.is_nodata = [](int i, int j) { return i >= 100 && i < 105 && j >= 40 && j < 60; };
+    write_raster("holes.tif", s);
+    RasterSpec nocrs = utm_spec(planar);
+    nocrs.epsg = 0;
+    write_raster("nocrs.tif", nocrs);
+    std::ofstream(scratch() / "not_a_raster.tif") << "hello\n";
+  }
+  struct Case {
+    std::function<void()> call;
+    std::string starts;  ///< the message's subject
+    std::string remedy;  ///< what it tells the user to do
+  };
+  const std::string missing = (scratch() / "missing.tif").string();
+  const std::string junk = (scratch() / "not_a_raster.tif").string();
+  const std::string bare = (scratch() / "nocrs.tif").string();
+  const std::vector<Case> cases = {
+      {[&] { dem_cross_section(tif, {kX0 + 100, kY0 + 100}, {kX0 + 2500, kY0 + 100}, 10.0); },
+       tif + ": ", "choose end points whose path stays inside the raster"},
+      {[&] { dem_cross_section(missing, {0, 0}, {1, 1}, 1.0); }, missing + ": ", "check the DEM raster's path"},
+      {[&] { dem_cross_section(junk, {0, 0}, {1, 1}, 1.0); }, junk + ": ", "check the path and that it is a GeoTIFF"},
+      {[&] { dem_cross_section(bare, {kX0 + 100, kY0 + 100}, {kX0 + 200, kY0 + 100}, 1.0); },
+       bare + ": ", "assign the DEM's CRS, e.g. gdal_edit.py -a_srs"},
+      {[&] { dem_cross_section(holes, {kX0 + 100, kY0 + 500}, {kX0 + 1900, kY0 + 500}, 10.0); },
+       holes + ": ", "fill the gaps first (e.g. gdal_fillnodata.py) or choose end points"},
+      {[&] { dem_cross_section(tif, {kX0 + 100, kY0 + 100}, {kX0 + 200, kY0 + 100}, 0.0); },
+       "profile step 0 m: ", "must be a positive number of metres"},
+      {[&] { dem_cross_section(tif, {kX0 + 100, kY0 + 100}, {kX0 + 1100, kY0 + 100}, 1e-5); },
+       "profile step 1e-05 m over 1000 m", "use at most 1e7 points (a larger step)"},
+      {[&] { dem_cross_section(tif, {kX0 + 100, kY0 + 100}, {kX0 + 100, kY0 + 100}, 1.0); },
+       "profile end points (", "give two different points"},
+      {[&] { app::parse_point("1;2", "--from"); }, "--from \"1;2\": ", "e.g. --from 500000,5000000"},
+  };
+  for (const Case& c : cases) {
+    const std::string m = message_of(c.call);
+    EXPECT_EQ(m.find('\n'), std::string::npos) << "more than one line: " << m;
+    EXPECT_EQ(m.rfind(c.starts, 0), 0u) << "does not start with '" << c.starts << "': " << m;
+    EXPECT_NE(m.find(c.remedy), std::string::npos) << "does not say '" << c.remedy << "': " << m;
+  }
 }

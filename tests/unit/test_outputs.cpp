@@ -18,13 +18,15 @@
 #include "postproc/json.hpp"
 #include "postproc/seismogram_csv.hpp"
 #include "postproc/vtk_output.hpp"
+#include "tests/support/temp_files.hpp"
 
 using namespace hpmseis;
 namespace fs = std::filesystem;
 
 namespace {
+// A fresh folder per name inside this process's scratch directory (removed at exit).
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("hpmseis_outputs_" + name);
+  const fs::path d = hpmseis::testing::scratch_dir("outputs") / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

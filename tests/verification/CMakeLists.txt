@@ -1,4 +1,5 @@
 # Verification against exact solutions at production resolution (minutes, run alone).
+cmake_language(DEFER CALL hpmseis_require_test_timeouts)
 add_executable(test_verification test_fullspace.cpp test_sponge.cpp test_lamb.cpp test_hill.cpp
                                  test_sources.cpp test_initial_wave.cpp
                                  test_layers.cpp test_cpml.cpp)
