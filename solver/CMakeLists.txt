@@ -1,6 +1,57 @@
 # Stage 3: the solvers. They receive a discretisation (particles, grid or mesh), sources and
-# receivers, and hand results to an Observer; they link no VTK, gmsh or CGAL.
+# receivers, and hand results to an Observer; they link no VTK, gmsh, CGAL or GDAL (checked
+# below, at configure time, over everything each solver library links, directly or not).
 add_subdirectory(common)
 add_subdirectory(hpm)
 add_subdirectory(fdm)
 add_subdirectory(fem)
+
+# Collects into `out` every library `target` links, transitively (LINK_LIBRARIES of the target,
+# INTERFACE_LINK_LIBRARIES of what it links; $<LINK_ONLY:x> counts as x).
+function(hpmseis_link_closure target out)
+  set(seen "")
+  set(todo ${target})
+  while(todo)
+    list(POP_FRONT todo t)
+    if(t IN_LIST seen)
+      continue()
+    endif()
+    list(APPEND seen ${t})
+    if(NOT TARGET ${t})
+      continue()
+    endif()
+    get_target_property(imported ${t} IMPORTED)
+    set(deps "")
+    if(NOT imported)
+      get_target_property(type ${t} TYPE)
+      if(NOT type STREQUAL "INTERFACE_LIBRARY")
+        get_target_property(direct ${t} LINK_LIBRARIES)
+        if(direct)
+          list(APPEND deps ${direct})
+        endif()
+      endif()
+    endif()
+    get_target_property(iface ${t} INTERFACE_LINK_LIBRARIES)
+    if(iface)
+      list(APPEND deps ${iface})
+    endif()
+    foreach(d IN LISTS deps)
+      string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" d "${d}")
+      if(NOT d MATCHES "^\\$<")
+        list(APPEND todo ${d})
+      endif()
+    endforeach()
+  endwhile()
+  set(${out} ${seen} PARENT_SCOPE)
+endfunction()
+
+foreach(solver hpmseis_solver_common hpmseis_hpm hpmseis_fdm hpmseis_fem)
+  hpmseis_link_closure(${solver} closure)
+  foreach(lib IN LISTS closure)
+    if(lib MATCHES "^(CGAL::|VTK::|GDAL::|PROJ::)|gmsh|vtk|cgal|gdal"
+       OR lib MATCHES "^hpmseis_(geometry|particlizer|mesher|postproc|app|scene)$")
+      message(FATAL_ERROR "${solver} links ${lib} (through: ${closure}); the solvers must not "
+                          "depend on VTK, gmsh, CGAL, GDAL or the geometry/mesher stages")
+    endif()
+  endforeach()
+endforeach()

@@ -9,7 +9,7 @@ add_library(hpmseis_hpm
   active_region.cpp
   hpm_pml.cpp
   hpm_simulation.cpp)
-target_link_libraries(hpmseis_hpm PUBLIC hpmseis_solver_common hpmseis_particlizer hpmseis_core
+target_link_libraries(hpmseis_hpm PUBLIC hpmseis_solver_common hpmseis_particles hpmseis_core
                       OpenMP::OpenMP_CXX PRIVATE hpmseis_warnings)
 # Mixed precision (off by default): M_i in float between the passes (docs/performance.md).
 if(HPMSEIS_MIXED_PRECISION)
