@@ -3,8 +3,8 @@
 # everything is already installed.
 set -eu
 PACKAGES="build-essential cmake libeigen3-dev libcgal-dev libgmsh-dev gmsh libvtk9-dev \
-libtomlplusplus-dev libcli11-dev libgtest-dev libbenchmark-dev libgdal-dev libproj-dev python3-numpy python3-scipy \
-python3-meshio python3-matplotlib python3-pandas libx11-dev"
+libtomlplusplus-dev libcli11-dev libgtest-dev libgdal-dev libproj-dev python3-numpy python3-scipy \
+python3-meshio python3-matplotlib python3-pandas python3-gdal libx11-dev"
 # ParaView for the pvbatch tests, installed without its Recommends: python3-paraview (pvbatch's
 # Python modules) conflicts with python3-vtk9, which libvtk9-dev needs, and apt would remove
 # libvtk9-dev to install it. The package is unpacked (not installed) to PV_DIR instead.

@@ -5,9 +5,14 @@ set(SCENES ${CMAKE_CURRENT_SOURCE_DIR}/scenes)
 set(WORK ${CMAKE_CURRENT_BINARY_DIR}/work)
 set(HPMSEIS $<TARGET_FILE:hpmseis>)
 
+# Every test here needs a TIMEOUT (checked at the end of this file, see tests/CMakeLists.txt).
+cmake_language(DEFER CALL hpmseis_require_test_timeouts)
+
+# A command-line test: 120 s unless set_tests_properties gives it more.
 function(cli_test name)
   add_test(NAME cli.${name} COMMAND ${ARGN})
-  set_tests_properties(cli.${name} PROPERTIES LABELS cli ENVIRONMENT OMP_WAIT_POLICY=passive)
+  set_tests_properties(cli.${name} PROPERTIES LABELS cli ENVIRONMENT OMP_WAIT_POLICY=passive
+                       TIMEOUT 120)
 endfunction()
 
 cli_test(exact_half_space_needs_box ${EXPECT} 2 "--half-space needs a .box. domain"
@@ -18,8 +23,10 @@ cli_test(active_region_margin_too_small ${EXPECT} 2 "hpm.active_region_margin.*m
          -- ${HPMSEIS} run ${SCENES}/small.toml --set hpm.active_region_margin=1)
 cli_test(active_region_margin_needs_region ${EXPECT} 2 "hpm.active_region_margin.*needs active_region = true"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set hpm.active_region=false --set hpm.active_region_margin=20)
-cli_test(version ${EXPECT} 0 EMPTY -- ${HPMSEIS} --version)
-cli_test(help ${EXPECT} 0 EMPTY -- ${HPMSEIS} run --help)
+# --version prints exactly the project's version; run --help names the command and its options.
+cli_test(version ${EXPECT} 0 EMPTY --stdout "^hpmseis ${PROJECT_VERSION}$" -- ${HPMSEIS} --version)
+cli_test(help ${EXPECT} 0 EMPTY --stdout "Usage: .*hpmseis run" --stdout "--out" --stdout "--set"
+         --stdout "--method" --stdout "--resume" --stdout "--threads" -- ${HPMSEIS} run --help)
 cli_test(missing_scene_file ${EXPECT} 2 "does not exist" -- ${HPMSEIS} run ${SCENES}/nope.toml)
 cli_test(unknown_key ${EXPECT} 2 "--set material.0.vss=3: material.0.vss: unknown key in \\[\\[material\\]\\] 0 \\(did you mean 'vs'\\?\\)"
          --absent ${WORK}/unknown_key -- ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/unknown_key --set material.0.vss=3)
@@ -73,7 +80,7 @@ cli_test(sample_interval_huge ${EXPECT} 2 "output.sample_interval: 858993 s .* p
          -- ${HPMSEIS} run ${SCENES}/small.toml --set output.sample_interval=858993.4594)
 add_test(NAME cli.snapshot_interval_longer_than_run
          COMMAND sh -c "rm -rf ${WORK}/snap_long && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/snap_long -q --set output.snapshot_interval=6e5 && test $(ls ${WORK}/snap_long/snapshots/*.vtu | wc -l) -eq 1")
-set_tests_properties(cli.snapshot_interval_longer_than_run PROPERTIES LABELS cli)
+set_tests_properties(cli.snapshot_interval_longer_than_run PROPERTIES LABELS cli TIMEOUT 120)
 cli_test(factor_out_of_range ${EXPECT} 2 "hpm.artificial_force_factor: must lie in .0, 10."
          -- ${HPMSEIS} run ${SCENES}/small.toml --set hpm.artificial_force_factor=1e300)
 cli_test(vp_absurd ${EXPECT} 2 "material.0.vp: vp = 1e\\+200 m/s is above"
@@ -210,13 +217,15 @@ add_test(NAME cli.threads_bitwise_identical
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/threads_identical.sh ${HPMSEIS} ${SCENES}/small.toml ${WORK}/threads)
 add_test(NAME cli.blowup_leaves_valid_outputs
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blowup_outputs_valid.sh ${HPMSEIS} ${SCENES}/unstable.toml ${WORK}/blowup)
-set_tests_properties(cli.threads_bitwise_identical cli.blowup_leaves_valid_outputs PROPERTIES LABELS cli)
+set_tests_properties(cli.threads_bitwise_identical cli.blowup_leaves_valid_outputs PROPERTIES LABELS cli
+                     TIMEOUT 300)
 
 # The active region changes no bit: the hill of the paper's Fig. 7 (staircase, conforming and
 # fitted surfaces, sponge on three sides) at h = 4 m, and the cli scene with finite strain, E_hat = 0.
 cli_test(active_region_bitwise_hill ${CMAKE_CURRENT_SOURCE_DIR}/active_region_bitwise.sh ${HPMSEIS}
          ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml ${WORK}/active_region_hill
-         --set particles.spacing=4 --set source.0.f0=20 --set time.duration=0.12
+         --set particles.spacing=4 --set particles.surface=staircase --set source.0.f0=20
+         --set time.duration=0.12
          --set output.snapshot_interval=0.04 "--set=output.snapshot_fields=[\"velocity\",\"displacement\",\"divergence\",\"curl\"]")
 cli_test(active_region_bitwise_conforming ${CMAKE_CURRENT_SOURCE_DIR}/active_region_bitwise.sh ${HPMSEIS}
          ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml ${WORK}/active_region_conforming
@@ -230,18 +239,21 @@ cli_test(active_region_bitwise_finite_strain ${CMAKE_CURRENT_SOURCE_DIR}/active_
          ${SCENES}/small.toml ${WORK}/active_region_small --set hpm.nonlinear=true
          --set hpm.artificial_force=0 --set output.snapshot_interval=0.01)
 
-# Every sample runs (shortened) as a smoke test.
+# Every sample runs as shipped (its whole duration) and clean: exit 0, every receiver records
+# motion, and no warning except those the scene documents on purpose ("# expected warning
+# (METHOD): ..." comments), each of which must occur (sample_runs_clean.py).
+set(SAMPLE_CHECK ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/sample_runs_clean.py ${HPMSEIS})
 file(GLOB_RECURSE SAMPLES ${PROJECT_SOURCE_DIR}/samples/*.toml)
 foreach(sample ${SAMPLES})
   get_filename_component(stem ${sample} NAME_WE)
-  add_test(NAME sample.${stem}
-           COMMAND ${HPMSEIS} run ${sample} --out ${WORK}/sample_${stem} -q --set time.duration=0.01)
-  set_tests_properties(sample.${stem} PROPERTIES LABELS sample ENVIRONMENT OMP_WAIT_POLICY=passive)
+  add_test(NAME sample.${stem} COMMAND ${SAMPLE_CHECK} ${sample} ${WORK}/sample_${stem})
+  set_tests_properties(sample.${stem} PROPERTIES LABELS sample ENVIRONMENT OMP_WAIT_POLICY=passive
+                       TIMEOUT 900)
 endforeach()
 
 add_test(NAME cli.particlize_writes_particles
          COMMAND sh -c "rm -rf ${WORK}/particlize && ${HPMSEIS} particlize ${SCENES}/small.toml --out ${WORK}/particlize -q && test -s ${WORK}/particlize/particles.vtu && ! test -e ${WORK}/particlize/particles.vtp && grep -q '\"n_particles\": 40000' ${WORK}/particlize/summary.json && grep -q '\"n_free_surface\": 796' ${WORK}/particlize/summary.json")
-set_tests_properties(cli.particlize_writes_particles PROPERTIES LABELS cli)
+set_tests_properties(cli.particlize_writes_particles PROPERTIES LABELS cli TIMEOUT 120)
 
 # The reference solvers through the command line: their input errors, and one run of each
 # method on the same scene whose outputs share one layout (compared pairwise with `compare`).
@@ -259,28 +271,53 @@ cli_test(fem_dt_above_limit ${EXPECT} 2 "time.dt: dt = 0.001 s exceeds the stabi
          -- ${HPMSEIS} run ${SCENES}/small.toml --method fem --set time.dt=1e-3)
 add_test(NAME cli.three_methods_one_layout
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/three_methods.sh ${HPMSEIS} ${SCENES}/small.toml ${WORK}/three ${Python3_EXECUTABLE})
-set_tests_properties(cli.three_methods_one_layout PROPERTIES LABELS cli ENVIRONMENT OMP_WAIT_POLICY=passive)
-# The samples the reference solvers apply to (FDM: boxes; FEM: every domain type), shortened.
-# (two_layers: the unstructured gmsh mesh at 2 m, the 1 m one takes 30 s to build.)
-foreach(case "fdm;paper_fig2;samples/paper_fig2.toml;1" "fdm;fullspace_small;samples/fullspace_small.toml;1"
-             "fem;paper_fig7;samples/paper_fig7/paper_fig7.toml;1" "fem;two_layers;samples/gmsh/two_layers.toml;2"
-             "fem;jacksboro_crossmtn;samples/terrain/jacksboro_crossmtn.toml;10"
-             "fdm;basin;samples/gridded/basin.toml;1" "fem;basin;samples/gridded/basin.toml;4")
-  list(GET case 0 method)
-  list(GET case 1 stem)
-  list(GET case 2 file)
-  list(GET case 3 size)
+set_tests_properties(cli.three_methods_one_layout PROPERTIES LABELS cli ENVIRONMENT OMP_WAIT_POLICY=passive
+                     TIMEOUT 300)
+# The README's DEM tour: the DEM shipped in Debian -> GeoTIFF -> hpmseis profile -> particlize
+# -> run -> plot hodogram, with the README's commands (~15 s).
+add_test(NAME sample.readme_dem_tour
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dem_tour.sh ${HPMSEIS} ${Python3_EXECUTABLE}
+                 ${PROJECT_SOURCE_DIR} ${WORK}/dem_tour)
+set_tests_properties(sample.readme_dem_tour PROPERTIES LABELS sample ENVIRONMENT OMP_WAIT_POLICY=passive
+                     TIMEOUT 300)
+
+# The samples the reference solvers apply to (FDM: boxes; FEM: every domain type), whole, as
+# above. Where the sample's own resolution would make the reference run minutes (FEM on the
+# hill, the gmsh model, the basin and the terrain; FDM on the basin), the test coarsens its
+# grid or mesh and declares the resolution warnings that this causes (--expect-warning).
+set(COARSE_S "fewer than 15 points per S wavelength")
+set(COARSE_R "per minimum Rayleigh wavelength are fewer than the 30 the FEM surface")
+function(sample_method_test method stem file)
+  cmake_parse_arguments(PARSE_ARGV 3 arg "" "" "SET;EXPECT")
+  set(extra "")
+  foreach(w IN LISTS arg_EXPECT)
+    list(APPEND extra --expect-warning "${w}")
+  endforeach()
+  list(APPEND extra --method ${method})
+  foreach(kv IN LISTS arg_SET)
+    list(APPEND extra --set ${kv})
+  endforeach()
   add_test(NAME sample.${method}.${stem}
-           COMMAND ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/${file} --method ${method}
-                   --out ${WORK}/sample_${method}_${stem} -q --set time.duration=0.01
-                   --set fem.element_size=${size})
-  set_tests_properties(sample.${method}.${stem} PROPERTIES LABELS sample ENVIRONMENT OMP_WAIT_POLICY=passive)
-endforeach()
+           COMMAND ${SAMPLE_CHECK} ${PROJECT_SOURCE_DIR}/${file} ${WORK}/sample_${method}_${stem} ${extra})
+  set_tests_properties(sample.${method}.${stem} PROPERTIES LABELS sample
+                       ENVIRONMENT OMP_WAIT_POLICY=passive TIMEOUT 900)
+endfunction()
+sample_method_test(fdm paper_fig2 samples/paper_fig2.toml)
+sample_method_test(fdm fullspace_small samples/fullspace_small.toml)
+sample_method_test(fdm basin samples/gridded/basin.toml SET fdm.spacing=2 EXPECT "${COARSE_S}")
+sample_method_test(fem paper_fig7 samples/paper_fig7/paper_fig7.toml SET fem.element_size=2
+                   EXPECT "${COARSE_S}" "${COARSE_R}")
+sample_method_test(fem two_layers samples/gmsh/two_layers.toml SET fem.element_size=4
+                   EXPECT "${COARSE_S}" "${COARSE_R}")
+sample_method_test(fem jacksboro_crossmtn samples/terrain/jacksboro_crossmtn.toml
+                   SET fem.element_size=10 EXPECT "${COARSE_R}")
+sample_method_test(fem basin samples/gridded/basin.toml SET fem.element_size=4 EXPECT "${COARSE_S}")
 # Every method says when the sponge covers a source or a receiver.
 foreach(method hpm fdm fem)
   add_test(NAME cli.${method}_warns_source_in_sponge
            COMMAND sh -c "${HPMSEIS} run ${SCENES}/small.toml --method ${method} --out ${WORK}/sponge_warn_${method} --set 'boundary.absorbing=[\"left\"]' --set boundary.width=30 --set 'source.0.position=[5.0, -100.0]' --set 'receiver.0.position=[10.0, -70.0]' -q && grep -q \"source 0 lies inside the sponge\" ${WORK}/sponge_warn_${method}/run.log && grep -q \"receiver 'A' lies inside the sponge\" ${WORK}/sponge_warn_${method}/run.log")
-  set_tests_properties(cli.${method}_warns_source_in_sponge PROPERTIES LABELS cli ENVIRONMENT OMP_WAIT_POLICY=passive)
+  set_tests_properties(cli.${method}_warns_source_in_sponge PROPERTIES LABELS cli ENVIRONMENT OMP_WAIT_POLICY=passive
+                       TIMEOUT 120)
 endforeach()
 # A run killed with SIGKILL (inside a snapshot write) leaves a loadable series, seismograms and
 # summary.json; each method, as they share the series writer. ~6 s each.
@@ -289,7 +326,7 @@ foreach(method hpm fdm fem)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_series_valid.sh ${HPMSEIS} ${SCENES}/small.toml
                    ${WORK}/kill_${method} ${method} ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/python)
   set_tests_properties(cli.kill_${method}_leaves_valid_series PROPERTIES LABELS cli
-                       ENVIRONMENT OMP_WAIT_POLICY=passive TIMEOUT 60)
+                       ENVIRONMENT OMP_WAIT_POLICY=passive TIMEOUT 300)
 endforeach()
 # Checkpoints (issue 8): SIGTERM and SIGKILL mid-run, then run --resume: outputs byte-identical
 # to an uninterrupted run. Each method; HPM also with the C-PML, the distance-rule active region,
@@ -319,6 +356,12 @@ cli_test(resume_bitwise_fdm_sponge_moment ${CMAKE_CURRENT_SOURCE_DIR}/resume_bit
 cli_test(resume_bitwise_hpm_initial_wave ${CMAKE_CURRENT_SOURCE_DIR}/resume_bitwise.sh ${HPMSEIS}
          ${PROJECT_SOURCE_DIR}/samples/sources/rayleigh_over_hill.toml ${WORK}/resume_initial_wave
          --set particles.spacing=4 --set time.duration=0.3)
+# Four runs each (~10-15 s on an idle machine): room for a machine shared with other jobs.
+set_tests_properties(cli.resume_bitwise_hpm cli.resume_bitwise_hpm_cpml
+                     cli.resume_bitwise_hpm_margin_finite_strain cli.resume_bitwise_hpm_hill
+                     cli.resume_bitwise_fdm_cpml cli.resume_bitwise_fem
+                     cli.resume_bitwise_fdm_sponge_moment cli.resume_bitwise_hpm_initial_wave
+                     PROPERTIES TIMEOUT 600)
 cli_test(resume_missing_directory ${EXPECT} 2 "--resume .*/nope: no such directory"
          -- ${HPMSEIS} run --resume ${WORK}/nope)
 cli_test(resume_with_scene ${EXPECT} 2 "give no SCENE, --out, --set or --method with --resume"
@@ -329,7 +372,8 @@ add_test(NAME cli.resume_completed_run
          COMMAND sh -c "${HPMSEIS} run ${SCENES}/small.toml -q --out ${WORK}/resume_done --set time.duration=0.005 && ${EXPECT} 2 'there is no checkpoint .*: the run completed' -- ${HPMSEIS} run --resume ${WORK}/resume_done")
 add_test(NAME cli.resume_damaged_checkpoint
          COMMAND sh -c "mkdir -p ${WORK}/resume_damaged/checkpoint && printf 'not a checkpoint at all' > ${WORK}/resume_damaged/checkpoint/state.bin && ${EXPECT} 2 'state.bin: the checkpoint is damaged' -- ${HPMSEIS} run --resume ${WORK}/resume_damaged")
-set_tests_properties(cli.resume_completed_run cli.resume_damaged_checkpoint PROPERTIES LABELS cli)
+set_tests_properties(cli.resume_completed_run cli.resume_damaged_checkpoint PROPERTIES LABELS cli
+                     TIMEOUT 120)
 cli_test(checkpoint_every_steps_negative ${EXPECT} 2 "checkpoint.every_steps: must be a whole number of time steps >= 0"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set checkpoint.every_steps=-3)
 cli_test(checkpoint_every_minutes_negative ${EXPECT} 2 "checkpoint.every_minutes: must be >= 0 minutes"

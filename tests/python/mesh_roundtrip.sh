@@ -35,7 +35,7 @@ quads = np.array([[i(0,0), i(1,0), i(1,1), i(0,1)], [i(1,0), i(2,0), i(2,1), i(1
 meshio.write(f"{w}/checker.vtu", meshio.Mesh(pts, [("quad", quads)], cell_data={"gmsh:physical": [np.array([1, 2, 2, 1])]}))
 PY
 "$python" "$src/scripts/mesh_to_geo.py" "$work/checker.vtu" "$work/checker.geo" --material 1=rock 2=sediment --default-boundary free
-sed "s|file = \"two_layers.geo\"|file = \"$work/checker.geo\"|; s|position = \[600.0, 0.0\]|position = [5.0, 5.0]|; s|position = \[450.0, 0.0\]|position = [15.0, 5.0]|; s|position = \[850.0, 0.0\]|position = [5.0, 15.0]|; s|width = 150.0|# no sponge|; s|^\[boundary\]||; s|on_surface = true|on_surface = false|; s|f0 = 20.0|f0 = 100.0|; s|spacing = 1.0|spacing = 0.5|" \
+sed "s|file = \"two_layers.geo\"|file = \"$work/checker.geo\"|; s|position = \[600.0, 0.0\]|position = [5.0, 5.0]|; s|position = \[450.0, 0.0\]|position = [15.0, 5.0]|; s|position = \[850.0, 0.0\]|position = [5.0, 15.0]|; s|width = 120.0|# no sponge|; s|^\[boundary\]||; s|on_surface = true|on_surface = false|; s|f0 = 15.0|f0 = 100.0|; s|spacing = 1.0|spacing = 0.5|" \
   "$src/samples/gmsh/two_layers.toml" > "$work/checker.toml"
 "$exe" particlize "$work/checker.toml" --out "$work/checker" -q --set particles.surface=staircase
 "$python" -c "import json; j = json.load(open('$work/checker/summary.json')); m = j['particles_per_material']; print('checkerboard:', m); assert m['rock'] == m['sediment'] == 800, m; assert abs(j['domain_area'] - 400) < 1e-9"
