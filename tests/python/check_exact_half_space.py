@@ -19,16 +19,26 @@ t, vx, vy = s.t, s["vx"], s["vy"]
 vs, f0, x = 2310.0, 30.0, 250.0
 t_rayleigh = x / (0.91937 * vs) + 1.2 / f0
 k = int(np.argmax(np.abs(vy)))
-fails = []
-if abs(t[k] - t_rayleigh) > 1.5e-3:
-    fails.append(f"peak |vy| at {t[k]:.4f} s, expected the Rayleigh wave at {t_rayleigh:.4f} s")
+# The peak between samples (a parabola through the largest |vy| and its neighbours).
+y0, y1, y2 = np.abs(vy[k - 1:k + 2])
+t_peak = t[k] + 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2) * (t[1] - t[0])
 window = np.abs(t - t_rayleigh) < 1.5 / f0
 # vx of the Rayleigh pulse is the Hilbert transform of vy times H/V, and the Hilbert transform
 # keeps the L2 norm, so H/V is the ratio of the components' norms in the window.
 hv = np.sqrt(np.sum(vx[window] ** 2) / np.sum(vy[window] ** 2))
-if not 0.66 < hv < 0.70:
-    fails.append(f"H/V of the Rayleigh pulse {hv:.3f}, expected about 0.681")
-print(f"Rayleigh peak at {t[k]:.4f} s (expected {t_rayleigh:.4f} s), H/V of the pulse {hv:.3f}")
+# Recorded (docs/verification.md): the peak 0.066 ms after x / c_R + t0 (the pulse of a surface
+# force is not exactly the Ricker's shape) and H/V 0.6846 in the window (Viktorov's 0.681 is the
+# ratio of the amplitudes, not of windowed norms). Bounds: 0.02 ms and 0.002, where the
+# full-space solution would peak 9 ms earlier with H/V = 0.
+recorded_delay, recorded_hv = 0.066e-3, 0.6846
+fails = []
+if abs(t_peak - t_rayleigh - recorded_delay) > 0.02e-3:
+    fails.append(f"peak |vy| at {t_peak:.6f} s, {1e3 * (t_peak - t_rayleigh):.4f} ms after "
+                 f"x / c_R + t0 = {t_rayleigh:.6f} s; recorded {1e3 * recorded_delay:.3f} ms")
+if abs(hv - recorded_hv) > 0.002:
+    fails.append(f"H/V of the Rayleigh pulse {hv:.4f}, recorded {recorded_hv}")
+print(f"Rayleigh peak at {t_peak:.6f} s ({1e3 * (t_peak - t_rayleigh):+.4f} ms from x / c_R + t0 = "
+      f"{t_rayleigh:.6f} s), H/V of the pulse {hv:.4f}")
 if fails:
     print("FAIL: " + "; ".join(fails))
     sys.exit(1)

@@ -8,13 +8,23 @@
 #include <cstdio>
 #include <string>
 
+#include "tests/support/measured.hpp"
 #include "tests/support/scene_run.hpp"
 #include "tests/verification/absorber_scenes.hpp"
 
 using namespace hpmseis;
+using hpmseis::testing::expect_at_most;
 using hpmseis::testing::VelocityTrace;
 
 namespace {
+
+// Recorded in docs/verification.md (Absorbing boundaries: FDM C-PML, HPM C-PML): reflected /
+// incident peak, and the late energy of the long runs relative to their peak.
+constexpr double kFdmCpmlNormal0 = 3.3e-5, kFdmCpmlNormal1 = 1.7e-5, kFdmCpml45 = 9.6e-5;
+constexpr double kFdmSpongeNormal0 = 0.0234, kFdmSpongeNormal1 = 0.0262, kFdmSponge45 = 0.0489;
+constexpr double kFdmCpmlLongLate = 1.5e-12;
+constexpr double kHpmCpmlNormal0 = 6.2e-5, kHpmCpmlNormal1 = 8.5e-5, kHpmCpml45 = 4.6e-5;
+constexpr double kHpmCpmlLongLate = 4.0e-8;
 
 /// max |a - b| over the run / the incident peak of b (before `incident_end` s), per receiver.
 std::vector<double> reflection(const std::vector<VelocityTrace>& a, const std::vector<VelocityTrace>& b,
@@ -69,28 +79,29 @@ std::vector<solver::EnergyRecord> corner_energies(const std::string& method, dou
 
 }  // namespace
 
-TEST(Cpml, FdmCpmlOfOneWavelengthReflectsBelowOnePercentAtNormalAnd45Degrees) {
+// Reflections as recorded in docs/verification.md (FDM C-PML), with a margin of 1.5.
+TEST(Cpml, FdmCpmlOfOneWavelengthReflectsAsMeasuredAtNormalAnd45Degrees) {
   using hpmseis::testing::kScene;
   using hpmseis::testing::kScene45;
   // Normal incidence: an 800 m x 200 m box, the right side absorbing (layer 720-800 m).
   const auto ref = run_fdm(kScene, "cpml_ref", "");
   const auto r_cpml = reflection(run_fdm(kScene, "cpml_n", "cpml"), ref, 0.16);
   const auto r_sponge = reflection(run_fdm(kScene, "sponge_n", "sponge"), ref, 0.16);
+  const double recorded_cpml[] = {kFdmCpmlNormal0, kFdmCpmlNormal1};
+  const double recorded_sponge[] = {kFdmSpongeNormal0, kFdmSpongeNormal1};
   for (std::size_t r = 0; r < r_cpml.size(); ++r) {
-    std::printf("normal, receiver %zu: reflected / incident peak %.5f (C-PML), %.5f (sponge)\n", r,
-                r_cpml[r], r_sponge[r]);
-    // Measured 0.003 / 0.002 % (sponge 2.34 / 2.62 %).
-    EXPECT_LT(r_cpml[r], 0.01);
-    EXPECT_LT(r_cpml[r], 0.5 * r_sponge[r]);
+    expect_at_most("FDM C-PML normal incidence, receiver " + std::to_string(r), r_cpml[r],
+                   recorded_cpml[r], 1.5);
+    hpmseis::testing::expect_as_measured(
+        "FDM sponge normal incidence, receiver " + std::to_string(r), r_sponge[r],
+        recorded_sponge[r], 0.05);
   }
   // 45 degrees: a 700 m deep box, the reflection off the right side's layer (inner edge 720 m).
   const auto ref45 = run_fdm(kScene45, "cpml_ref45", "");
   const double c45 = reflection(run_fdm(kScene45, "cpml_45", "cpml"), ref45, 0.2)[0];
   const double s45 = reflection(run_fdm(kScene45, "sponge_45", "sponge"), ref45, 0.2)[0];
-  std::printf("45 degrees: reflected / incident peak %.5f (C-PML), %.5f (sponge)\n", c45, s45);
-  // Measured 0.010 % (sponge 4.89 %).
-  EXPECT_LT(c45, 0.01);
-  EXPECT_LT(c45, 0.5 * s45);
+  expect_at_most("FDM C-PML 45 degrees", c45, kFdmCpml45, 1.5);
+  hpmseis::testing::expect_as_measured("FDM sponge 45 degrees", s45, kFdmSponge45, 0.05);
 }
 
 TEST(Cpml, LongRunWithFreeSurfaceCornersStaysStable) {
@@ -108,26 +119,26 @@ TEST(Cpml, LongRunWithFreeSurfaceCornersStaysStable) {
   }
   std::printf("C-PML long run: energy at 1 s %.3e of its peak, largest after 1 s %.3e, at 5 s %.3e\n",
               at_1s / peak, late_max / peak, records.back().total() / peak);
-  // Measured 1.5e-12 at 1 s and 6.0e-13 at 5 s.
-  EXPECT_LT(late_max, 1e-9 * peak);
+  // A residue near round-off: margin 3.
+  expect_at_most("FDM C-PML long run, largest energy after 1 s / peak", late_max / peak,
+                 kFdmCpmlLongLate, 3.0);
   EXPECT_GT(records.back().time, 4.99);
 }
 
-TEST(Cpml, HpmCpmlOfOneWavelengthReflectsBelowOnePercentAtNormalAnd45Degrees) {
+TEST(Cpml, HpmCpmlOfOneWavelengthReflectsAsMeasuredAtNormalAnd45Degrees) {
   using hpmseis::testing::kScene;
   using hpmseis::testing::kScene45;
   // The experimental particle PML (solver/hpm/hpm_pml.hpp) on the sponge tests' scenes; the
   // sponge's figures are in test_sponge.cpp (2.34 / 2.61 / 4.85 %).
   const auto ref = run_with("hpm", kScene, "hpml_ref", "");
   const auto r_pml = reflection(run_with("hpm", kScene, "hpml_n", "cpml"), ref, 0.16);
-  for (std::size_t r = 0; r < r_pml.size(); ++r) {
-    std::printf("HPM normal, receiver %zu: reflected / incident peak %.5f (C-PML)\n", r, r_pml[r]);
-    EXPECT_LT(r_pml[r], 0.002);  // measured 0.0062 / 0.0085 %
-  }
+  const double recorded[] = {kHpmCpmlNormal0, kHpmCpmlNormal1};
+  for (std::size_t r = 0; r < r_pml.size(); ++r)
+    expect_at_most("HPM C-PML normal incidence, receiver " + std::to_string(r), r_pml[r],
+                   recorded[r], 1.5);
   const auto ref45 = run_with("hpm", kScene45, "hpml_ref45", "");
   const double c45 = reflection(run_with("hpm", kScene45, "hpml_45", "cpml"), ref45, 0.2)[0];
-  std::printf("HPM 45 degrees: reflected / incident peak %.5f (C-PML)\n", c45);
-  EXPECT_LT(c45, 0.002);  // measured 0.0046 %
+  expect_at_most("HPM C-PML 45 degrees", c45, kHpmCpml45, 1.5);
 }
 
 TEST(Cpml, HpmLongRunWithFreeSurfaceCornersDecays) {
@@ -141,7 +152,8 @@ TEST(Cpml, HpmLongRunWithFreeSurfaceCornersDecays) {
   }
   std::printf("HPM C-PML long run: largest energy after 1.5 s %.3e of its peak, at 3 s %.3e\n",
               late_max / peak, records.back().total() / peak);
-  // Measured 4.0e-8 after 1.5 s and 6.0e-9 at 3 s; a 10 s run decays to 2.9e-11.
-  EXPECT_LT(late_max, 1e-6 * peak);
+  // A 10 s run decays to 2.9e-11 (measured once, not asserted).
+  expect_at_most("HPM C-PML long run, largest energy after 1.5 s / peak", late_max / peak,
+                 kHpmCpmlLongLate, 1.5);
   EXPECT_GT(records.back().time, 2.99);
 }

@@ -8,11 +8,13 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/format.hpp"
 #include "geometry/domain.hpp"
 #include "particlizer/lattice_fill.hpp"
 #include "postproc/green2d.hpp"
 #include "postproc/misfit.hpp"
 #include "solver/hpm/hpm_simulation.hpp"
+#include "tests/support/measured.hpp"
 
 using namespace hpmseis;
 
@@ -85,7 +87,15 @@ postproc::WaveformFit fit(const Trace& a, const Trace& b, bool vy, double t1, do
 
 }  // namespace
 
+// Recorded in docs/verification.md (Full-space verification): relative L2 misfit of R1 and R2,
+// vx and vy, at h = 1 m and 0.5 m; P and S time shifts of R1 at 1 m (s).
+constexpr double kRecordedMisfit[2][2][2] = {{{0.0215, 0.0215}, {0.0321, 0.0180}},   // h = 1 m
+                                             {{0.0054, 0.0054}, {0.0080, 0.0045}}};  // 0.5 m
+constexpr double kRecordedShiftP = 0.009e-3, kRecordedShiftS = 0.003e-3;
+
 TEST(FullSpaceVerification, PaperFig2SetupConvergesToTheExactSolution) {
+  using hpmseis::testing::expect_as_measured;
+  using hpmseis::testing::expect_at_most;
   double sec1 = 0, sec05 = 0;
   const Traces h1 = run_hpm(1.0, 0.5, &sec1);
   const Traces h05 = run_hpm(0.5, 0.5, &sec05);
@@ -107,15 +117,19 @@ TEST(FullSpaceVerification, PaperFig2SetupConvergesToTheExactSolution) {
                   "%.2f; amplitude ratio %.4f / %.4f\n",
                   receiver, c, f1.relative_l2, f05.relative_l2, order, f1.amplitude_ratio,
                   f05.amplitude_ratio);
-      EXPECT_LE(f1.relative_l2, 0.05) << "R" << receiver << " " << c;
-      EXPECT_LT(f05.relative_l2, f1.relative_l2) << "R" << receiver << " " << c;
-      EXPECT_GE(order, 1.5) << "R" << receiver << " " << c;
+      // A margin of 1.2 over the record (plus 0.05 % for its rounding), and second order.
+      const std::string what = strprintf("R%d %s", receiver, c);
+      expect_at_most("full-space misfit " + what + " h = 1 m", f1.relative_l2,
+                     kRecordedMisfit[0][receiver - 1][vy], 1.2, 5e-4);
+      expect_at_most("full-space misfit " + what + " h = 0.5 m", f05.relative_l2,
+                     kRecordedMisfit[1][receiver - 1][vy], 1.2, 5e-4);
+      expect_as_measured("full-space observed order " + what, order, 2.0, 0.05);
     }
   }
 
   // Arrival times: P and S pulses (windows of +-1/f0 about r/v + t0) shifted against the
-  // exact ones by less than 1 ms (the issue's bound) and, to catch dispersion regressions,
-  // less than 0.1 ms (measured: about 0.01 ms); the exact arrivals are checked in test_green2d.
+  // exact ones as recorded (a margin of 1.5 plus 5 us for the record's rounding): a dispersion
+  // regression of a few microseconds fails; the exact arrivals are checked in test_green2d.
   const double r = std::hypot(kReceiver.x - kSource.x, kReceiver.y - kSource.y);
   const double tp = r / kRock.vp + kT0, ts = r / kRock.vs + kT0;
   for (const auto& [name, tc] : {std::pair{"P", tp}, std::pair{"S", ts}}) {
@@ -123,8 +137,9 @@ TEST(FullSpaceVerification, PaperFig2SetupConvergesToTheExactSolution) {
       const auto f = fit(h1.r1, ex1, vy, tc - 1.0 / kF0, tc + 1.0 / kF0);
       std::printf("%s arrival (%s, h = 1 m): time shift against exact %+.4f ms\n", name,
                   vy ? "vy" : "vx", 1e3 * f.time_shift);
-      EXPECT_LT(std::fabs(f.time_shift), 1e-3) << name;
-      EXPECT_LT(std::fabs(f.time_shift), 1e-4) << name;
+      expect_at_most(std::string("full-space |time shift| ") + name + (vy ? " vy" : " vx"),
+                     std::fabs(f.time_shift), name[0] == 'P' ? kRecordedShiftP : kRecordedShiftS,
+                     1.5, 5e-6);
     }
   }
 }

@@ -11,9 +11,11 @@
 
 #include "cli/pipeline.hpp"
 #include "cli/scene.hpp"
+#include "core/format.hpp"
 #include "postproc/lamb2d.hpp"
 #include "postproc/misfit.hpp"
 #include "solver/hpm/hpm_model.hpp"
+#include "tests/support/measured.hpp"
 #include "tests/support/temp_files.hpp"
 
 using namespace hpmseis;
@@ -123,15 +125,35 @@ Polarisation polarisation(const Trace& a, double x) {
 
 }  // namespace
 
+// Recorded in docs/verification.md (Lamb's problem), per spacing (1 m, 0.5 m) and surface
+// (staircase, conforming): Rayleigh-window misfit vy / vx at 150 m and 300 m, Rayleigh speed
+// and H/V relative to the exact values.
+struct LambRecord {
+  double misfit_vy[2], misfit_vx[2];  ///< at 150 m, 300 m
+  double speed_error, hv_error;       ///< speed / c_R - 1, H/V / exact - 1
+};
+constexpr LambRecord kRecorded[2][2] = {
+    // h = 1 m: staircase, conforming
+    {{{0.020, 0.039}, {0.028, 0.033}, -0.00013, 0.0146},
+     {{0.157, 0.277}, {0.154, 0.277}, 0.0059, 0.0059}},
+    // h = 0.5 m
+    {{{0.014, 0.027}, {0.013, 0.023}, -0.0014, 0.0045},
+     {{0.027, 0.046}, {0.025, 0.045}, 0.0014, 0.0034}},
+};
+
 TEST(LambVerification, StaircaseAndConformingSurfacesAgainstTheExactSolution) {
+  using hpmseis::testing::expect_as_measured;
+  using hpmseis::testing::expect_at_most;
   const double c_r = postproc::rayleigh_speed(kVp, kVs);
   double misfit_at[2][2][2] = {};  // [mode][receiver][h = 1, 0.5]
-  for (double h : {1.0, 0.5}) {
+  for (int hi = 0; hi < 2; ++hi) {
+    const double h = hi == 0 ? 1.0 : 0.5;
     std::vector<std::vector<Trace>> runs = {run_hpm(h, "staircase"), run_hpm(h, "conforming")};
     const char* names[] = {"staircase", "conforming"};
-    double hv_mode[2] = {0, 0}, speed_mode[2] = {0, 0};
     for (std::size_t m = 0; m < 2; ++m) {
       const std::vector<Trace>& tr = runs[m];
+      const LambRecord& rec = kRecorded[hi][m];
+      const std::string what = std::string(names[m]) + " h = " + (hi == 0 ? "1" : "0.5") + " m";
       // Exact traces at the HPM sample times.
       std::vector<Trace> ex;
       for (double off : kOffsets) ex.push_back(exact(off, tr[0].t));
@@ -147,39 +169,45 @@ TEST(LambVerification, StaircaseAndConformingSurfacesAgainstTheExactSolution) {
                                                      t1, t2, 0.005);
         std::printf("h = %.1f m %-10s %3.0f m: Rayleigh window misfit vy %.4f vx %.4f, shift %+.3f ms\n",
                     h, names[m], kOffsets[r], fit.relative_l2, fx.relative_l2, 1e3 * fit.time_shift);
-        // The staircase surface of a lattice-aligned flat box is exact geometry: 5 % as asked
-        // of the reference solvers. The conforming surface must converge (checked below).
+        const std::string at = what + strprintf(" at %.0f m", kOffsets[r]);
         if (m == 0) {
-          EXPECT_LT(fit.relative_l2, 0.05) << names[m] << " h " << h;
-          EXPECT_LT(fx.relative_l2, 0.05) << names[m] << " h " << h;
+          // The staircase of a lattice-aligned flat box is exact geometry: a margin of 1.25
+          // over the recorded misfit (plus 0.1 % for the two-digit rounding of the record).
+          expect_at_most("Lamb misfit vy " + at, fit.relative_l2, rec.misfit_vy[r], 1.25, 0.001);
+          expect_at_most("Lamb misfit vx " + at, fx.relative_l2, rec.misfit_vx[r], 1.25, 0.001);
+        } else {
+          // The conforming surface is known to be far off at 1 m (a layer 1.5 h thick delays
+          // the Rayleigh wave): asserted as measured, both ways, 20 %.
+          expect_as_measured("Lamb misfit vy " + at, fit.relative_l2, rec.misfit_vy[r], 0.2);
+          expect_as_measured("Lamb misfit vx " + at, fx.relative_l2, rec.misfit_vx[r], 0.2);
         }
-        misfit_at[m][r][h == 1.0 ? 0 : 1] = std::max(fit.relative_l2, fx.relative_l2);
+        misfit_at[m][r][hi] = std::max(fit.relative_l2, fx.relative_l2);
       }
       const double dx = kOffsets[1] - kOffsets[0];
       const double speed = dx / (dx / c_r + shift[1] - shift[0]);
       const Polarisation p = polarisation(tr[1], kOffsets[1]);
       const Polarisation pe = polarisation(ex[1], kOffsets[1]);
-      std::printf("h = %.1f m %-10s Rayleigh speed %.2f m/s (exact %.2f, %+.2f %%), H/V %.4f "
-                  "(exact %.4f, %+.2f %%), rotation %+.3f (exact %+.3f)\n",
+      std::printf("h = %.1f m %-10s Rayleigh speed %.2f m/s (exact %.2f, %+.3f %%), H/V %.4f "
+                  "(exact %.4f, %+.3f %%), rotation %+.3f (exact %+.3f)\n",
                   h, names[m], speed, c_r, 100 * (speed / c_r - 1), p.hv, pe.hv,
                   100 * (p.hv / pe.hv - 1), p.rotation, pe.rotation);
-      EXPECT_NEAR(speed / c_r, 1.0, 0.02) << names[m] << " h " << h;
-      EXPECT_NEAR(p.hv / pe.hv, 1.0, 0.02) << names[m] << " h " << h;
+      // Speed and H/V errors as recorded, both ways: 20 % of the recorded error plus 0.03
+      // percentage points (the resolution of the shift and of the record).
+      expect_as_measured("Lamb Rayleigh speed error " + what, speed / c_r - 1.0, rec.speed_error,
+                         0.2, 3e-4);
+      expect_as_measured("Lamb H/V error " + what, p.hv / pe.hv - 1.0, rec.hv_error, 0.2, 3e-4);
       EXPECT_GT(p.rotation, 0.8) << "retrograde (counter-clockwise for a wave going +x)";
       EXPECT_GT(pe.rotation, 0.8);
-      hv_mode[m] = p.hv;
-      speed_mode[m] = speed;
     }
-    // The conforming surface gives the same Rayleigh wave as the staircase, within 2 %.
-    EXPECT_NEAR(speed_mode[1] / speed_mode[0], 1.0, 0.02);
-    EXPECT_NEAR(hv_mode[1] / hv_mode[0], 1.0, 0.02);
   }
-  // The conforming surface converges: halving h cuts its Rayleigh misfit by more than 3
-  // (observed order > 1.6).
+  // The conforming surface converges: halving h cuts its Rayleigh misfit by about 6 (observed
+  // order recorded 2.54 and 2.59, asserted within 10 %).
+  const double recorded_order[] = {2.54, 2.59};
   for (std::size_t r = 0; r < 2; ++r) {
     const double order = std::log2(misfit_at[1][r][0] / misfit_at[1][r][1]);
     std::printf("conforming %3.0f m: Rayleigh misfit %.4f (h = 1 m), %.4f (0.5 m), order %.2f\n",
                 kOffsets[r], misfit_at[1][r][0], misfit_at[1][r][1], order);
-    EXPECT_GT(order, 1.6);
+    expect_as_measured(strprintf("Lamb conforming observed order at %.0f m", kOffsets[r]), order,
+                       recorded_order[r], 0.1);
   }
 }
