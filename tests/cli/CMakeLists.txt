@@ -273,6 +273,10 @@ add_test(NAME cli.three_methods_one_layout
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/three_methods.sh ${HPMSEIS} ${SCENES}/small.toml ${WORK}/three ${Python3_EXECUTABLE})
 set_tests_properties(cli.three_methods_one_layout PROPERTIES LABELS cli ENVIRONMENT OMP_WAIT_POLICY=passive
                      TIMEOUT 300)
+# Committed docs, samples and benchmark records hold no machine paths and cite no private notes.
+cli_test(docs_have_no_machine_paths ${CMAKE_CURRENT_SOURCE_DIR}/docs_checks.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.docs_have_no_machine_paths PROPERTIES SKIP_RETURN_CODE 77)
+
 # The README's DEM tour: the DEM shipped in Debian -> GeoTIFF -> hpmseis profile -> particlize
 # -> run -> plot hodogram, with the README's commands (~15 s).
 add_test(NAME sample.readme_dem_tour
