@@ -1,4 +1,4 @@
-// Stable time step: the start-up estimate (power iteration, hpm.md 5.2) against the limit
+// Stable time step: the start-up estimate (power iteration, docs/method.md) against the limit
 // measured by running. A free lattice block (flat free surfaces, 90-degree corners) starts
 // from a broadband velocity field (smooth modes + white noise, so the fastest mode is present)
 // and is run for N steps at a given Courant number; the run is unstable when the energy error

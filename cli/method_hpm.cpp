@@ -288,9 +288,9 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   describe_sponge(sim->sponge(), p.size(), "particles", s);
   if (pml.enabled()) {
     s.banner.push_back(strprintf(
-        "  C-PML        %s m wide along the absorbing sides (experimental particle PML, hpm.md 8: "
-        "the MLS gradient and the force stretched as in the FDM C-PML; d0 %.4g 1/s, alpha_max "
-        "%.4g 1/s, rigid outer edge); %zu particles (%.1f %%), no active region",
+        "  C-PML        %s m wide along the absorbing sides (experimental particle PML, "
+        "docs/scene.md: the MLS gradient and the force stretched as in the FDM C-PML; d0 %.4g "
+        "1/s, alpha_max %.4g 1/s, rigid outer edge); %zu particles (%.1f %%), no active region",
         num(pml.width).c_str(), pml.d0, pml.alpha_max, sim->pml_particles(),
         100.0 * static_cast<double>(sim->pml_particles()) / static_cast<double>(p.size())));
     s.summary["cpml"] = postproc::Json::object();

@@ -1,5 +1,5 @@
 #pragma once
-// The MLS weight w(r) of HPM (hpm.md 1.2), shared by the solver and by the particlizer's check
+// The MLS weight w(r) of HPM (docs/method.md), shared by the solver and by the particlizer's check
 // of each particle's moment matrix A_i = sum_j w_ij r0_ij r0_ij^T.
 #include <cmath>
 #include <cstddef>

@@ -238,6 +238,18 @@ def supports_flag(exe, flag):
         return False
 
 
+def repo_relative(path):
+    """a path as recorded in the results: relative to the repository (the commands run there),
+    so that committed records hold no machine paths."""
+    path = str(path)
+    return os.path.relpath(path, REPO) if os.path.isabs(path) else path
+
+
+def recorded_command(cmd):
+    """a command line with every absolute path made relative to the repository."""
+    return " ".join(repo_relative(a) if os.path.isabs(str(a)) else str(a) for a in cmd)
+
+
 def timed_process(cmd, logfile, env):
     """runs cmd; returns (exit code, wall s, peak RSS MB, user+sys CPU s) of the child."""
     with open(logfile, "w") as out:
@@ -272,7 +284,7 @@ class Study:
         # Passive OpenMP waiting: with active spinning a run slows down many times over when
         # another process shares the cores (samples/paper/run_all.sh).
         self.env.setdefault("OMP_WAIT_POLICY", "passive")
-        self.static = dict(threads=args.threads, hpmseis=str(self.exe),
+        self.static = dict(threads=args.threads, hpmseis=repo_relative(self.exe),
                            hpmseis_version=hpmseis_version(self.exe),
                            hpmseis_mtime=datetime.datetime.fromtimestamp(
                                self.exe.stat().st_mtime).isoformat(timespec="seconds"),
@@ -366,7 +378,7 @@ class Study:
         date = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
         rc, wall, rss, cpu = timed_process(cmd, out / "driver.log", self.env)
         m = dict(returncode=rc, wall_s=wall, peak_rss_mb=rss, cpu_s=cpu, load_avg_1min=load,
-                 date=date, command=cmd)
+                 date=date, command=recorded_command(cmd))
         write_json(mpath, m)
         log(f"{case}: {run_name(method, h, e_hat)} exit {rc}, {wall:.2f} s, {rss:.0f} MB")
         return m, True
@@ -379,7 +391,7 @@ class Study:
         info_path = rdir / "reference.json"
         if not may_run:
             ok = csv.exists() and info_path.exists()
-            return dict(id=ref_id, trace=read_trace(csv), file=str(csv)) if ok else None
+            return dict(id=ref_id, trace=read_trace(csv), file=repo_relative(csv)) if ok else None
         if half_space and not supports_flag(self.exact_exe, self.args.half_space_flag):
             log(f"{case}: reference PENDING: '{self.exact_exe} exact' has no "
                 f"{self.args.half_space_flag} (use --exact-bin / --half-space-flag); the runs "
@@ -403,7 +415,8 @@ class Study:
                 mm = re.search(r"reflections.*from t = ([0-9.eE+-]+) s", l)
                 if mm:
                     refl = float(mm.group(1))
-            info = dict(reference=ref_id, command=cmd, wall_s=wall, file=str(csv),
+            info = dict(reference=ref_id, command=recorded_command(cmd), wall_s=wall,
+                        file=repo_relative(csv),
                         box_reflections_from_s=refl, window_s=list(CASES[case]["window"]))
             write_json(info_path, info)
         info = json.loads(info_path.read_text())
@@ -412,7 +425,7 @@ class Study:
             ok = refl > CASES[case]["window"][1]
             log(f"{case}: box reflections reach the receiver from {refl:g} s: "
                 f"{'after' if ok else 'INSIDE'} the window ending at {CASES[case]['window'][1]:g} s")
-        return dict(id=ref_id, trace=read_trace(csv), file=str(csv))
+        return dict(id=ref_id, trace=read_trace(csv), file=repo_relative(csv))
 
     def fem_pair(self, case):
         """traces of the FEM runs at ref_h and ref_h / 2 (None if missing)."""
@@ -438,7 +451,7 @@ class Study:
         write_trace(rdir / "richardson.csv", R,
                     [f"Richardson extrapolation of FEM at h = {self.ref_h:g} m and {self.ref_h / 2:g} m: "
                      "R = (4 u_h/2 - u_h)/3, cubic splines on a 5e-5 s axis", f"receiver {RECEIVER}"])
-        return dict(id=rid, trace=R, file=str(rdir / "richardson.csv"))
+        return dict(id=rid, trace=R, file=repo_relative(rdir / "richardson.csv"))
 
     # -- evaluate
     def evaluate(self, case, method, h, e_hat, meas, new_run, ref, alt_ref):
@@ -485,8 +498,9 @@ class Study:
                 err = lines[-1] if lines else ""
             res["error"] = err
         res.update(date=meas["date"], load_avg_1min=meas["load_avg_1min"],
-                   returncode=meas["returncode"], run_dir=str(out),
-                   command=" ".join(meas["command"]), **self.static)
+                   returncode=meas["returncode"], run_dir=repo_relative(out),
+                   command=meas["command"] if isinstance(meas["command"], str)
+                   else recorded_command(meas["command"]), **self.static)
         write_json(rpath, res)
         return res, True
 
@@ -722,7 +736,8 @@ def write_report(study, case_results, path):
     L = ["# Time against error: HPM, FDM-2, FDM-4, FEM", "",
          f"Written by `bench/time_vs_error/run_study.py` ({st['mode']} mode), "
          f"{datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}.  ",
-         f"hpmseis: `{st['hpmseis']}` ({st['hpmseis_version']}, built {st['hpmseis_mtime']}); "
+         f"hpmseis: `{st['hpmseis']}` ({st['hpmseis_version']}, built {st['hpmseis_mtime']}; paths "
+         f"relative to the repository); "
          f"checkout {st['git_commit']}{' (with local changes)' if st['git_dirty'] else ''}.  ",
          f"Machine: {st['machine']['cpu_model']}, {st['machine']['nproc']} cores; every run with "
          f"--threads {st['threads']}, OMP_WAIT_POLICY={st['omp_wait_policy']}, one run at a time.  ",

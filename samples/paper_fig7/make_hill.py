@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes hill.csv: the non-flat free surface of samples/paper_fig7.toml.
 
-The paper's Fig. 7 topography is only drawn, not specified (hpm.md section 10.2), so this is a
+The paper's Fig. 7 topography is only drawn, not specified (samples/paper/README.md), so this is a
 stand-in of the same kind: flat ground with a smooth hill, y = 50 exp(-((x - 700)/80)^2) m,
 sampled every 2 m over 0..1400 m. Run: python3 samples/paper_fig7/make_hill.py
 """

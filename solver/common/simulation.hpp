@@ -122,7 +122,7 @@ struct EnergyRecord {
   double balance() const { return total() - source_work + sponge_loss; }
 };
 
-/// A graded absorbing layer (Cerjan et al. 1985; hpm.md 8) on the velocity unknowns (particles,
+/// A graded absorbing layer (Cerjan et al. 1985) on the velocity unknowns (particles,
 /// grid or mesh nodes): after every step v_i <- v_i exp(-gamma_i dt), an exact integration of
 /// the viscous force -gamma m v. The energy it removes is counted in EnergyRecord::sponge_loss.
 struct Sponge {

@@ -1,4 +1,4 @@
-// The HPM operator: consistency, invariance, conservation (hpm.md sections 2-4).
+// The HPM operator: consistency, invariance, conservation (docs/method.md).
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -67,7 +67,7 @@ TEST(HpmKernel, LatticeModelFindsStencilRunsAndBoundaryParticles) {
   EXPECT_EQ(m.runs.size(), 8u);                  // one run per interior row
   EXPECT_EQ(m.min_neighbours, 3u);               // corners
   EXPECT_EQ(m.max_neighbours, 8u);
-  EXPECT_LT(m.max_condition_number, 1.8);        // hpm.md 2.1: 1.76 for rectangle corners
+  EXPECT_LT(m.max_condition_number, 1.8);        // 1.76 for rectangle corners
 }
 
 TEST(HpmKernel, DeformationGradientIsExactForAffineFieldsEverywhere) {
@@ -132,7 +132,7 @@ TEST(HpmKernel, ArtificialForceVanishesForAffineMotion) {
 
 TEST(HpmKernel, ForcesAreMinusTheGradientOfTheirPotentials) {
   // Irregular particles, free boundary with corners, random volumes (so C_i and V_i vary),
-  // large nonlinear deformation: the formulas of hpm.md sections 3-4 must be exact gradients.
+  // large nonlinear deformation: the formulas of docs/method.md must be exact gradients.
   const auto ps = irregular_block(9, 8, 1.0, 0.25);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);

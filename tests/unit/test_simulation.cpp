@@ -88,7 +88,7 @@ TEST(Simulation, FreeBlockEnergyHasNoSecularDriftAndSecondOrderError) {
   const EnergyHistory fine = free_vibration(m, 0.2, 20000, 20);
   ASSERT_EQ(coarse.rel.size(), 1000u);
   ASSERT_EQ(fine.rel.size(), 1000u);
-  // Bounded error: the shadow-Hamiltonian plateau (hpm.md 5.3: about 1e-3 at Courant 0.4).
+  // Bounded error: the shadow-Hamiltonian plateau (about 1e-3 at Courant 0.4).
   EXPECT_LT(coarse.max_abs, 5e-3);
   // No secular drift: the mean error late in the run equals the mean early in the run.
   for (const EnergyHistory* h : {&coarse, &fine}) {
@@ -109,8 +109,9 @@ TEST(Simulation, FreeBlockEnergyHasNoSecularDriftAndSecondOrderError) {
 
 TEST(Simulation, StabilityEstimateMatchesLatticeAnalysisAndRealRuns) {
   const auto ps = lattice_box(40, 40, 1.0);
-  // Courant limits of a finite block with free surfaces and 90-degree corners (hpm.md 5.2,
-  // Lanczos on the same operator): 1.215 for E_hat = 0, 1.094 for 0.5 E, 0.947 for 1.0 E.
+  // Courant limits of a finite block with free surfaces and 90-degree corners from an
+  // independent Lanczos computation on the same operator (docs/method.md, Stability): 1.215 for
+  // E_hat = 0, 1.094 for 0.5 E, 0.947 for 1.0 E.
   const double expected[3][2] = {{0.0, 1.215}, {0.5, 1.094}, {1.0, 0.947}};
   for (const auto& [e_hat, courant] : expected) {
     const solver::HpmModel m(ps, {rock()}, params(e_hat));
