@@ -15,6 +15,7 @@
 #include "core/format.hpp"
 #include "postproc/lamb2d.hpp"
 #include "postproc/misfit.hpp"
+#include "tests/support/measured.hpp"
 #include "tests/support/temp_files.hpp"
 
 using namespace hpmseis;
@@ -135,21 +136,35 @@ TEST(HillVerification, HpmAgreesWithFemBehindTheHill) {
                                        {&ref.t, vy ? &ref.vy : &ref.vx}, w.t1, w.t2, 0.005)
         .relative_l2;
   };
-  // HPM with the conforming surface against FEM at the same spacing: both errors are O(h^2),
-  // so the difference must shrink at least 2x from 1 m to 0.5 m, and at 0.5 m (37 points per
-  // S wavelength) stay within the tolerance of each window: the sum of the two methods' own
-  // errors in the exact tests at this resolution (full space 0.5 % + 1.6 %, Lamb's Rayleigh
-  // wave 4.6 % (conforming) + 1.8 %) with a margin for the curved surface: 5 % for P and S,
-  // 10 % for the Rayleigh wave. The staircase surface approximates the hill by steps of h, an
-  // O(h) error of the geometry: its P and S windows must converge at least at first order
-  // (difference down by 1.4x); its Rayleigh window is reported only (measured: 16-28 % at
-  // 1 m, 16-19 % at 0.5 m, no convergence towards FEM; see docs/verification.md).
-  // The fitted surface (the staircase bent to the profile) must meet the same tolerances at
-  // 0.5 m, beat the staircase in every window, halve its P and S differences from 1 m to
-  // 0.5 m, and hold the Rayleigh wave within the Rayleigh tolerance already at 1 m and within
-  // half of it at 0.5 m (measured 5.3 / 4.2 % and 2.6 / 3.1 %; FEM itself changes by 5.4 %
-  // between 1 m and 0.5 m there).
-  const double tolerance[] = {0.05, 0.05, 0.10};
+  // Relative L2 difference of HPM to FEM at the same spacing, as recorded in
+  // docs/verification.md (Non-flat free surface): [window P, S, Rayleigh][run: staircase,
+  // conforming, fitted][h = 1, 0.5 m][vx, vy]. Each is asserted with a margin of 1.25 over the
+  // record (plus 0.1 % for its rounding), so that a regression fails. The results known to be
+  // bad are asserted as measured, both ways (20 %), so that an improvement is noticed too: the
+  // staircase's Rayleigh window at both spacings (16-28 %, no convergence towards FEM: the
+  // stairs of a curved surface scatter and delay the Rayleigh wave) and the conforming
+  // surface's at 1 m (40 %: the layer of surface particles 1.5 h thick delays it).
+  // Besides: the conforming surface converges towards FEM (the difference at 0.5 m below half
+  // of that at 1 m in every window), so does the fitted one in the body-wave windows (its
+  // Rayleigh difference, 4-5 % at 1 m and 2.6-3.1 % at 0.5 m, is of the size of FEM's own error
+  // there), the fitted surface is closer than the staircase in every window at 0.5 m, and the
+  // staircase's body waves converge at first order (down by 1.4x from 1 m to 0.5 m).
+  constexpr double kRecorded[3][3][2][2] = {
+      // P: staircase, conforming, fitted
+      {{{0.087, 0.149}, {0.044, 0.071}},
+       {{0.059, 0.047}, {0.016, 0.014}},
+       {{0.044, 0.038}, {0.011, 0.010}}},
+      // S
+      {{{0.105, 0.123}, {0.053, 0.070}},
+       {{0.127, 0.233}, {0.017, 0.034}},
+       {{0.037, 0.061}, {0.005, 0.012}}},
+      // Rayleigh
+      {{{0.162, 0.284}, {0.194, 0.157}},
+       {{0.403, 0.406}, {0.057, 0.056}},
+       {{0.053, 0.042}, {0.026, 0.031}}},
+  };
+  // FEM at 1 m against FEM at 0.5 m (vx, vy) per window: the reference's own change, for scale.
+  constexpr double kRecordedFem[3][2] = {{0.017, 0.017}, {0.036, 0.075}, {0.054, 0.054}};
   double staircase_at_half[3][2] = {};
   std::printf("\nrelative L2 difference to FEM at the same spacing (vx / vy)\n");
   std::printf("%-9s %-16s %-18s %-18s\n", "window", "run", "h = 1 m", "h = 0.5 m");
@@ -161,29 +176,39 @@ TEST(HillVerification, HpmAgreesWithFemBehindTheHill) {
         for (int c = 0; c < 2; ++c) d[k][c] = misfit(traces[k][m], traces[k][0], w, c == 1);
       std::printf("%-9s %-16s %.4f / %.4f    %.4f / %.4f\n", w.name, runs[m], d[0][0], d[0][1],
                   d[1][0], d[1][1]);
+      for (int k = 0; k < 2; ++k)
+        for (int c = 0; c < 2; ++c) {
+          const std::string what = std::string("hill ") + w.name + " " + runs[m] +
+                                   (c ? " vy" : " vx") + (k == 0 ? " h = 1 m" : " h = 0.5 m");
+          const double rec = kRecorded[wi][m - 1][k][c];
+          const bool known_bad = wi == 2 && (m == 1 || (m == 2 && k == 0));
+          if (known_bad) {
+            hpmseis::testing::expect_as_measured(what, d[k][c], rec, 0.2);
+          } else {
+            hpmseis::testing::expect_at_most(what, d[k][c], rec, 1.25, 0.001);
+          }
+        }
       for (int c = 0; c < 2; ++c) {
         const std::string what = std::string(w.name) + " " + runs[m] + (c ? " vy" : " vx");
         if (m == 1) staircase_at_half[wi][c] = d[1][c];
-        if (m == 2) {  // conforming
-          EXPECT_LE(d[1][c], tolerance[wi]) << what;
-          EXPECT_LT(d[1][c], 0.5 * d[0][c]) << what;
-        } else if (m == 3) {  // fitted
-          EXPECT_LE(d[1][c], tolerance[wi]) << what;
+        if (m == 2 || (m == 3 && wi < 2)) {
+          EXPECT_LT(d[1][c], 0.5 * d[0][c]) << what << ": does not converge";
+        }
+        if (m == 3) {
           EXPECT_LT(d[1][c], staircase_at_half[wi][c]) << what << ": not better than the staircase";
-          if (wi < 2) {
-            EXPECT_LT(d[1][c], 0.5 * d[0][c]) << what;
-          } else {
-            EXPECT_LE(d[0][c], tolerance[wi]) << what << " at 1 m";
-            EXPECT_LE(d[1][c], 0.5 * tolerance[wi]) << what;
-          }
-        } else if (wi < 2) {  // staircase, body waves
+        }
+        if (m == 1 && wi < 2) {
           EXPECT_LT(d[1][c], d[0][c] / 1.4) << what;
         }
       }
     }
     // The reference's own change from 1 m to 0.5 m, for scale.
-    std::printf("%-9s %-16s %.4f / %.4f (FEM 1 m against FEM 0.5 m)\n", w.name, "fem",
-                misfit(traces[0][0], traces[1][0], w, false),
-                misfit(traces[0][0], traces[1][0], w, true));
+    const double fx = misfit(traces[0][0], traces[1][0], w, false);
+    const double fy = misfit(traces[0][0], traces[1][0], w, true);
+    std::printf("%-9s %-16s %.4f / %.4f (FEM 1 m against FEM 0.5 m)\n", w.name, "fem", fx, fy);
+    hpmseis::testing::expect_as_measured(std::string("hill ") + w.name + " FEM 1 m vs 0.5 m vx", fx,
+                                         kRecordedFem[wi][0], 0.1, 0.001);
+    hpmseis::testing::expect_as_measured(std::string("hill ") + w.name + " FEM 1 m vs 0.5 m vy", fy,
+                                         kRecordedFem[wi][1], 0.1, 0.001);
   }
 }
