@@ -14,6 +14,7 @@
 #include "core/format.hpp"
 #include "postproc/initial_wave.hpp"
 #include "postproc/lamb2d.hpp"
+#include "tests/support/measured.hpp"
 #include "tests/support/scene_run.hpp"
 
 using namespace hpmseis;
@@ -110,6 +111,12 @@ TEST(InitialWaveVerification, RayleighPacketTravelsAtTheRayleighSpeedAndKeepsIts
       &w);
   const double cr = postproc::rayleigh_speed(kVp, kVs), hv = postproc::rayleigh_hv_ratio(kVp, kVs);
   const double xr[3] = {500.0, 700.0, 600.0}, yr[3] = {0.0, 0.0, -40.0};
+  // Recorded in docs/verification.md (Initial waves): misfit vx, vy per receiver; HPM's
+  // ellipticity error on the surface; the packet's speed error.
+  const double recorded_misfit[3][2] = {{0.0125, 0.0236}, {0.0126, 0.0145}, {0.0124, 0.0082}};
+  constexpr double kRecordedEllipticityError = 0.010, kRecordedSpeedError = -0.00053;
+  using hpmseis::testing::expect_as_measured;
+  using hpmseis::testing::expect_at_most;
   std::vector<double> hv_hpm;
   for (int r = 0; r < 3; ++r) {
     const Trace& t = tr[static_cast<std::size_t>(r)];
@@ -122,31 +129,37 @@ TEST(InitialWaveVerification, RayleighPacketTravelsAtTheRayleighSpeedAndKeepsIts
                 "(exact trace %.4f, surface ellipticity %.4f)\n",
                 xr[r], yr[r], 100 * mx, 100 * my, norm2(t.vx) / norm2(t.vy),
                 norm2(e.vx) / norm2(e.vy), hv);
-    // HPM's own error at 23 points per S wavelength (measured 0.8-2.4 %).
-    EXPECT_LE(mx, 0.03) << r;
-    EXPECT_LE(my, 0.03) << r;
+    // HPM's own error at 23 points per S wavelength: a margin of 1.25 (+0.05 %).
+    const std::string at = strprintf("Rayleigh packet at (%g, %g) m", xr[r], yr[r]);
+    expect_at_most(at + " misfit vx", mx, recorded_misfit[r][0], 1.25, 5e-4);
+    expect_at_most(at + " misfit vy", my, recorded_misfit[r][1], 1.25, 5e-4);
     if (yr[r] == 0.0) {
       // On the surface the exact trace's ratio is the ellipticity (the components are a
-      // Hilbert pair): this checks the eigenfunction itself. HPM's ellipticity is within
-      // 1.5 % of it (measured +1.0 %, as on Lamb's problem, docs/verification.md).
-      EXPECT_NEAR(norm2(e.vx) / norm2(e.vy), hv, 1e-3 * hv) << r;
-      EXPECT_NEAR(norm2(t.vx) / norm2(t.vy), hv, 1.5e-2 * hv) << r;
+      // Hilbert pair): this checks the eigenfunction itself (recorded 0.03 % and 0 %). HPM's
+      // ellipticity is 1.0 % above it (as on Lamb's problem): as measured, both ways.
+      expect_at_most(at + " exact trace ratio / ellipticity - 1",
+                     std::fabs(norm2(e.vx) / norm2(e.vy) / hv - 1.0), 3e-4, 1.5, 1e-4);
+      expect_as_measured(at + " HPM ellipticity error", norm2(t.vx) / norm2(t.vy) / hv - 1.0,
+                         kRecordedEllipticityError, 0.2, 5e-4);
       hv_hpm.push_back(norm2(t.vx) / norm2(t.vy));
     }
   }
-  // The packet keeps its ellipticity as it travels (measured: 0.01 % change over 200 m).
+  // The packet keeps its ellipticity as it travels (recorded: 0.013 % change over 200 m).
   ASSERT_EQ(hv_hpm.size(), 2u);
-  EXPECT_NEAR(hv_hpm[1], hv_hpm[0], 2e-3 * hv_hpm[0]);
+  expect_at_most("Rayleigh packet ellipticity change over 200 m",
+                 std::fabs(hv_hpm[1] / hv_hpm[0] - 1.0), 1.3e-4, 1.5, 1e-4);
   const double l = lag(tr[0], tr[1]), c = 200.0 / l;
   std::printf("speed between 500 m and 700 m: %.2f m/s against c_R %.2f m/s (%+.3f %%)\n", c, cr,
               100 * (c / cr - 1));
-  EXPECT_NEAR(c, cr, 0.005 * cr);  // the 0.5 %
-  EXPECT_NEAR(c, cr, 0.001 * cr);  // measured 0.05 %: catches a dispersion regression
+  // As recorded, both ways (20 % plus 0.01 percentage points): a dispersion regression fails.
+  expect_as_measured("Rayleigh packet speed error", c / cr - 1.0, kRecordedSpeedError, 0.2, 1e-4);
 }
 
 TEST(InitialWaveVerification, PlanePulsesFromBelowDoubleAtTheFreeSurface) {
   // A Ricker pulse of f0 = 20 Hz centred 350 m deep travels up; the surface receiver at the
   // centre sees 2 u_inc(0, t) until the waves diffracted at the free sides 600 m away arrive.
+  // Recorded in docs/verification.md: misfit 1.19 % (P), 0.23 % (S); the other component
+  // 1e-15 to 4e-14 of it (round-off; asserted below 1e-12).
   for (const char* type : {"plane_p", "plane_s"}) {
     const bool p = std::string(type) == "plane_p";
     const double c = p ? kVp : kVs;
@@ -173,7 +186,8 @@ TEST(InitialWaveVerification, PlanePulsesFromBelowDoubleAtTheFreeSurface) {
                 type, 100 * m,
                 *std::max_element(got.begin(), got.end()) / *std::max_element(want.begin(), want.end()),
                 norm2(other) / norm2(got));
-    EXPECT_LE(m, 0.02) << type;
-    EXPECT_LE(norm2(other), 1e-6 * norm2(got)) << type << ": a plane wave has one component";
+    hpmseis::testing::expect_at_most(std::string(type) + " misfit against twice the incident", m,
+                                     p ? 0.0119 : 0.0023, 1.25, 5e-4);
+    EXPECT_LE(norm2(other), 1e-12 * norm2(got)) << type << ": a plane wave has one component";
   }
 }

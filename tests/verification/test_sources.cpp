@@ -17,6 +17,7 @@
 #include "core/format.hpp"
 #include "postproc/green2d.hpp"
 #include "postproc/misfit.hpp"
+#include "tests/support/measured.hpp"
 #include "tests/support/scene_run.hpp"
 
 using namespace hpmseis;
@@ -98,7 +99,14 @@ std::pair<double, double> amplitudes(const Trace& tr, int k) {
   return {p, sv};
 }
 
-void check_pattern(const std::string& label, const Run& r, bool explosion, double max_misfit) {
+/// Recorded in docs/verification.md (Moment-tensor sources): the worst P and S pattern
+/// deviations (an explosion's S as a share of its P) and the worst waveform misfit.
+struct PatternRecord {
+  double p, s, misfit;
+};
+
+void check_pattern(const std::string& label, const Run& r, bool explosion,
+                   const PatternRecord& recorded) {
   std::vector<std::pair<double, double>> got(kAzimuths), want(kAzimuths);
   std::vector<double> misfit(kAzimuths);
   double p_max = 0.0, s_max = 0.0;
@@ -137,9 +145,12 @@ void check_pattern(const std::string& label, const Run& r, bool explosion, doubl
   std::printf("  worst: P %.2f %% of the largest P, S %.2f %% of the largest %s, misfit %.2f %%\n",
               100 * worst_p, 100 * worst_s, explosion ? "P (an explosion has no S)" : "S",
               100 * worst_m);
-  EXPECT_LE(worst_p, 0.05) << label << ": P radiation pattern";
-  EXPECT_LE(worst_s, explosion ? 0.01 : 0.05) << label << ": S radiation pattern";
-  EXPECT_LE(worst_m, max_misfit) << label << ": waveforms";
+  // A margin of 1.25 over the record (plus 0.05 % for its rounding).
+  hpmseis::testing::expect_at_most(label + " P pattern", worst_p, recorded.p, 1.25, 5e-4);
+  hpmseis::testing::expect_at_most(label + (explosion ? " S / P" : " S pattern"), worst_s,
+                                   recorded.s, 1.25, 5e-4);
+  hpmseis::testing::expect_at_most(label + " waveform misfit", worst_m, recorded.misfit, 1.25,
+                                   5e-4);
 }
 
 }  // namespace
@@ -147,13 +158,17 @@ void check_pattern(const std::string& label, const Run& r, bool explosion, doubl
 TEST(MomentSourceVerification, ExplosionAndDoubleCoupleRadiateAsTheExactSolution) {
   const std::string explosion = "type = \"explosion\"\nmoment = 1.0e9";
   const std::string double_couple = "type = \"double_couple\"\nmoment = 1.0e9\nfault_angle = 30.0";
-  // Misfit bounds: HPM's own full-space error at 18.5 points per S wavelength is 2.1 %
-  // (docs/verification.md), FEM Q4 at 1 m about 5 % (measured 5.3 % here; 9 % when the moment
-  // sat at the centre of its element instead of at the point); both with a margin.
-  check_pattern("HPM explosion", run("hpm", "explosion", explosion), true, 0.05);
-  check_pattern("HPM double couple", run("hpm", "dc", double_couple), false, 0.05);
-  check_pattern("FEM double couple", run("fem", "dc", double_couple), false, 0.07);
+  // Each as recorded (P, S, misfit); FEM's misfit was 9 % when the moment sat at the centre of
+  // its element instead of at the point, HPM's 1.4-10.6 % with the nearest particle's operator.
+  check_pattern("HPM explosion", run("hpm", "explosion", explosion), true,
+                {0.0097, 0.00018, 0.0285});
+  check_pattern("HPM double couple", run("hpm", "dc", double_couple), false,
+                {0.0102, 0.0063, 0.0186});
+  check_pattern("FEM double couple", run("fem", "dc", double_couple), false,
+                {0.0031, 0.0060, 0.0527});
   // The FDM reference: its stress-glut source on the 2nd-order divergence (both orders).
-  check_pattern("FDM-2 explosion", run("fdm", "explosion2", explosion, 2), true, 0.03);
-  check_pattern("FDM-4 double couple", run("fdm", "dc4", double_couple, 4), false, 0.03);
+  check_pattern("FDM-2 explosion", run("fdm", "explosion2", explosion, 2), true,
+                {0.0016, 0.00035, 0.0084});
+  check_pattern("FDM-4 double couple", run("fdm", "dc4", double_couple, 4), false,
+                {0.0030, 0.0063, 0.0076});
 }
