@@ -1,5 +1,5 @@
 #!/bin/sh
-# Long runs (issue 8): 10^5 steps of `hpmseis run` at the default dt (0.8 of the start-up
+# Long runs: 10^5 steps of `hpmseis run` at the default dt (0.8 of the start-up
 # estimate) on the paper's homogeneous model and on the Fig. 7 hill, every boundary free (no
 # sponge, so the energy stays in the model), reporting the energy-balance drift after the
 # source has stopped. By default at h = 5 m (1e5 steps at the samples' h = 1 m take 10-20

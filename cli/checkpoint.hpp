@@ -1,5 +1,5 @@
 #pragma once
-// Checkpoints of `hpmseis run` (issue 8): DIR/checkpoint/state.bin holds what a resumed run
+// Checkpoints of `hpmseis run`: DIR/checkpoint/state.bin holds what a resumed run
 // needs (the scene text, the --set overrides, the method, the solver's and the outputs'
 // state), written atomically (temp file, then rename) with a trailing FNV-1a hash, so a kill at
 // any moment leaves either the previous checkpoint or the new one, never a torn file.

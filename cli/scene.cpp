@@ -270,7 +270,7 @@ constexpr std::size_t kMaxReceiverName = 200;  // file names are at most 255 byt
 
 /// Refuses text that toml++ 3.3 (Debian 12) must not see: its whitespace test reaches
 /// __builtin_unreachable() (undefined behaviour) for many non-ASCII characters (U+00A1-U+0499,
-/// U+2CEE-U+30E7, U+FCF6-U+FEFE; found by fuzzing, issue 8). It applies that test outside
+/// U+2CEE-U+30E7, U+FCF6-U+FEFE; found by fuzzing). It applies that test outside
 /// strings and comments, where TOML allows only ASCII anyway, and right after a backslash in a
 /// """ string, where an escape says the same. `where(line, column)` prefixes the message.
 template <class Where>
@@ -1130,7 +1130,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   // [[receiver]]
   const auto receivers = top.tables("receiver");
   // A character loop, not std::regex: libstdc++'s matcher recurses once per character and
-  // overflows the stack on names of some 100 000 characters (found by review, issue 8).
+  // overflows the stack on names of some 100 000 characters (found by review).
   auto name_ok = [](const std::string& n) {
     return !n.empty() && std::all_of(n.begin(), n.end(), [](char c) {
              return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||

@@ -95,7 +95,7 @@ void check_geo_script(const std::string& file) {
     }
   }
   // Besides ending the program and running others, a script can wait (Sleep: a hang) and
-  // write files (Save, CreateDir, Printf(...) > "file"): found by review when fuzzing, issue 8.
+  // write files (Save, CreateDir, Printf(...) > "file"): found by review when fuzzing.
   for (const char* word : {"SystemCall", "NonBlockingSystemCall", "Exit", "Abort", "OnelabRun",
                            "Include", "Merge", "MergeWithBoundingBox", "ShapeFromFile", "Shell",
                            "Sleep", "Save", "CreateDir", "DeleteFile", "RenameFile"}) {

@@ -1,4 +1,4 @@
-# The Hamiltonian particle method (hpm.md): neighbour lists, the precomputed operator, the force
+# The Hamiltonian particle method: neighbour lists, the precomputed operator, the force
 # kernel, the stability estimate, MLS point coupling and the kick-drift-kick stepper.
 add_library(hpmseis_hpm
   neighbours.cpp

@@ -1,5 +1,5 @@
 #pragma once
-// Active region: the particles a step has to update (issue 6, "skip what a scene doesn't need").
+// Active region: the particles a step has to update ("skip what a scene doesn't need").
 //
 // A particle changes in a step only if something within two neighbour rings of it is not at
 // rest: pass 1 reads u of the first ring, pass 2 reads M of the first ring, and a particle whose

@@ -1,5 +1,5 @@
 #pragma once
-// The HPM force evaluation (hpm.md sections 2-4), two gather passes without atomics:
+// The HPM force evaluation, two gather passes without atomics:
 //   pass 1, per i:  H_i = sum_j w_ij (u_j - u_i) (A_i^-1 r0_ij)^T      (F_i = I + H_i)
 //                   M_i = V_i P_i A_i^-1 - C_i H_i        P = F S (finite strain) or sigma
 //   pass 2, per i:  f_i = sum_j w_ij [ (M_i + M_j) r0_ij + (C_i + C_j)(u_j - u_i) ]
@@ -63,7 +63,7 @@ struct Gradient2 {
   double xx = 0, xy = 0, yx = 0, yy = 0;
 };
 
-/// The MLS gradient (hpm.md 2) of the field (fx, fy) at particle i:
+/// The MLS gradient of the field (fx, fy) at particle i:
 /// sum_j w_ij (f_j - f_i) (A_i^-1 r0_ij)^T.
 inline Gradient2 mls_gradient(const HpmModel& m, const double* fx, const double* fy,
                               std::size_t i) {

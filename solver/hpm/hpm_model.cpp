@@ -291,6 +291,10 @@ HpmModel::HpmModel(const particles::ParticleSet& ps, const std::vector<Material>
       // Its stabiliser is the closure's: the kernel's pairs to and from it get P = 0.
       st_axis_l[k] = st_axis_t[k] = st_diag_l[k] = st_diag_t[k] = 0.0;
     }
+    for (const auto& [i, dm] : closure->mass_changes()) {
+      const auto k = static_cast<std::size_t>(i);
+      inv_mass[k] = 1.0 / (1.0 / inv_mass[k] + dm);
+    }
   }
   if (dispersion_free()) {
     pair_pxx.resize(n_pairs);

@@ -1,5 +1,5 @@
 #pragma once
-// The HPM operator precomputed once on the reference configuration (hpm.md sections 1-4):
+// The HPM operator precomputed once on the reference configuration:
 // neighbour lists, weights w_ij, A_i = sum_j w_ij r0_ij r0_ij^T, the pair coefficients
 // w_ij A_i^-1 r0_ij and w_ij r0_ij, the artificial-force coefficients
 // C_i = d V_i E_hat_i / tr(A_i), and the per-particle moduli times volume.

@@ -1,5 +1,5 @@
 #pragma once
-// A convolutional PML for HPM (experimental; hpm.md 8 calls a particle PML research). The
+// A convolutional PML for HPM (experimental). The
 // elastic force is -dW/du with W = sum_i V_i sigma_i : H_i / 2 and the MLS gradient
 // H_i,ac = sum_j (u_j,a - u_i,a) g_ij,c, g_ij = w_ij A_i^-1 r0_ij. Within the layer both
 // derivative directions c are stretched as in the FDM C-PML (Komatitsch & Martin 2007,

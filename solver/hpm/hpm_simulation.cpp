@@ -399,7 +399,7 @@ FieldView HpmSimulation::fields() const {
 }
 
 void HpmSimulation::velocity_div_curl() const {
-  // The MLS gradient that gives HPM its deformation gradient (hpm.md 2), of the velocity.
+  // The MLS gradient that gives HPM its deformation gradient, of the velocity.
   const auto n = static_cast<std::ptrdiff_t>(vx_.size());
   div_.resize(vx_.size());
   curl_.resize(vx_.size());

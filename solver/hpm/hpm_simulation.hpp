@@ -1,5 +1,5 @@
 #pragma once
-// The HPM time stepper: kick-drift-kick Stormer-Verlet (hpm.md 5.1)
+// The HPM time stepper: kick-drift-kick Stormer-Verlet
 //   v^{n+1/2} = v^n + (dt/2) a^n,  u^{n+1} = u^n + dt v^{n+1/2},  v^{n+1} = v^{n+1/2} + (dt/2) a^{n+1}
 // with a = (f^el + f^art + f^ext(t)) / m. Velocities handed to the observer at t^n = n dt are
 // v^n, synchronised with u^n. Simulation::run drives it (solver/common/simulation.hpp).

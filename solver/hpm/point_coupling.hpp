@@ -1,6 +1,6 @@
 #pragma once
 // Coupling of a point (receiver or point source) at an arbitrary position x to the particles.
-// Receivers interpolate with the MLS gradient of the nearest particle i (hpm.md 7.3):
+// Receivers interpolate with the MLS gradient of the nearest particle i:
 //   v(x) = v_i + sum_j w_ij (v_j - v_i) (A_i^-1 r0_ij) . (x - X_i) = sum_k N_k v_k,
 // exact for any linear field (sum N_k = 1, sum N_k X_k = x). A point force is spread with the
 // same weights (the adjoint): f_k = N_k F, so total force and its point of action are exact

@@ -1,7 +1,7 @@
 #pragma once
 // Largest stable time step of kick-drift-kick Stormer-Verlet, dt <= 2 / omega_max, with
 // omega_max^2 the largest eigenvalue of M^-1 K (K: the linearised HPM stiffness including the
-// artificial force) on the actual particle set (hpm.md section 5.2). Corners, thin features
+// artificial force) on the actual particle set. Corners, thin features
 // and the artificial force set omega_max, so it is measured, not taken from a Courant rule.
 #include <cstddef>
 #include <vector>

@@ -135,8 +135,17 @@ SurfaceFlux flux_of(WeightFunction weight, double re, const PairStiffness& k, do
     for (int v = kF + kS; v < kJet; ++v) entries.emplace_back(u, v);
   std::map<std::pair<int, int>, int> row_of;
   for (std::size_t r = 0; r < entries.size(); ++r) row_of[entries[r]] = static_cast<int>(r);
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(entries.size()), kUnknowns);
-  Eigen::VectorXd rhs(static_cast<Eigen::Index>(entries.size()));
+  // J sees the first derivatives through the strain only (equal coefficients of du_x/dy and
+  // du_y/dx): a rigid rotation then carries no flux, so the closure adds no force to it.
+  constexpr int kRotationRows = 2 * kS;
+  const auto n_eq = static_cast<Eigen::Index>(entries.size());
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n_eq + kRotationRows, kUnknowns);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n_eq + kRotationRows);
+  for (int c = 0; c < 2; ++c)
+    for (int q = 0; q < kS; ++q) {
+      a(n_eq + c * kS + q, (c * kF + f_index(0, 1)) * kS + q) = 1.0;
+      a(n_eq + c * kS + q, (c * kF + f_index(1, 0)) * kS + q) = -1.0;
+    }
   for (std::size_t r = 0; r < entries.size(); ++r) {
     const auto [u, v] = entries[r];
     rhs(static_cast<Eigen::Index>(r)) = u == v ? qm(u, v) : 2.0 * qm(u, v);  // coefficient of z_u z_v
@@ -182,7 +191,8 @@ SurfaceFlux flux_of(WeightFunction weight, double re, const PairStiffness& k, do
   return out;
 }
 
-/// Phi_c = sigma : d_c grad u + d_c u . div sigma as bilinear forms (first x second).
+/// Phi_c = sigma : d_c grad u, the elastic part of the midpoint rule's boundary term, as
+/// bilinear forms (first x second); the kinetic part is a change of the top particles' masses.
 void phi_matrices(double lam, double mu, double px[4][6], double py[4][6]) {
   for (int c = 0; c < 2; ++c) {
     double (*m)[6] = c == 0 ? px : py;
@@ -194,12 +204,6 @@ void phi_matrices(double lam, double mu, double px[4][6], double py[4][6]) {
         for (int d = 0; d < 2; ++d)
           for (int e = 0; e < 2; ++e)
             m[f_index(d, e)][s_index(a, (b == 1) + (c == 1)) - kF] += elastic(a, b, d, e, lam, mu);
-    // d_c u_a (div sigma)_a = F_(a, c) sum_b D_ab,de S_(d, {e, b})
-    for (int a = 0; a < 2; ++a)
-      for (int b = 0; b < 2; ++b)
-        for (int d = 0; d < 2; ++d)
-          for (int e = 0; e < 2; ++e)
-            m[f_index(a, c)][s_index(d, (e == 1) + (b == 1)) - kF] += elastic(a, b, d, e, lam, mu);
   }
 }
 
@@ -627,6 +631,63 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
         }
       add_bilinear(r, mm, w);
     }
+  }
+
+  // The kinetic part of the midpoint rule's boundary term, (h^2/24) dGamma n . grad(rho |v|^2 / 2)
+  // at the surface: with the tangential derivative D_s of the surface value f_s along the
+  // columns, n . grad f dGamma = h (-s D_s f_s + (1 + s^2) d_y f) (n = (-s, 1) / sqrt(1 + s^2),
+  // dGamma = h sqrt(1 + s^2)); f_s and d_y f from the quadratic through the column's top three
+  // particles. Every term is a sum of rho_i |v_i|^2 / 2: a change of the particles' masses.
+  std::map<std::int32_t, double> dmass;
+  auto lagrange = [&](const std::vector<std::int32_t>& col, double y, double value[3], double slope[3]) {
+    double yy[3];
+    for (int a = 0; a < 3; ++a) yy[a] = ps.y[static_cast<std::size_t>(col[static_cast<std::size_t>(a)])];
+    for (int a = 0; a < 3; ++a) {
+      const int b = (a + 1) % 3, c = (a + 2) % 3;
+      const double den = (yy[a] - yy[b]) * (yy[a] - yy[c]);
+      value[a] = (y - yy[b]) * (y - yy[c]) / den;
+      slope[a] = ((y - yy[b]) + (y - yy[c])) / den;
+    }
+  };
+  auto rho_of = [&](std::int32_t i) {
+    return 1.0 / (m.inv_mass[static_cast<std::size_t>(i)] * ps.volume[static_cast<std::size_t>(i)]);
+  };
+  const double kin = h * h * h / 24.0;
+  for (long long key : closure_keys) {
+    const std::vector<std::int32_t>& col = columns[key];
+    const double s = slope_of.at(key);
+    const double ys = ps.y[static_cast<std::size_t>(col[0])] + 0.5 * h;
+    double val[3], dy[3];
+    lagrange(col, ys, val, dy);
+    for (int a = 0; a < 3; ++a) dmass[col[static_cast<std::size_t>(a)]] += kin * (1.0 + s * s) * dy[a];
+    // -s D_s f_s, central between the neighbouring columns' surface values (each from its own
+    // top three particles; a neighbour column of fewer particles: one-sided, or left out).
+    const auto left = columns.find(key - 1), right = columns.find(key + 1);
+    const bool l3 = left != columns.end() && left->second.size() >= 3;
+    const bool r3 = right != columns.end() && right->second.size() >= 3;
+    auto add_surface_value = [&](const std::vector<std::int32_t>& c, double factor) {
+      double v[3], d[3];
+      lagrange(c, ps.y[static_cast<std::size_t>(c[0])] + 0.5 * h, v, d);
+      for (int a = 0; a < 3; ++a) dmass[c[static_cast<std::size_t>(a)]] += factor * v[a];
+    };
+    if (l3 && r3) {
+      add_surface_value(right->second, -kin * s / (2.0 * h));
+      add_surface_value(left->second, kin * s / (2.0 * h));
+    } else if (r3) {
+      add_surface_value(right->second, -kin * s / h);
+      add_surface_value(col, kin * s / h);
+    } else if (l3) {
+      add_surface_value(col, -kin * s / h);
+      add_surface_value(left->second, kin * s / h);
+    }
+  }
+  for (const auto& [i, d] : dmass) {
+    if (d == 0.0) continue;
+    const double dm = d * rho_of(i);
+    const double mass = 1.0 / m.inv_mass[static_cast<std::size_t>(i)];
+    if (!(mass + dm > 0.5 * mass))
+      throw std::logic_error("surface closure: a mass change below half the particle's mass");
+    mass_change_.push_back({i, dm});
   }
 
   // Block CSR, rows and columns in increasing order.

@@ -12,20 +12,24 @@
 //     stabiliser of the particles near the surface see a full stencil; the energy is summed
 //     over the real particles only (u_g is a linear function of the real u, so the method stays
 //     Hamiltonian and exact for affine motion);
-//  2. two O(h^2) boundary terms of the energy that the interior operator and the lattice
-//     quadrature leave at a surface: for smooth fields the interior energy density exceeds the
-//     continuum one by h^2 Q with Q = div J (Q is a divergence because the bulk dispersion has
-//     no O(h^2) term), and the midpoint rule of the cells misses (h^2/24) div Phi, Phi_c =
-//     sigma : d_c grad u + d_c u . div sigma (kinetic part through rho omega^2 u = -div sigma).
-//     The closure adds  E_s = sum over columns (h^2/24 Phi - h^2 J) . n dGamma  at the surface,
-//     J and Phi extrapolated from the top particle and the one below it, with the particles'
-//     gradient H and the least-squares gradient of the neighbours' H for the second derivatives.
+//  2. the O(h^2) boundary terms that the interior operator and the lattice quadrature leave at
+//     a surface: for smooth fields the interior energy density exceeds the continuum one by
+//     h^2 Q with Q = div J (Q is a divergence because the bulk dispersion has no O(h^2) term;
+//     J is chosen to see the first derivatives through the strain only, so that a rigid
+//     rotation carries no flux), and the midpoint rule of the cells misses (h^2/24) div grad e
+//     of every energy density e. The closure adds  E_s = sum over columns (h^2/24 Phi - h^2 J)
+//     . n dGamma  with Phi_c = sigma : d_c grad u (elastic part), J and Phi extrapolated from
+//     the top particle and the one below it with the particles' gradient H and the
+//     least-squares gradient of the neighbours' H for the second derivatives; the kinetic part
+//     (h^2/24) n . grad(rho |v|^2 / 2) dGamma is a change of the masses of the top three
+//     particles of each column (and of the neighbouring columns on a slope).
 // The closure's energy is a quadratic form 1/2 u^T K u held as a sparse symmetric matrix over
 // the particles it touches; the kernel leaves out the energies of the particles whose energy
 // the closure computes (their M_i and stabiliser coefficients are zero in the model).
 // Small strain only.
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace hpmseis::particles {
@@ -71,10 +75,14 @@ class SurfaceClosure {
       for (std::int64_t q = begin_[r]; q < begin_[r + 1]; ++q)
         f(static_cast<std::size_t>(row_[r]), static_cast<std::size_t>(col_[static_cast<std::size_t>(q)]));
   }
+  /// Mass changes (kg per m thickness) of particles near the surface: the kinetic part of the
+  /// boundary term (HpmModel adds them to the particles' masses).
+  const std::vector<std::pair<std::int32_t, double>>& mass_changes() const { return mass_change_; }
   std::size_t memory_bytes() const;
 
  private:
   std::vector<std::int32_t> owned_;
+  std::vector<std::pair<std::int32_t, double>> mass_change_;
   std::size_t n_columns_ = 0, n_ghosts_ = 0;
   // K in block CSR: rows row_[r], blocks (col_, kxx, kxy, kyx, kyy) in [begin_[r], begin_[r+1]).
   std::vector<std::int32_t> row_;

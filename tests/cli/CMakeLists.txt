@@ -370,7 +370,7 @@ foreach(method hpm fdm fem)
   set_tests_properties(cli.kill_${method}_leaves_valid_series PROPERTIES LABELS cli
                        ENVIRONMENT OMP_WAIT_POLICY=passive TIMEOUT 300)
 endforeach()
-# Checkpoints (issue 8): SIGTERM and SIGKILL mid-run, then run --resume: outputs byte-identical
+# Checkpoints: SIGTERM and SIGKILL mid-run, then run --resume: outputs byte-identical
 # to an uninterrupted run. Each method; HPM also with the C-PML, the distance-rule active region,
 # finite strain and a profile domain with a fitted surface. ~10-15 s each.
 set(RESUME_OUT --set time.duration=0.08 --set output.snapshot_interval=0.01

@@ -70,7 +70,7 @@ input_test(compare_says_what_it_compares sh -c "\
 # surface treatment is below what docs/verification.md measured it needs (not when no source
 # excites Rayleigh waves, and no line without a free surface).
 input_test(surface_staircase_on_a_hill sh -c "rm -rf ${WORK}/surf_stair && \
-  ${HPMSEIS} run ${FIG7} -q --out ${WORK}/surf_stair --set time.duration=0.001 --set output.snapshot_interval=0 --set source.0.f0=20 --set particles.spacing=4 && \
+  ${HPMSEIS} run ${FIG7} -q --out ${WORK}/surf_stair --set time.duration=0.001 --set output.snapshot_interval=0 --set source.0.f0=20 --set particles.spacing=4 --set particles.surface=staircase && \
   grep -q 'surface      10.6 points per minimum Rayleigh wavelength (c_R 2123.74 m/s at 50 Hz. h = 4 m), sloping or curved free surface. the staircase surface does not converge on it for Rayleigh waves' ${WORK}/surf_stair/run.log && \
   grep -q 'warning      the staircase surface on a sloping or curved free surface carries Rayleigh waves wrongly at any spacing (docs/verification.md, Non-flat free surface' ${WORK}/surf_stair/run.log && \
   grep -q '\"points_per_rayleigh_wavelength\": 10.6' ${WORK}/surf_stair/summary.json && \

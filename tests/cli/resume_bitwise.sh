@@ -1,5 +1,5 @@
 #!/bin/sh
-# Checkpoint and resume (issue 8): a run stopped by SIGTERM (checkpoint written, outputs closed,
+# Checkpoint and resume: a run stopped by SIGTERM (checkpoint written, outputs closed,
 # exit 143) and a run killed with SIGKILL (no warning; the last periodic checkpoint counts)
 # each continue with `hpmseis run --resume DIR` to outputs byte-identical to an uninterrupted
 # run: seismograms (CSV, SU, SAC), energy.csv and every snapshot file and .pvd.

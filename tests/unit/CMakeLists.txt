@@ -11,6 +11,7 @@ endfunction()
 
 hpmseis_unit_test(test_hpm_kernel test_hpm_kernel.cpp)
 hpmseis_unit_test(test_stabiliser test_stabiliser.cpp)
+hpmseis_unit_test(test_surface_closure test_surface_closure.cpp)
 hpmseis_unit_test(test_simulation test_simulation.cpp)
 hpmseis_unit_test(test_checkpoint test_checkpoint.cpp)
 hpmseis_unit_test(test_scene test_scene.cpp)

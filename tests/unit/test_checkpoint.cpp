@@ -1,4 +1,4 @@
-// Checkpoint state (issue 8): records round-trip, a state restored into a fresh simulation
+// Checkpoint state: records round-trip, a state restored into a fresh simulation
 // continues bitwise, and a checkpoint of another set-up is refused with the difference named.
 #include <gtest/gtest.h>
 

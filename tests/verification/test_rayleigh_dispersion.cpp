@@ -11,10 +11,12 @@
 // f0 itself.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "bench/dispersion/dispersion.hpp"
 #include "cli/method_setup.hpp"
@@ -22,6 +24,7 @@
 #include "cli/scene.hpp"
 #include "core/format.hpp"
 #include "postproc/lamb2d.hpp"
+#include "tests/support/measured.hpp"
 #include "tests/support/scene_run.hpp"
 #include "tests/support/temp_files.hpp"
 
@@ -148,4 +151,68 @@ TEST(RayleighDispersion, TimeDomainSpeedFollowsTheAnalysisWithVerlet) {
   EXPECT_NEAR(fine.measured - coarse.measured, fine.predicted - coarse.predicted, 2e-6);
   // ... and Verlet's time dispersion is seen: at 18.5 ppw it moves the speed by +0.122 %.
   EXPECT_GT(std::fabs(coarse.measured - coarse.semi_discrete), 1e-3);
+}
+
+namespace {
+
+/// c / c_R - 1 of the Rayleigh wave at the frequency, without time dispersion, for the
+/// dispersion-free stabiliser with or without the consistent free surface (nu = 0.25, mps
+/// weight, r_e = 1.9 h), on a surface y = x p / q (staircase when flat, fitted otherwise).
+std::vector<double> rayleigh_errors(bool consistent, int p, int q, const std::vector<double>& ppws) {
+  solver::HpmParameters params;
+  params.stabiliser = solver::Stabiliser::dispersion_free;
+  params.consistent_surface = consistent;
+  const dispersion::Medium medium;
+  dispersion::StripSpec spec;
+  spec.surface = p == 0 ? particles::SurfaceMode::staircase : particles::SurfaceMode::fitted;
+  spec.slope_p = p;
+  spec.slope_q = q;
+  spec.offset = p == 0 ? 0.0 : 0.3;
+  double max_ppw = 0.0;
+  for (double w : ppws) max_ppw = std::max(max_ppw, w);
+  spec.depth = 3.5 * max_ppw * medium.rayleigh() / medium.vs() + 2.0 * params.influence_radius + 3.0;
+  const dispersion::RayleighAnalysis ra(params, medium, spec);
+  std::vector<double> out;
+  for (double w : ppws) out.push_back(ra.at(w, 0.0).v.c_f / medium.rayleigh() - 1.0);
+  return out;
+}
+
+}  // namespace
+
+// The consistent free surface (docs/method.md, "The consistent free surface") against the
+// natural one, both with the dispersion-free stabiliser: the analysis of the operator the
+// kernel builds (time error excluded). Recorded values (docs/method.md tables): flat
+// +0.2218 / +0.0245 / +0.0026 % at 18.5 / 37 / 74 points per S wavelength (order 3.2), slope
+// 1/4 (fitted) +0.2293 / +0.0237 / -0.0038 %, slope 1/2 +0.1553 / -0.0121 / -0.0071 %; the
+// natural surface (flat) -0.0560 / -0.1618 / -0.0648 %.
+TEST(RayleighDispersion, ConsistentSurfaceConvergesWhereTheNaturalOneDoesNot) {
+  using hpmseis::testing::expect_as_measured;
+  using hpmseis::testing::expect_at_most;
+  const std::vector<double> ppw = {18.5, 37.0, 74.0};
+  const auto flat = rayleigh_errors(true, 0, 1, ppw);
+  const auto quarter = rayleigh_errors(true, 1, 4, ppw);
+  const auto half = rayleigh_errors(true, 1, 2, ppw);
+  const auto natural = rayleigh_errors(false, 0, 1, ppw);
+  // 18.5 ppw: the surface's leading error, as measured (both ways: a change moves the docs).
+  expect_as_measured("flat, consistent, 18.5 ppw (%)", 100 * flat[0], 0.2218, 0.05);
+  expect_as_measured("slope 1/4, consistent, 18.5 ppw (%)", 100 * quarter[0], 0.2293, 0.05);
+  expect_as_measured("slope 1/2, consistent, 18.5 ppw (%)", 100 * half[0], 0.1553, 0.05);
+  // 37 and 74 ppw: third order on the flat surface (3.18 and 3.24 measured, 2.9 asserted) and
+  // between 18.5 and 37 on the 14-degree slope (3.27).
+  expect_at_most("|flat, consistent, 37 ppw| (%)", 100 * std::fabs(flat[1]), 0.0245);
+  expect_at_most("|slope 1/4, consistent, 37 ppw| (%)", 100 * std::fabs(quarter[1]), 0.0237);
+  expect_at_most("|flat, consistent, 74 ppw| (%)", 100 * std::fabs(flat[2]), 0.0026);
+  EXPECT_GE(std::log2(std::fabs(flat[0] / flat[1])), 2.9);
+  EXPECT_GE(std::log2(std::fabs(flat[1] / flat[2])), 2.9);
+  EXPECT_GE(std::log2(std::fabs(quarter[0] / quarter[1])), 2.9);
+  // What is left on slopes: a tail that does not converge (-0.0038 % at 74 ppw and -0.0051 %
+  // at 148 on 1/4; -0.012 / -0.007 % at 37 / 74 on 1/2), asserted as measured so that a fix
+  // updates the docs.
+  expect_as_measured("slope 1/4, consistent, 74 ppw (%)", 100 * quarter[2], -0.0038, 0.2);
+  expect_as_measured("slope 1/2, consistent, 37 ppw (%)", 100 * half[1], -0.0121, 0.2);
+  expect_as_measured("slope 1/2, consistent, 74 ppw (%)", 100 * half[2], -0.0071, 0.2);
+  // The natural surface with the same interior: 6.6 times the error at 37 ppw, no convergence
+  // between 18.5 and 37 (a wrong surface fails the thresholds above).
+  expect_as_measured("flat, natural, 37 ppw (%)", 100 * natural[1], -0.1618, 0.05);
+  EXPECT_GT(std::fabs(natural[1]), 5.0 * std::fabs(flat[1]));
 }
