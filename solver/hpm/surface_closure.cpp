@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -595,11 +596,45 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
     }
     return hm;
   };
-  auto add_bilinear = [&](std::size_t i, const double mm[4][6], double weight) {
+  // Second derivatives of row `row` (0: top) of a closure column from the particles' H along
+  // the lattice: d_y H from the quadratic through the column's top three particles, d_x H
+  // from the same row of the neighbouring columns (central, along the line through them,
+  // minus its slope times d_y H). Second order at the surface, where the model's one-sided
+  // least-squares gradient of H is first order only. Falls back to that where a neighbouring
+  // column is shorter than three particles.
+  auto column_hessian = [&](long long key, int row) {
+    const std::vector<std::int32_t>& col = columns[key];
+    const auto left = columns.find(key - 1), right = columns.find(key + 1);
+    const bool l3 = left != columns.end() && left->second.size() >= 3;
+    const bool r3 = right != columns.end() && right->second.size() >= 3;
+    const auto self = static_cast<std::size_t>(col[static_cast<std::size_t>(row)]);
+    if (!l3 || !r3) return hessian_map(self);
+    double yy[3], dw[3];
+    for (int a = 0; a < 3; ++a) yy[a] = ps.y[static_cast<std::size_t>(col[static_cast<std::size_t>(a)])];
+    for (int a = 0; a < 3; ++a) {
+      const int b = (a + 1) % 3, c = (a + 2) % 3;
+      dw[a] = ((yy[row] - yy[b]) + (yy[row] - yy[c])) / ((yy[a] - yy[b]) * (yy[a] - yy[c]));
+    }
+    const auto jl = static_cast<std::size_t>(left->second[static_cast<std::size_t>(row)]);
+    const auto jr = static_cast<std::size_t>(right->second[static_cast<std::size_t>(row)]);
+    const double dxl = ps.x[jr] - ps.x[jl], sigma = (ps.y[jr] - ps.y[jl]) / dxl;
+    // d_c H = sum_j d_j,c H_j
+    std::vector<std::pair<std::size_t, std::array<double, 2>>> d;
+    for (int a = 0; a < 3; ++a)
+      d.push_back({static_cast<std::size_t>(col[static_cast<std::size_t>(a)]), {-sigma * dw[a], dw[a]}});
+    d.push_back({jr, {1.0 / dxl, 0.0}});
+    d.push_back({jl, {-1.0 / dxl, 0.0}});
+    HessianMap hm;
+    for (const auto& [j, dj] : d)
+      for (const auto& [k, gk] : gradient_map(j).terms)
+        hm.add(k, dj[0] * gk[0], 0.5 * (dj[1] * gk[0] + dj[0] * gk[1]), dj[1] * gk[1]);
+    return hm;
+  };
+  auto add_bilinear = [&](std::size_t i, const HessianMap& hs, const double mm[4][6],
+                          double weight) {
     // weight F_i^T mm S_i, F_(a,b) = sum_k gamma_k,b u_k,a ; S_(a',bc) = sum_l beta_l,bc u_l,a'
     // as u^T X u; K gets X + X^T.
     const GradientMap& g = gradient_map(i);
-    const HessianMap hs = hessian_map(i);
     for (const auto& [k, gk] : g.terms)
       for (const auto& [l, bl] : hs.terms) {
         double x[2][2] = {};
@@ -618,7 +653,9 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
     const double nx = -sl / len, ny = 1.0 / len;  // outward normal of the surface above
     const double ys = ps.y[t] + 0.5 * h;          // the surface above the column
     const double wt = (ys - ps.y[b]) / (ps.y[t] - ps.y[b]), wb = 1.0 - wt;
-    for (const auto& [r, w] : {std::make_pair(t, wt), std::make_pair(b, wb)}) {
+    for (int row = 0; row < 2; ++row) {
+      const std::size_t r = row == 0 ? t : b;
+      const double w = row == 0 ? wt : wb;
       double lam, mu;
       moduli(r, lam, mu);
       double px[4][6], py[4][6], mm[4][6];
@@ -629,7 +666,7 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
           const double jy = mu * j_mu.y[p][q] + lam * j_lam.y[p][q];
           mm[p][q] = h * h * ((nx * px[p][q] + ny * py[p][q]) / 24.0 - (nx * jx + ny * jy)) * h / ny;
         }
-      add_bilinear(r, mm, w);
+      add_bilinear(r, column_hessian(key, row), mm, w);
     }
   }
 

@@ -149,7 +149,9 @@ TEST(Stabiliser, ForcesAreMinusTheGradientOfTheEnergy) {
        std::initializer_list<const particles::ParticleSet*>{&lattice, &block})
     for (bool nonlinear : {false, true}) {
       const solver::HpmModel m(*set, mats, params(solver::Stabiliser::dispersion_free, nonlinear));
-      if (set == &lattice) ASSERT_GT(m.n_regular(), 70u);
+      if (set == &lattice) {
+        ASSERT_GT(m.n_regular(), 70u);
+      }
       std::vector<double> ux(m.size()), uy(m.size());
       const double amp = nonlinear ? 0.05 : 0.01;
       for (std::size_t i = 0; i < m.size(); ++i) {

@@ -182,8 +182,8 @@ std::vector<double> rayleigh_errors(bool consistent, int p, int q, const std::ve
 // The consistent free surface (docs/method.md, "The consistent free surface") against the
 // natural one, both with the dispersion-free stabiliser: the analysis of the operator the
 // kernel builds (time error excluded). Recorded values (docs/method.md tables): flat
-// +0.2218 / +0.0245 / +0.0026 % at 18.5 / 37 / 74 points per S wavelength (order 3.2), slope
-// 1/4 (fitted) +0.2293 / +0.0237 / -0.0038 %, slope 1/2 +0.1553 / -0.0121 / -0.0071 %; the
+// +0.1438 / +0.0098 / +0.0004 % at 18.5 / 37 / 74 points per S wavelength (order 3.9 and
+// 4.8), slope 1/4 (fitted) +0.1471 / +0.0088 / -0.0061 %, slope 1/2 +0.0698 / -0.0242 / -0.0085 %; the
 // natural surface (flat) -0.0560 / -0.1618 / -0.0648 %.
 TEST(RayleighDispersion, ConsistentSurfaceConvergesWhereTheNaturalOneDoesNot) {
   using hpmseis::testing::expect_as_measured;
@@ -194,25 +194,25 @@ TEST(RayleighDispersion, ConsistentSurfaceConvergesWhereTheNaturalOneDoesNot) {
   const auto half = rayleigh_errors(true, 1, 2, ppw);
   const auto natural = rayleigh_errors(false, 0, 1, ppw);
   // 18.5 ppw: the surface's leading error, as measured (both ways: a change moves the docs).
-  expect_as_measured("flat, consistent, 18.5 ppw (%)", 100 * flat[0], 0.2218, 0.05);
-  expect_as_measured("slope 1/4, consistent, 18.5 ppw (%)", 100 * quarter[0], 0.2293, 0.05);
-  expect_as_measured("slope 1/2, consistent, 18.5 ppw (%)", 100 * half[0], 0.1553, 0.05);
-  // 37 and 74 ppw: third order on the flat surface (3.18 and 3.24 measured, 2.9 asserted) and
-  // between 18.5 and 37 on the 14-degree slope (3.27).
-  expect_at_most("|flat, consistent, 37 ppw| (%)", 100 * std::fabs(flat[1]), 0.0245);
-  expect_at_most("|slope 1/4, consistent, 37 ppw| (%)", 100 * std::fabs(quarter[1]), 0.0237);
-  expect_at_most("|flat, consistent, 74 ppw| (%)", 100 * std::fabs(flat[2]), 0.0026);
-  EXPECT_GE(std::log2(std::fabs(flat[0] / flat[1])), 2.9);
-  EXPECT_GE(std::log2(std::fabs(flat[1] / flat[2])), 2.9);
-  EXPECT_GE(std::log2(std::fabs(quarter[0] / quarter[1])), 2.9);
-  // What is left on slopes: a tail that does not converge (-0.0038 % at 74 ppw and -0.0051 %
-  // at 148 on 1/4; -0.012 / -0.007 % at 37 / 74 on 1/2), asserted as measured so that a fix
+  expect_as_measured("flat, consistent, 18.5 ppw (%)", 100 * flat[0], 0.1438, 0.05);
+  expect_as_measured("slope 1/4, consistent, 18.5 ppw (%)", 100 * quarter[0], 0.1471, 0.05);
+  expect_as_measured("slope 1/2, consistent, 18.5 ppw (%)", 100 * half[0], 0.0698, 0.05);
+  // 37 and 74 ppw: fourth order on the flat surface (3.88 and 4.79 measured, 3.5 asserted) and
+  // between 18.5 and 37 on the 14-degree slope (4.06); within 0.01 % at 37 ppw on both.
+  expect_at_most("|flat, consistent, 37 ppw| (%)", 100 * std::fabs(flat[1]), 0.0098);
+  expect_at_most("|slope 1/4, consistent, 37 ppw| (%)", 100 * std::fabs(quarter[1]), 0.0088);
+  expect_at_most("|flat, consistent, 74 ppw| (%)", 100 * std::fabs(flat[2]), 0.0004, 1.25, 1e-4);
+  EXPECT_GE(std::log2(std::fabs(flat[0] / flat[1])), 3.5);
+  EXPECT_GE(std::log2(std::fabs(flat[1] / flat[2])), 3.5);
+  EXPECT_GE(std::log2(std::fabs(quarter[0] / quarter[1])), 3.5);
+  // What is left on slopes: a tail that does not converge (-0.0061 % at 74 ppw and -0.0055 %
+  // at 148 on 1/4; -0.024 / -0.0085 % at 37 / 74 on 1/2), asserted as measured so that a fix
   // updates the docs.
-  expect_as_measured("slope 1/4, consistent, 74 ppw (%)", 100 * quarter[2], -0.0038, 0.2);
-  expect_as_measured("slope 1/2, consistent, 37 ppw (%)", 100 * half[1], -0.0121, 0.2);
-  expect_as_measured("slope 1/2, consistent, 74 ppw (%)", 100 * half[2], -0.0071, 0.2);
-  // The natural surface with the same interior: 6.6 times the error at 37 ppw, no convergence
+  expect_as_measured("slope 1/4, consistent, 74 ppw (%)", 100 * quarter[2], -0.0061, 0.2);
+  expect_as_measured("slope 1/2, consistent, 37 ppw (%)", 100 * half[1], -0.0242, 0.2);
+  expect_as_measured("slope 1/2, consistent, 74 ppw (%)", 100 * half[2], -0.0085, 0.2);
+  // The natural surface with the same interior: 16 times the error at 37 ppw, no convergence
   // between 18.5 and 37 (a wrong surface fails the thresholds above).
   expect_as_measured("flat, natural, 37 ppw (%)", 100 * natural[1], -0.1618, 0.05);
-  EXPECT_GT(std::fabs(natural[1]), 5.0 * std::fabs(flat[1]));
+  EXPECT_GT(std::fabs(natural[1]), 10.0 * std::fabs(flat[1]));
 }
