@@ -11,6 +11,9 @@
 //
 //   stability_limit [--size 40] [--steps 4000] [--radii 1.9] [--ehats 0,0.25,0.5,1,2]
 //                   [--poisson 0.25] [--jitter 0] [--geometries block]
+//                   [--stabiliser kondo|dispersion_free] [--closure on|off]
+// --stabiliser dispersion_free (hpmseis's default; no E_hat, so --ehats is ignored) with
+// --closure on (the consistent free surface, the default with it) maps the default operator.
 // The defaults are the paper's setting (rock, nu = 0.25) over E_hat; the stability map is
 //   stability_limit --radii 1.5,1.9,2.5,3 --poisson 0.05,0.25,0.45   (docs/stability.md)
 #include <chrono>
@@ -52,6 +55,8 @@ int main(int argc, char** argv) {
   std::vector<double> radii = {1.9}, ehats = {0.0, 0.25, 0.5, 1.0, 2.0}, poisson = {0.25},
                       jitter = {0.0};
   std::vector<std::string> geometries = {"block"};
+  solver::Stabiliser stabiliser = solver::Stabiliser::kondo;
+  bool closure = false;
   for (int a = 1; a + 1 < argc; a += 2) {
     const std::string k = argv[a];
     if (k == "--size") size = std::stoi(argv[a + 1]);
@@ -61,10 +66,21 @@ int main(int argc, char** argv) {
     else if (k == "--poisson") poisson = parse_list(argv[a + 1]);
     else if (k == "--jitter") jitter = parse_list(argv[a + 1]);
     else if (k == "--geometries") geometries = parse_names(argv[a + 1]);
+    else if (k == "--stabiliser" && std::string(argv[a + 1]) == "kondo")
+      stabiliser = solver::Stabiliser::kondo;
+    else if (k == "--stabiliser" && std::string(argv[a + 1]) == "dispersion_free")
+      stabiliser = solver::Stabiliser::dispersion_free;
+    else if (k == "--closure" && (std::string(argv[a + 1]) == "on" || std::string(argv[a + 1]) == "off"))
+      closure = std::string(argv[a + 1]) == "on";
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
     }
+  }
+  if (stabiliser == solver::Stabiliser::dispersion_free) ehats = {0.0};
+  if (closure && stabiliser != solver::Stabiliser::dispersion_free) {
+    std::fprintf(stderr, "--closure on needs --stabiliser dispersion_free\n");
+    return 2;
   }
   for (const std::string& geometry : geometries)
     for (double jit : jitter)
@@ -78,6 +94,11 @@ int main(int argc, char** argv) {
             solver::HpmParameters p;
             p.artificial_force_ratio = e_hat;
             p.influence_radius = radius;
+            p.stabiliser = stabiliser;
+            p.consistent_surface = closure;
+            if (stabiliser == solver::Stabiliser::dispersion_free)
+              config += strprintf(", \"stabiliser\": \"dispersion_free\", \"closure\": %s",
+                                  closure ? "true" : "false");
             try {
               const stability_cases::Case c =
                   stability_cases::build_case(geometry, nu, size, jit, radius);

@@ -155,7 +155,16 @@ void describe_limiting_mode(const solver::HpmSimulation& sim, const solver::HpmM
       std::isfinite(lm.lattice_dt_limit)
           ? strprintf("; the interior lattice alone allows %s s", num(lm.lattice_dt_limit).c_str())
           : std::string();
-  if (share < kFeatureWarnShare)
+  // The consistent free surface on a slope lowers dt by 10-25 % (docs/stability.md): expected,
+  // not a feature the user could smooth away; still a warning below 60 %.
+  const bool in_closure = model.closure && model.closure->acts_on(i);
+  if (share < kFeatureWarnShare && in_closure && share >= 0.6)
+    s.banner.push_back(strprintf(
+        "  dt limit     %.0f %% of a regular particle block's %s s; the fastest mode lies in the "
+        "consistent free surface near (%s, %s) m, where it slopes (docs/stability.md, Guards)",
+        100.0 * share, num(lm.block_dt_limit).c_str(), num(model.ref_x[i]).c_str(),
+        num(model.ref_y[i]).c_str()));
+  else if (share < kFeatureWarnShare)
     s.warnings.push_back(strprintf(
         "the stable dt is %.0f %% of a regular particle block's (%s s: flat surfaces and "
         "right-angle corners), limited at particles %s near (%s, %s) m: %s; smoothing that "

@@ -20,6 +20,9 @@ const std::vector<SurfaceRule>& surface_rules() {
        "Lamb's problem at 17 points: 2.0-3.9 %"},
       {"hpm", "staircase", SurfaceRule::Shape::other, INFINITY,
        "behind the hill 16.2-28.4 % at 17 points and 15.7-19.4 % at 34: it does not converge"},
+      {"hpm", "consistent", SurfaceRule::Shape::any, 15.0,
+       "behind the hill at 17 points 3.0-6.2 % against SPECFEM2D, 0.50-0.65 % at 34 "
+       "(docs/performance.md)"},
       {"hpm", "fitted", SurfaceRule::Shape::any, 15.0,
        "behind the hill at 17 points: 4.2-5.3 % (2.6-3.1 % at 34)"},
       {"hpm", "conforming", SurfaceRule::Shape::any, 30.0,
@@ -89,8 +92,11 @@ SurfaceCheck check_free_surface(const Scene& scene, const Discretisation& disc,
   if (scene.initial_wave && scene.initial_wave->type == postproc::InitialWaveType::rayleigh)
     c.rayleigh_excited = true;
 
+  // The consistent free surface (the default's) has its own rule, whichever lattice surface.
   const std::string surface =
-      method == "hpm" ? particles::surface_mode_name(scene.surface) : std::string();
+      method != "hpm"                  ? std::string()
+      : scene.hpm.consistent_surface ? std::string("consistent")
+                                       : std::string(particles::surface_mode_name(scene.surface));
   c.rule = find_rule(method, surface, c.lattice_aligned);
   const std::string what = method == "hpm"   ? surface + " surface"
                            : method == "fdm" ? std::string("FDM surface (stress imaging)")

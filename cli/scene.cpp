@@ -96,6 +96,10 @@ class TableReader {
   [[noreturn]] void fail(const std::string& key, const std::string& what) {
     ctx_.fail(join(path_, key), table_.get(key), what);
   }
+  /// "FILE:LINE:COL: table.key" for an error raised later, once other tables are read.
+  std::string located(const std::string& key) const {
+    return ctx_.where(join(path_, key), table_.get(key)) + ": " + join(path_, key);
+  }
   /// A plausibility warning located like fail() (Scene::warnings).
   void warn(const std::string& key, const std::string& what) {
     if (ctx_.warnings)
@@ -735,6 +739,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
 
   // [[material]]
   std::vector<std::optional<double>> material_e_hat;  // [[material]] artificial_force
+  std::string material_e_hat_at;                      // where the first one is given
   const auto materials = top.tables("material");
   if (materials.empty()) top.missing("material", "at least one [[material]] table");
   for (std::size_t k = 0; k < materials.size(); ++k) {
@@ -772,6 +777,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       r.fail("artificial_force", "E_hat / E of this material must lie in [0, 10]; the paper's best "
                                  "is 0.5");
     material_e_hat.push_back(e_hat);
+    if (e_hat && material_e_hat_at.empty()) material_e_hat_at = r.located("artificial_force");
     r.finish();
     if (m.grid) {
       // Node by node, so that the message names the place (the reader checked each row).
@@ -844,8 +850,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     else if (surface == "fitted")
       scene.surface = particles::SurfaceMode::fitted;
     else if (surface != "staircase")
-      r.fail("surface", "'" + surface + "': use \"staircase\" (lattice cells, the default), "
-                        "\"fitted\" (lattice columns bent to follow the surface) or "
+      r.fail("surface", "'" + surface + "': use \"fitted\" (lattice columns bent to follow the "
+                        "surface, the default), \"staircase\" (lattice cells, the paper's) or "
                         "\"conforming\" (particles on the free surface)");
     if (!(scene.hpm.influence_radius > 1.0 && scene.hpm.influence_radius <= 4.0))
       r.fail("influence_radius", num(scene.hpm.influence_radius) +
@@ -884,13 +890,21 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       else if (st == "dispersion_free")
         scene.hpm.stabiliser = solver::Stabiliser::dispersion_free;
       else
-        r.fail("stabiliser", "unknown stabiliser '" + st + "'; use \"kondo\" (the paper's "
-                             "artificial force, E_hat = hpm.artificial_force) or "
-                             "\"dispersion_free\" (docs/method.md)");
+        r.fail("stabiliser", "unknown stabiliser '" + st + "'; use \"dispersion_free\" (the "
+                             "default, docs/method.md) or \"kondo\" (the paper's artificial "
+                             "force, E_hat = hpm.artificial_force)");
+      if (scene.hpm.stabiliser == solver::Stabiliser::dispersion_free &&
+          !material_e_hat_at.empty())
+        throw InputError(material_e_hat_at + ": applies to hpm.stabiliser = \"kondo\" only (the "
+                         "paper's artificial force); add stabiliser = \"kondo\" to [hpm], or "
+                         "remove artificial_force for the default dispersion-free stabiliser, "
+                         "which has no E_hat");
       if (scene.hpm.stabiliser == solver::Stabiliser::dispersion_free && given &&
           given->contains("artificial_force"))
-        r.fail("artificial_force", "applies to hpm.stabiliser = \"kondo\" only; remove it "
-                                   "(the dispersion-free stabiliser has no E_hat)");
+        r.fail("artificial_force", "applies to hpm.stabiliser = \"kondo\" only (the paper's "
+                                   "artificial force); add stabiliser = \"kondo\" to [hpm], "
+                                   "or remove artificial_force for the default "
+                                   "dispersion-free stabiliser, which has no E_hat");
     }
     scene.hpm_free_surface = r.string_or_default("free_surface");
     if (scene.hpm_free_surface != "auto" && scene.hpm_free_surface != "consistent" &&

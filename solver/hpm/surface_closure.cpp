@@ -769,6 +769,10 @@ void SurfaceClosure::add_accelerations(const double* ux, const double* uy, const
   }
 }
 
+bool SurfaceClosure::acts_on(std::size_t i) const {
+  return std::binary_search(row_.begin(), row_.end(), static_cast<std::int32_t>(i));
+}
+
 double SurfaceClosure::energy(const double* ux, const double* uy) const {
   return deterministic_sum(row_.size(), [&](std::size_t r) {
     const auto i = static_cast<std::size_t>(row_[r]);

@@ -68,6 +68,8 @@ class SurfaceClosure {
   /// a_i -= (K u)_i / m_i (and v += half_dt times that) for the rows of K.
   void add_accelerations(const double* ux, const double* uy, const double* inv_mass, double* ax,
                          double* ay, double* vx, double* vy, double half_dt) const;
+  /// Whether the closure's stiffness acts on particle i (a row of K).
+  bool acts_on(std::size_t i) const;
   /// 1/2 u^T K u (J per m thickness), deterministic.
   double energy(const double* ux, const double* uy) const;
   /// Calls f(i, j) for every coupling K_ij != 0 (the active region's adjacency).

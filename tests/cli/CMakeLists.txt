@@ -113,8 +113,8 @@ cli_test(t0_absurd ${EXPECT} 2 "source.0.t0: t0 = 1e\\+300 s is beyond"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set source.0.t0=1e300)
 cli_test(source_unresolved ${EXPECT} 2 "source.0.f0: f0 = 20000 Hz has wavelengths down to .* shorter than two spacings \\(particles.spacing"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set source.0.f0=20000)
-cli_test(dt_at_limit ${EXPECT} 2 "time.dt: dt = 0.000273 s is within 1 % of the stability limit"
-         -- ${HPMSEIS} run ${SCENES}/small.toml --set time.dt=2.73e-4)
+cli_test(dt_at_limit ${EXPECT} 2 "time.dt: dt = 0.000182 s is within 1 % of the stability limit"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set time.dt=1.82e-4)
 cli_test(safety_at_limit ${EXPECT} 2 "time.safety: must lie in .0, 0.99.: the default dt is safety x the stability limit"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set time.safety=1.0)
 cli_test(safety_with_dt ${EXPECT} 2 "time.safety: has no effect when time.dt is given"
@@ -216,7 +216,10 @@ cli_test(sponge_wider_than_domain ${EXPECT} 2 "boundary.width_wavelengths: the s
          -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml --set boundary.width_wavelengths=10)
 cli_test(sponge_width_twice ${EXPECT} 2 "boundary.width_wavelengths: give the sponge width either in m"
          -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml --set boundary.width=100 --set boundary.width_wavelengths=2)
-cli_test(material_artificial_force sh -c "rm -rf ${WORK}/mat_ehat && ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --out ${WORK}/mat_ehat -q --set time.duration=0.005 --set material.1.artificial_force=1.0 && grep -q 'E_hat per material: rock 0.5 E, sediment 1 E' ${WORK}/mat_ehat/run.log")
+cli_test(material_artificial_force sh -c "rm -rf ${WORK}/mat_ehat && ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --out ${WORK}/mat_ehat -q --set time.duration=0.005 --set material.1.artificial_force=1.0 --set hpm.stabiliser=kondo && grep -q 'E_hat per material: rock 0.5 E, sediment 1 E' ${WORK}/mat_ehat/run.log")
+cli_test(material_artificial_force_needs_kondo ${EXPECT} 2
+         "material.1.artificial_force: applies to hpm.stabiliser = .kondo. only .*add stabiliser = .kondo. to \\[hpm\\]"
+         -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --set material.1.artificial_force=1.0)
 cli_test(material_artificial_force_range ${EXPECT} 2 "material.1.artificial_force: E_hat / E of this material must lie in .0, 10."
          -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --set material.1.artificial_force=-1)
 # Gridded models ([[material]] grid): one error for a grid that misses part of the domain, in
@@ -242,7 +245,7 @@ cli_test(hpm_cpml_refuses_gmsh ${EXPECT} 2 "hpm.absorber = \"cpml\" needs straig
 cli_test(hpm_unknown_absorber ${EXPECT} 2 "hpm.absorber: 'pml': use \"sponge\" .default. or \"cpml\""
          -- ${HPMSEIS} run ${SCENES}/small.toml --set hpm.absorber=pml)
 cli_test(hpm_cpml_run sh -c "rm -rf ${WORK}/hpm_cpml && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/hpm_cpml -q --set hpm.absorber=cpml --set 'boundary.absorbing=[\"left\", \"right\", \"bottom\"]' --set boundary.width=30 && grep -q 'C-PML        30 m wide' ${WORK}/hpm_cpml/run.log && grep -q 'balance not checked: the C-PML' ${WORK}/hpm_cpml/run.log")
-cli_test(unknown_surface_mode ${EXPECT} 2 "particles.surface: 'smooth': use \"staircase\" .*\"fitted\" .*\"conforming\""
+cli_test(unknown_surface_mode ${EXPECT} 2 "particles.surface: 'smooth': use \"fitted\" .*\"staircase\" .*\"conforming\""
          --absent ${WORK}/p_surf -- ${HPMSEIS} particlize ${SCENES}/profile.toml --out ${WORK}/p_surf --set particles.surface=smooth)
 cli_test(receiver_not_above_surface ${EXPECT} 2 "receiver.0.position: on_surface = true, but no free surface lies above x = 500 m"
          -- ${HPMSEIS} particlize ${SCENES}/profile.toml "--set=receiver.0.position=[500.0, 0.0]")
@@ -271,7 +274,7 @@ cli_test(active_region_bitwise_fitted ${CMAKE_CURRENT_SOURCE_DIR}/active_region_
          --set time.duration=0.12 --set output.snapshot_interval=0.04)
 cli_test(active_region_bitwise_finite_strain ${CMAKE_CURRENT_SOURCE_DIR}/active_region_bitwise.sh ${HPMSEIS}
          ${SCENES}/small.toml ${WORK}/active_region_small --set hpm.nonlinear=true
-         --set hpm.artificial_force=0 --set output.snapshot_interval=0.01)
+         --set hpm.stabiliser=kondo --set hpm.artificial_force=0 --set output.snapshot_interval=0.01)
 
 # Every sample runs as shipped (its whole duration) and clean: exit 0, every receiver records
 # motion, and no warning except those the scene documents on purpose ("# expected warning
@@ -496,11 +499,11 @@ cli_test(guard_blowup_names_mesh_node ${EXPECT} 3
          -- ${HPMSEIS} run ${SCENES}/unstable.toml --method fem --out ${WORK}/guard_blowup_fem --overwrite --set output.snapshot_interval=0)
 cli_test(guard_nonaffine_fails_with_tiny_artificial_force ${EXPECT} 3
          "non-affine growth at t = .*motion holds [0-9.]+ of the energy .*largest at particles [0-9]+, [0-9]+, [0-9]+ near .*To fix: raise hpm.artificial_force .E_hat/E, now 0.001., or reduce time.dt"
-         -- sh -c "rm -rf ${WORK}/guard_na_bad && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/guard_na_bad -q --set hpm.artificial_force=0.001 --set time.duration=0.1; s=$?; grep -q 'warning      t = .* s: non-affine' ${WORK}/guard_na_bad/run.log && grep -q '\"nonaffine_warned\": true' ${WORK}/guard_na_bad/summary.json && grep -q '\"run_warnings\": \\[$' ${WORK}/guard_na_bad/summary.json || exit 9; exit $s")
-cli_test(guard_nonaffine_warns_without_artificial_force sh -c "rm -rf ${WORK}/guard_na_off && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/guard_na_off -q --set hpm.artificial_force=0 && grep -q 'warning      t = .* s: non-affine .* To fix: set hpm.artificial_force = 0.5' ${WORK}/guard_na_off/run.log && grep -q '\"nonaffine_warned\": true' ${WORK}/guard_na_off/summary.json && grep -q '\"status\": \"completed\"' ${WORK}/guard_na_off/summary.json")
+         -- sh -c "rm -rf ${WORK}/guard_na_bad && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/guard_na_bad -q --set hpm.stabiliser=kondo --set hpm.artificial_force=0.001 --set time.duration=0.1; s=$?; grep -q 'warning      t = .* s: non-affine' ${WORK}/guard_na_bad/run.log && grep -q '\"nonaffine_warned\": true' ${WORK}/guard_na_bad/summary.json && grep -q '\"run_warnings\": \\[$' ${WORK}/guard_na_bad/summary.json || exit 9; exit $s")
+cli_test(guard_nonaffine_warns_without_artificial_force sh -c "rm -rf ${WORK}/guard_na_off && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/guard_na_off -q --set hpm.stabiliser=kondo --set hpm.artificial_force=0 && grep -q 'warning      t = .* s: non-affine .* To fix: set hpm.artificial_force = 0.5' ${WORK}/guard_na_off/run.log && grep -q '\"nonaffine_warned\": true' ${WORK}/guard_na_off/summary.json && grep -q '\"status\": \"completed\"' ${WORK}/guard_na_off/summary.json")
 cli_test(guard_nonaffine_quiet_on_normal_run sh -c "rm -rf ${WORK}/guard_na_good && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/guard_na_good -q && grep -q 'non-affine     E_na / max H largest 0.0[0-9]* at' ${WORK}/guard_na_good/run.log && ! grep -q 'warning      t =' ${WORK}/guard_na_good/run.log && grep -q '\"nonaffine_warned\": false' ${WORK}/guard_na_good/summary.json && grep -q '\"run_warnings\": ' ${WORK}/guard_na_good/summary.json && ! grep -q '\"phase\": \"run\"' ${WORK}/guard_na_good/summary.json")
-cli_test(guard_banner_names_peak sh -c "rm -rf ${WORK}/guard_peak && ${HPMSEIS} run ${SCENES}/peak.toml --out ${WORK}/guard_peak -q && grep -Eq \"warning      the stable dt is [0-9]+ % of a regular particle block's .* limited at particles [0-9]+, [0-9]+, [0-9]+ near .50.[0-9]*, 3.[0-9]*. m: a corner, peak or thin feature .4 neighbours. interior particles have 9.. smoothing that feature raises dt\" ${WORK}/guard_peak/run.log && grep -q '\"dt_limit_share_of_block\": 0.7' ${WORK}/guard_peak/summary.json")
-cli_test(guard_banner_quiet_on_flat sh -c "rm -rf ${WORK}/guard_flat && ${HPMSEIS} run ${SCENES}/flat.toml --out ${WORK}/guard_flat -q && grep -q \"dt limit     100 % of a regular particle block's .* no feature lowers dt much\" ${WORK}/guard_flat/run.log && ! grep -q 'the stable dt is' ${WORK}/guard_flat/run.log")
+cli_test(guard_banner_names_peak sh -c "rm -rf ${WORK}/guard_peak && ${HPMSEIS} run ${SCENES}/peak.toml --out ${WORK}/guard_peak -q --set hpm.stabiliser=kondo && grep -Eq \"warning      the stable dt is [0-9]+ % of a regular particle block's .* limited at particles [0-9]+, [0-9]+, [0-9]+ near .50.[0-9]*, 3.[0-9]*. m: a corner, peak or thin feature .4 neighbours. interior particles have 9.. smoothing that feature raises dt\" ${WORK}/guard_peak/run.log && grep -q '\"dt_limit_share_of_block\": 0.7' ${WORK}/guard_peak/summary.json")
+cli_test(guard_banner_quiet_on_flat sh -c "rm -rf ${WORK}/guard_flat && ${HPMSEIS} run ${SCENES}/flat.toml --out ${WORK}/guard_flat -q && grep -Eq \"dt limit     (9[0-9]|100) % of a regular particle block's .* no feature lowers dt much\" ${WORK}/guard_flat/run.log && ! grep -q 'the stable dt is' ${WORK}/guard_flat/run.log")
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/input_checks.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/steep_terrain.cmake)

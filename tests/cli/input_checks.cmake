@@ -83,10 +83,10 @@ input_test(surface_conforming_below_30 sh -c "rm -rf ${WORK}/surf_conf && \
   ! grep -q 'Rayleigh wavelength are fewer\\|carries Rayleigh waves' ${WORK}/surf_conf/f/run.log")
 input_test(surface_rules_not_applicable sh -c "rm -rf ${WORK}/surf_na && \
   ${HPMSEIS} run ${SMALL} -q --out ${WORK}/surf_na/deep --set time.duration=0.002 && \
-  grep -q 'surface      8.5 points per minimum Rayleigh wavelength .* the staircase surface needs >= 15 (no source within a Rayleigh wavelength of it, the nearest 99.4 m away: weak surface waves)' ${WORK}/surf_na/deep/run.log && \
+  grep -q 'surface      8.5 points per minimum Rayleigh wavelength .* the consistent surface needs >= 15 (no source within a Rayleigh wavelength of it, the nearest 99.4 m away: weak surface waves)' ${WORK}/surf_na/deep/run.log && \
   ! grep -q 'Rayleigh wavelength are fewer' ${WORK}/surf_na/deep/run.log && \
   ${HPMSEIS} run ${SMALL} -q --out ${WORK}/surf_na/shallow --set time.duration=0.002 '--set=source.0.position=[100.0, -10.0]' && \
-  grep -q 'warning      8.5 points per minimum Rayleigh wavelength are fewer than the 15 the staircase surface needs' ${WORK}/surf_na/shallow/run.log && \
+  grep -q 'warning      8.5 points per minimum Rayleigh wavelength are fewer than the 15 the consistent surface needs' ${WORK}/surf_na/shallow/run.log && \
   ${HPMSEIS} run ${SMALL} -q --out ${WORK}/surf_na/none --set time.duration=0.002 '--set=boundary.absorbing=[\"left\", \"right\", \"bottom\", \"top\"]' --set boundary.width=30 && \
   ! grep -q 'surface      ' ${WORK}/surf_na/none/run.log && \
   grep -q '\"points_per_rayleigh_wavelength\": null' ${WORK}/surf_na/none/summary.json")
@@ -109,7 +109,7 @@ input_test(fdm_spacing_suggests_round_divisors ${EXPECT} 2 "fdm.spacing: 3 m doe
            -- ${HPMSEIS} run ${SMALL} --method fdm --set fdm.spacing=3)
 input_test(snapshot_interval_below_dt sh -c "rm -rf ${WORK}/snap_dt && \
   ${HPMSEIS} run ${SMALL} -q --out ${WORK}/snap_dt --set time.duration=0.002 --set output.snapshot_interval=1e-6 && \
-  grep -q 'warning      --set output.snapshot_interval=1e-6: output.snapshot_interval = 1e-06 s is shorter than the time step dt = 0.0002 s: written every step, i.e. every 0.0002 s' ${WORK}/snap_dt/run.log && \
+  grep -q 'warning      --set output.snapshot_interval=1e-6: output.snapshot_interval = 1e-06 s is shorter than the time step dt = [0-9.e-]* s: written every step, i.e. every [0-9.e-]* s' ${WORK}/snap_dt/run.log && \
   grep -q '\"text\": \".*snapshot_interval = 1e-06 s is shorter than the time step' ${WORK}/snap_dt/summary.json")
 
 # The key listing: every key with unit and default, and the same keys as docs/scene.md.

@@ -84,7 +84,9 @@ grep -q '"status": "completed"' "$dir/summary.json" || fail "--overwrite: summar
 [ -e "$dir/checkpoint/state.bin" ] && fail "--overwrite left the old checkpoint"
 grep -q "INTERRUPTED" "$dir/run.log" && fail "--overwrite kept the old run.log"
 rows=$(grep -vc '^#' "$dir/seismograms/A.csv")
-[ "$rows" -eq 48 ] || fail "--overwrite: A.csv has $rows lines, expected the header and 47 samples of the new run"
+steps=$(sed -n 's/^ *"steps_done": \([0-9]*\),*$/\1/p' "$dir/summary.json")
+[ -n "$steps" ] && [ "$rows" -eq $((steps + 2)) ] ||
+  fail "--overwrite: A.csv has $rows lines, expected the header and the $((steps + 1)) samples of the new run"
 echo "--overwrite replaced the stopped run"
 
 # 4. A completed run is refused (and offered an extension), also with another scene.

@@ -81,7 +81,7 @@ TEST(Scene, ReadsTheContractKeysWithDefaults) {
 
 TEST(Scene, SetOverridesAnyKeyByDottedPath) {
   const Scene s = load_scene(write_scene("set", kGood),
-                             {"particles.spacing=0.5", "hpm.artificial_force=0.25",
+                             {"particles.spacing=0.5", "hpm.stabiliser=kondo", "hpm.artificial_force=0.25",
                               "source.0.f0=100", "time.duration=0.2", "receiver.0.name=X",
                               "output.directory=somewhere"});
   EXPECT_DOUBLE_EQ(s.spacing, 0.5);

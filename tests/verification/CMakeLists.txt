@@ -16,8 +16,16 @@ add_test(NAME verification.sponge_reflection COMMAND test_verification
          --gtest_filter=Sponge.*)
 set_tests_properties(verification.sponge_reflection PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 600)
+add_test(NAME verification.fullspace_dispersion_free COMMAND test_verification
+         --gtest_filter=FullSpaceVerification.DispersionFreeStabiliserAgainstTheExactSolution)
+set_tests_properties(verification.fullspace_dispersion_free PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
+                     RUN_SERIAL TRUE TIMEOUT 900)
+add_test(NAME verification.lamb_defaults COMMAND test_verification
+         --gtest_filter=LambVerification.DefaultsAgainstTheExactSolution)
+set_tests_properties(verification.lamb_defaults PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
+                     RUN_SERIAL TRUE TIMEOUT 900)
 add_test(NAME verification.lamb_staircase_conforming COMMAND test_verification
-         --gtest_filter=LambVerification.*)
+         --gtest_filter=LambVerification.StaircaseAndConformingSurfacesAgainstTheExactSolution)
 set_tests_properties(verification.lamb_staircase_conforming PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 900)
 add_test(NAME verification.hill_hpm_vs_fem COMMAND test_verification

@@ -15,6 +15,8 @@ ymax = 0.0
 vp = 4000.0
 vs = 2310.0
 rho = 2700.0
+[hpm]
+stabiliser = "kondo"
 [particles]
 spacing = 1.0
 [time]
@@ -46,6 +48,8 @@ ymax = 0.0
 vp = 4000.0
 vs = 2310.0
 rho = 2700.0
+[hpm]
+stabiliser = "kondo"
 [particles]
 spacing = 1.0
 [time]
@@ -76,6 +80,8 @@ absorbing = ["left", "right", "bottom"]
 vp = 4000.0
 vs = 2310.0
 rho = 2700.0
+[hpm]
+stabiliser = "kondo"
 [particles]
 spacing = 1.0
 [time]

@@ -35,12 +35,14 @@ struct Traces {
   Trace r1, r2;
 };
 
-Traces run_hpm(double h, double e_hat, double* seconds) {
+Traces run_hpm(double h, double e_hat, double* seconds,
+               solver::Stabiliser stabiliser = solver::Stabiliser::kondo) {
   const auto t0 = std::chrono::steady_clock::now();
   const geometry::Domain box = geometry::make_box({0.0, 1000.0, -1000.0, 0.0, {}});
   const particles::ParticleSet ps = particles::fill_lattice(box, {h, 0});
   solver::HpmParameters p;
   p.artificial_force_ratio = e_hat;
+  p.stabiliser = stabiliser;
   const solver::HpmModel model(ps, {kRock}, p);
   solver::PointSource src;
   src.position = kSource;
@@ -140,6 +142,46 @@ TEST(FullSpaceVerification, PaperFig2SetupConvergesToTheExactSolution) {
       expect_at_most(std::string("full-space |time shift| ") + name + (vy ? " vy" : " vx"),
                      std::fabs(f.time_shift), name[0] == 'P' ? kRecordedShiftP : kRecordedShiftS,
                      1.5, 5e-6);
+    }
+  }
+}
+
+// The default operator (the dispersion-free stabiliser; scenes get it unless they ask for
+// "kondo"): the same set-up and receivers. Recorded in docs/verification.md: misfits of R1 and
+// R2, vx and vy, at h = 1 m and 0.5 m. Its spatial error is fourth order, so what is left is
+// mostly Verlet's time error (second order) and the source's and receivers' interpolation.
+constexpr double kRecordedMisfitDf[2][2][2] = {{{0.0176, 0.0175}, {0.0086, 0.0152}},   // h = 1 m
+                                               {{0.0043, 0.0043}, {0.0022, 0.0038}}};  // 0.5 m
+
+TEST(FullSpaceVerification, DispersionFreeStabiliserAgainstTheExactSolution) {
+  using hpmseis::testing::expect_as_measured;
+  using hpmseis::testing::expect_at_most;
+  double sec1 = 0, sec05 = 0;
+  const Traces h1 = run_hpm(1.0, 0.0, &sec1, solver::Stabiliser::dispersion_free);
+  const Traces h05 = run_hpm(0.5, 0.0, &sec05, solver::Stabiliser::dispersion_free);
+  for (int receiver = 1; receiver <= 2; ++receiver) {
+    const Vec2 at = receiver == 1 ? kReceiver : kReceiver2;
+    const double end = receiver == 1 ? kWindowEnd : kWindowEnd2;
+    const Trace& a1 = receiver == 1 ? h1.r1 : h1.r2;
+    const Trace& a05 = receiver == 1 ? h05.r1 : h05.r2;
+    const Trace e1 = exact_at(a1.t, at), e05 = exact_at(a05.t, at);
+    for (bool vy : {false, true}) {
+      const auto f1 = fit(a1, e1, vy, 0.0, end);
+      const auto f05 = fit(a05, e05, vy, 0.0, end);
+      const std::string what = strprintf("R%d %s", receiver, vy ? "vy" : "vx");
+      std::printf("dispersion-free %s: misfit %.4f (h = 1 m), %.4f (0.5 m), order %.2f\n",
+                  what.c_str(), f1.relative_l2, f05.relative_l2,
+                  std::log2(f1.relative_l2 / f05.relative_l2));
+      expect_at_most("full-space dispersion-free misfit " + what + " h = 1 m", f1.relative_l2,
+                     kRecordedMisfitDf[0][receiver - 1][vy], 1.2, 5e-4);
+      expect_at_most("full-space dispersion-free misfit " + what + " h = 0.5 m", f05.relative_l2,
+                     kRecordedMisfitDf[1][receiver - 1][vy], 1.2, 5e-4);
+      // Second order (Verlet's time error and the point source's spreading; 2.02 measured
+      // at R1), and better than the paper's operator at both spacings (kRecordedMisfit).
+      expect_as_measured("full-space dispersion-free observed order " + what,
+                         std::log2(f1.relative_l2 / f05.relative_l2), receiver == 1 ? 2.02 : 1.98, 0.05);
+      EXPECT_LT(f1.relative_l2, kRecordedMisfit[0][receiver - 1][vy]) << what;
+      EXPECT_LT(f05.relative_l2, kRecordedMisfit[1][receiver - 1][vy]) << what;
     }
   }
 }

@@ -50,6 +50,8 @@ name = "rock"
 vp = 4000.0
 vs = 2310.0
 rho = 2700.0
+[hpm]
+stabiliser = "kondo"
 [particles]
 spacing = %g
 surface = "%s"

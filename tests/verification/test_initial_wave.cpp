@@ -46,6 +46,8 @@ name = "rock"
 vp = %g
 vs = %g
 rho = 2700.0
+[hpm]
+stabiliser = "kondo"
 [particles]
 spacing = 2.0
 [time]

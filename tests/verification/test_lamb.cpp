@@ -4,6 +4,7 @@
 // H/V ratio and waveform misfit, at h = 1 m and 0.5 m.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -64,10 +65,11 @@ struct Trace {
   std::vector<double> t, ux, uy, vx, vy;
 };
 
-std::vector<Trace> run_hpm(double h, const std::string& surface) {
+/// The scene at spacing h with the --set options `sets` (the scene's defaults otherwise).
+std::vector<Trace> run_hpm(double h, std::vector<std::string> sets) {
   const std::string path = hpmseis::testing::write_temp_file("lamb", "scene.toml", kScene);
-  const app::Scene scene = app::load_scene(
-      path, {"particles.spacing=" + std::to_string(h), "particles.surface=" + surface});
+  sets.push_back("particles.spacing=" + std::to_string(h));
+  const app::Scene scene = app::load_scene(path, sets);
   const app::Discretisation disc = app::discretise(scene);
   const solver::HpmModel model(disc.particles, scene.materials, scene.hpm);
   solver::HpmSimulation sim(model, disc.sources, disc.receivers, scene.time);
@@ -148,7 +150,10 @@ TEST(LambVerification, StaircaseAndConformingSurfacesAgainstTheExactSolution) {
   double misfit_at[2][2][2] = {};  // [mode][receiver][h = 1, 0.5]
   for (int hi = 0; hi < 2; ++hi) {
     const double h = hi == 0 ? 1.0 : 0.5;
-    std::vector<std::vector<Trace>> runs = {run_hpm(h, "staircase"), run_hpm(h, "conforming")};
+    // The paper's operator (Kondo's artificial force, natural surface).
+    std::vector<std::vector<Trace>> runs = {
+        run_hpm(h, {"particles.surface=staircase", "hpm.stabiliser=kondo"}),
+        run_hpm(h, {"particles.surface=conforming", "hpm.stabiliser=kondo"})};
     const char* names[] = {"staircase", "conforming"};
     for (std::size_t m = 0; m < 2; ++m) {
       const std::vector<Trace>& tr = runs[m];
@@ -210,4 +215,59 @@ TEST(LambVerification, StaircaseAndConformingSurfacesAgainstTheExactSolution) {
     expect_as_measured(strprintf("Lamb conforming observed order at %.0f m", kOffsets[r]), order,
                        recorded_order[r], 0.1);
   }
+}
+
+// The defaults (dispersion-free stabiliser, consistent free surface): Rayleigh-window misfits
+// at 150 and 300 m, speed and H/V, at h = 1 m and 0.5 m, recorded in docs/verification.md.
+// At 0.5 m every misfit is below the paper's operator's (kRecorded: 1.3-2.7 %); at 1 m it is
+// above (3.4-5.3 % against 2.0-3.9 %): the amplitude of the surface source's Rayleigh wave is
+// 2.6 % low at 1 m, 0.8 % at 0.5 m (first order), while its speed is within 0.01 %.
+constexpr double kDefaultMisfit[2][2][2] = {{{0.0335, 0.0436}, {0.0376, 0.0526}},   // h = 1 m: vy, vx at 150, 300
+                                            {{0.0089, 0.0094}, {0.0085, 0.0103}}};  // 0.5 m
+constexpr double kDefaultSpeedError[2] = {7.1e-5, 1.7e-5}, kDefaultHvError[2] = {-0.01495, -0.0040};
+
+TEST(LambVerification, DefaultsAgainstTheExactSolution) {
+  using hpmseis::testing::expect_as_measured;
+  using hpmseis::testing::expect_at_most;
+  const double c_r = postproc::rayleigh_speed(kVp, kVs);
+  double worst[2] = {};
+  for (int hi = 0; hi < 2; ++hi) {
+    const double h = hi == 0 ? 1.0 : 0.5;
+    const std::vector<Trace> tr = run_hpm(h, {});
+    double shift[2];
+    for (std::size_t r = 0; r < 2; ++r) {
+      const Trace ex = exact(kOffsets[r], tr[r].t);
+      const auto [t1, t2] = rayleigh_window(kOffsets[r]);
+      const auto fy = postproc::compare_waveforms({&tr[r].t, &tr[r].vy}, {&ex.t, &ex.vy}, t1, t2, 0.005);
+      const auto fx = postproc::compare_waveforms({&tr[r].t, &tr[r].vx}, {&ex.t, &ex.vx}, t1, t2, 0.005);
+      shift[r] = fy.time_shift;
+      const std::string at = strprintf("defaults h = %g m at %.0f m", h, kOffsets[r]);
+      std::printf("%s: Rayleigh window misfit vy %.4f vx %.4f, shift %+.4f ms, amplitude %.4f\n",
+                  at.c_str(), fy.relative_l2, fx.relative_l2, 1e3 * fy.time_shift,
+                  fy.amplitude_ratio);
+      expect_at_most("Lamb misfit vy " + at, fy.relative_l2, kDefaultMisfit[hi][0][r], 1.25, 0.001);
+      expect_at_most("Lamb misfit vx " + at, fx.relative_l2, kDefaultMisfit[hi][1][r], 1.25, 0.001);
+      worst[hi] = std::max({worst[hi], fy.relative_l2, fx.relative_l2});
+      if (hi == 1) {
+        EXPECT_LT(fy.relative_l2, kRecorded[1][0].misfit_vy[r]) << "better than the paper's operator";
+        EXPECT_LT(fx.relative_l2, kRecorded[1][0].misfit_vx[r]) << "better than the paper's operator";
+      }
+    }
+    const double dx = kOffsets[1] - kOffsets[0];
+    const double speed = dx / (dx / c_r + shift[1] - shift[0]);
+    const Trace ex = exact(kOffsets[1], tr[1].t);
+    const Polarisation p = polarisation(tr[1], kOffsets[1]), pe = polarisation(ex, kOffsets[1]);
+    std::printf("defaults h = %g m: Rayleigh speed %+.4f %%, H/V %+.4f %%\n", h,
+                100 * (speed / c_r - 1), 100 * (p.hv / pe.hv - 1));
+    expect_as_measured(strprintf("Lamb defaults Rayleigh speed error h = %g m", h),
+                       speed / c_r - 1.0, kDefaultSpeedError[hi], 0.2, 3e-4);
+    expect_as_measured(strprintf("Lamb defaults H/V error h = %g m", h), p.hv / pe.hv - 1.0,
+                       kDefaultHvError[hi], 0.2, 3e-4);
+    EXPECT_GT(p.rotation, 0.8) << "retrograde";
+  }
+  std::printf("defaults: worst Rayleigh-window misfit %.4f (1 m), %.4f (0.5 m), order %.2f\n",
+              worst[0], worst[1], std::log2(worst[0] / worst[1]));
+  // Converging (recorded order 2.35 of the worst misfit), where the paper's staircase has 0.5.
+  expect_as_measured("Lamb defaults observed order of the worst misfit",
+                     std::log2(worst[0] / worst[1]), 2.35, 0.1);
 }

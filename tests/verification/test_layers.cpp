@@ -48,6 +48,8 @@ rho = 2700.0
 [[interface]]
 file = "%s"
 material = "rock"
+[hpm]
+stabiliser = "kondo"
 [particles]
 spacing = 1.0
 [fdm]
@@ -159,6 +161,8 @@ ymax = 0.0
 [[material]]
 name = "gradient"
 grid = "%s"
+[hpm]
+stabiliser = "kondo"
 [particles]
 spacing = 1.0
 [fdm]

@@ -47,6 +47,8 @@ name = "rock"
 vp = %g
 vs = %g
 rho = %g
+[hpm]
+stabiliser = "kondo"
 [particles]
 spacing = 1.0
 [fem]

@@ -120,6 +120,8 @@ absorbing = ["bottom"]
 vp = 4000.0
 vs = 2310.0
 rho = 2700.0
+[hpm]
+stabiliser = "kondo"
 [particles]
 spacing = 1.0
 [time]

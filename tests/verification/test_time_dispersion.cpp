@@ -169,6 +169,7 @@ rho = 2700.0
 [particles]
 spacing = 2.0
 [hpm]
+stabiliser = "kondo"
 weight = "mps"
 artificial_force = 0.5
 [fdm]
@@ -284,6 +285,7 @@ rho = 2700.0
 spacing = 1.0
 surface = "staircase"
 [hpm]
+stabiliser = "kondo"
 weight = "mps"
 artificial_force = 0.5
 [time]
