@@ -79,7 +79,7 @@ input_test(surface_conforming_below_30 sh -c "rm -rf ${WORK}/surf_conf && \
   ${HPMSEIS} run ${FIG7} -q --out ${WORK}/surf_conf/c --set time.duration=0.001 --set output.snapshot_interval=0 --set source.0.f0=20 --set particles.spacing=2 --set particles.surface=conforming && \
   grep -q 'warning      21.2 points per minimum Rayleigh wavelength are fewer than the 30 the conforming surface needs (docs/verification.md: .*use particles.spacing <= 1.4 m or particles.surface = \"fitted\"' ${WORK}/surf_conf/c/run.log && \
   ${HPMSEIS} run ${FIG7} -q --out ${WORK}/surf_conf/f --set time.duration=0.001 --set output.snapshot_interval=0 --set source.0.f0=20 --set particles.spacing=2 --set particles.surface=fitted && \
-  grep -q 'surface      21.2 points per minimum Rayleigh wavelength .* the fitted surface needs >= 15$' ${WORK}/surf_conf/f/run.log && \
+  grep -q 'surface      21.2 points per minimum Rayleigh wavelength .* the consistent surface needs >= 15$' ${WORK}/surf_conf/f/run.log && \
   ! grep -q 'Rayleigh wavelength are fewer\\|carries Rayleigh waves' ${WORK}/surf_conf/f/run.log")
 input_test(surface_rules_not_applicable sh -c "rm -rf ${WORK}/surf_na && \
   ${HPMSEIS} run ${SMALL} -q --out ${WORK}/surf_na/deep --set time.duration=0.002 && \
