@@ -78,6 +78,11 @@ for m in ${MODELS:-homogeneous hill hill_sponge}; do
     homogeneous) run_one homogeneous "$samples/paper_homogeneous.toml" ;;
     hill) run_one hill "$samples/paper_hill.toml" --set 'boundary.absorbing=[]' ;;
     hill_sponge) run_one hill_sponge "$samples/paper_hill.toml" --set boundary.width=100 ;;
+    # The defaults (dispersion-free stabiliser, consistent free surface on the fitted hill of
+    # Fig. 7), every side free as for "hill"; a homogeneous box with the defaults.
+    hill_default) run_one hill_default "$here/../samples/paper_fig7/paper_fig7.toml" \
+        --set "boundary.absorbing=[]" ;;
+    homogeneous_default) run_one homogeneous_default "$here/../samples/fullspace_small.toml" ;;
     *) echo "unknown model $m" >&2; exit 2 ;;
   esac
 done

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <stdexcept>
 #include <unordered_map>
@@ -362,13 +363,23 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
     const std::vector<std::int32_t>& col = columns[key];
     if (col.size() < static_cast<std::size_t>(kGhostSources)) continue;
     const auto t = static_cast<std::size_t>(col[0]);
-    // A free top sloping less than 60 degrees (steeper: the column keeps its surface), two
-    // free-top columns on either side (at a corner with a free side the natural surface
-    // stays: ghosts there would make the stiffest mode of the model).
+    // A free top sloping at most 45 degrees, two free-top columns on either side whose tops
+    // lie within 1.1 h (next) and 2.2 h (second next) of this one: a smooth surface over the
+    // lattice. Elsewhere the column keeps the natural surface: at a corner with a free side
+    // ghosts would make the stiffest mode of the model; on steeper or stepped tops the
+    // kinetic term's mass changes grow with 1 + s^2 and the differences across the columns
+    // see a cliff, and the closure stiffens the model (measured: a 60-degree staircase lowers
+    // the stable dt to 0.33 Courant) or loses positivity.
     const auto sl = slope_of.find(key);
-    if (sl == slope_of.end() || !(std::fabs(sl->second) < std::sqrt(3.0))) continue;
-    if (!free_top(key - 1) || !free_top(key + 1) || !free_top(key - 2) || !free_top(key + 2))
-      continue;
+    if (sl == slope_of.end() || !(std::fabs(sl->second) <= 1.0 + 1e-9)) continue;
+    bool smooth = true;
+    for (int d : {-2, -1, 1, 2}) {
+      const std::int32_t* top = free_top(key + d);
+      if (!top || !(std::fabs(ps.y[static_cast<std::size_t>(*top)] - ps.y[t]) <=
+                    (1.1 * std::abs(d)) * h + 1e-9 * h))
+        smooth = false;
+    }
+    if (!smooth) continue;
     double ys[kGhostSources];
     bool contiguous = true;
     for (int a = 0; a < kGhostSources; ++a) {

@@ -21,6 +21,7 @@ struct MapPoint {
   const char* name;  // the gtest name
   const char* geometry;
   double radius, e_hat, poisson, jitter;
+  bool defaults = false;  ///< hpmseis's default operator: dispersion-free, consistent surface
 };
 // ctest shows this instead of the bytes of the struct.
 void PrintTo(const MapPoint& p, std::ostream* os) { *os << p.geometry; }
@@ -44,6 +45,10 @@ TEST_P(StabilityMap, DefaultDtKeepsEnergyBounded) {
   solver::HpmParameters hp;
   hp.influence_radius = p.radius;
   hp.artificial_force_ratio = p.e_hat;
+  if (p.defaults) {
+    hp.stabiliser = solver::Stabiliser::dispersion_free;
+    hp.consistent_surface = true;
+  }
   const solver::HpmModel m(c.particles, c.materials, hp);
   const solver::StabilityEstimate est = solver::estimate_stability(m);
   const double courant = safety() * stability_cases::kVp * est.dt_limit / m.spacing();
@@ -79,7 +84,20 @@ INSTANTIATE_TEST_SUITE_P(
                       MapPoint{"peaks_conforming", "peaks_conforming", 1.9, 0.5, 0.25, 0.0},
                       MapPoint{"cliffends", "cliffends", 1.9, 0.5, 0.25, 0.0},
                       MapPoint{"cliffends_fitted", "cliffends_fitted", 1.9, 0.5, 0.25, 0.0},
-                      MapPoint{"cliffends_conforming", "cliffends_conforming", 1.9, 0.5, 0.25, 0.0}),
+                      MapPoint{"cliffends_conforming", "cliffends_conforming", 1.9, 0.5, 0.25, 0.0},
+                      // The default operator (the consistent surface where the top is smooth;
+                      // a 60-degree staircase once lost positivity with a wider rule).
+                      MapPoint{"defaults_block", "block", 1.9, 0.0, 0.25, 0.0, true},
+                      MapPoint{"defaults_slope30", "slope30", 1.9, 0.0, 0.25, 0.0, true},
+                      MapPoint{"defaults_slope60", "slope60", 1.9, 0.0, 0.25, 0.0, true},
+                      MapPoint{"defaults_slope80", "slope80", 1.9, 0.0, 0.25, 0.0, true},
+                      MapPoint{"defaults_wavy30_fitted", "wavy30_fitted", 1.9, 0.0, 0.25, 0.0, true},
+                      MapPoint{"defaults_wavy65_fitted", "wavy65_fitted", 1.9, 0.0, 0.25, 0.0, true},
+                      MapPoint{"defaults_peaks_fitted", "peaks_fitted", 1.9, 0.0, 0.25, 0.0, true},
+                      MapPoint{"defaults_cliffends_fitted", "cliffends_fitted", 1.9, 0.0, 0.25, 0.0, true},
+                      MapPoint{"defaults_peak1", "peak1", 1.9, 0.0, 0.25, 0.0, true},
+                      MapPoint{"defaults_ridge1", "ridge1", 1.9, 0.0, 0.25, 0.0, true},
+                      MapPoint{"defaults_poisson045", "wavy65_fitted", 1.9, 0.0, 0.45, 0.0, true}),
     [](const ::testing::TestParamInfo<MapPoint>& point) { return std::string(point.param.name); });
 
 }  // namespace
