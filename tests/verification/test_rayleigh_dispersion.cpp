@@ -59,7 +59,7 @@ double phase_velocity(const std::vector<double>& t, const std::vector<double>& a
   return w * dx / (2.0 * kPi * n - arg);
 }
 
-Measurement measure(double ppw) {
+Measurement measure(double ppw, const std::vector<std::string>& sets = {}) {
   const double cr = postproc::rayleigh_speed(kVp, kVs), f0 = kVs / (ppw * kH);
   const double lambda = cr / f0, envelope = kCycles * lambda, sponge = kVp / f0;
   // Packet at x0 (spanning x0 -+ 3 L), receivers at x0 + 3.5 L and 10 wavelengths further,
@@ -103,7 +103,7 @@ position = [%.1f, 0.0]
                                      xmax, -depth, kVp, kVs, kH, duration, f0, x0, kCycles, x1, x2);
   const std::string path = hpmseis::testing::write_temp_file(
       strprintf("rayleigh_dispersion_%g", ppw), "scene.toml", text);
-  const app::Scene scene = app::load_scene(path, {});
+  const app::Scene scene = app::load_scene(path, sets);
   app::Discretisation disc = app::place_points(scene);
   app::MethodSetup setup = app::setup_hpm(scene, disc);
   hpmseis::testing::CollectTraces traces;
@@ -139,7 +139,9 @@ position = [%.1f, 0.0]
 }  // namespace
 
 TEST(RayleighDispersion, TimeDomainSpeedFollowsTheAnalysisWithVerlet) {
-  const Measurement coarse = measure(18.5), fine = measure(37.0);
+  // The paper's operator (natural surface): its runs follow the analysis to round-off.
+  const std::vector<std::string> paper = {"hpm.stabiliser=kondo", "particles.surface=staircase"};
+  const Measurement coarse = measure(18.5, paper), fine = measure(37.0, paper);
   for (const Measurement* m : {&coarse, &fine}) {
     // Measured (docs/method.md, "Dispersion of the operator"): the run and the analysis agree
     // to 3e-7 (18.5 ppw) and 5e-7 (37 ppw) of c_R, from vy and from vx.
@@ -151,6 +153,22 @@ TEST(RayleighDispersion, TimeDomainSpeedFollowsTheAnalysisWithVerlet) {
   EXPECT_NEAR(fine.measured - coarse.measured, fine.predicted - coarse.predicted, 2e-6);
   // ... and Verlet's time dispersion is seen: at 18.5 ppw it moves the speed by +0.122 %.
   EXPECT_GT(std::fabs(coarse.measured - coarse.semi_discrete), 1e-3);
+}
+
+// The defaults (dispersion-free stabiliser, consistent surface): the runs follow the analysis
+// to 7.2e-5 of c_R at 18.5 ppw and 1.8e-5 at 37 ppw (measured +0.19332 / +0.02219 % against
+// +0.20049 / +0.02397 %), not to round-off as above: the packet starts from the continuum's
+// eigenfunction, which differs from the discrete mode near the surface at first order
+// (docs/verification.md, Lamb's problem: H/V), and the difference biases the phase at f0.
+TEST(RayleighDispersion, TimeDomainSpeedOfTheDefaultsFollowsTheAnalysis) {
+  using hpmseis::testing::expect_at_most;
+  const Measurement coarse = measure(18.5), fine = measure(37.0);
+  expect_at_most("|run - analysis| at 18.5 ppw, defaults", std::fabs(coarse.measured - coarse.predicted), 7.2e-5);
+  expect_at_most("|run - analysis| at 37 ppw, defaults", std::fabs(fine.measured - fine.predicted), 1.8e-5);
+  EXPECT_NEAR(coarse.measured_vx, coarse.measured, 1e-6);
+  EXPECT_NEAR(fine.measured_vx, fine.measured, 1e-6);
+  // The convergence the analysis predicts: +0.2005 % to +0.0240 %, measured +0.1933 to +0.0222 %.
+  EXPECT_GT(coarse.measured / fine.measured, 7.0);
 }
 
 namespace {
