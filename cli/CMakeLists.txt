@@ -1,7 +1,7 @@
 # The scene parser on its own (the fuzz targets in fuzz/ link it without the solvers).
 add_library(hpmseis_scene scene.cpp scene_keys.cpp)
 target_link_libraries(hpmseis_scene PUBLIC hpmseis_solver_common hpmseis_geometry hpmseis_core
-                      PRIVATE hpmseis_warnings)
+                      PRIVATE hpmseis_hpm hpmseis_warnings)
 if(HPMSEIS_FUZZ)
   # toml++ from its headers, so that libFuzzer's coverage sees inside the TOML parser too.
   get_target_property(TOMLPP_INCLUDE tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)

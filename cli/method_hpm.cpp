@@ -284,8 +284,14 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
                                                         scene.hpm.influence_radius, 1.0);
     s.banner.push_back(strprintf(
         "  stabiliser   dispersion_free: pair stiffnesses mu V / h^2 x (L, T) = axis (%.4g, "
-        "%.4g), diagonal (%.4g, %.4g) at lambda = mu, cancelling the O(h^2) dispersion",
-        k.axis_l, k.axis_t, k.diag_l, k.diag_t));
+        "%.4g), diagonal (%.4g, %.4g) at lambda = mu, cancelling the O(h^2) dispersion%s",
+        k.axis_l, k.axis_t, k.diag_l, k.diag_t,
+        scene.hpm_stabiliser_reason.empty() ? "" : (" (" + scene.hpm_stabiliser_reason + ")").c_str()));
+  } else if (!scene.hpm_stabiliser_reason.empty()) {
+    s.banner.push_back("  stabiliser   kondo, the paper's artificial force (" +
+                       scene.hpm_stabiliser_reason + ")");
+  }
+  if (scene.hpm.stabiliser == solver::Stabiliser::dispersion_free) {
   } else if (scene.hpm.artificial_force_per_material.empty()) {
     s.banner.push_back(
         scene.hpm.artificial_force_ratio > 0
@@ -351,6 +357,9 @@ MethodSetup setup_hpm(const Scene& scene, Discretisation& disc) {
   s.summary["hpm"]["weight"] = solver::weight_name(scene.hpm.weight);
   s.summary["hpm"]["artificial_force"] = scene.hpm.artificial_force_ratio;
   s.summary["hpm"]["stabiliser"] = solver::stabiliser_name(scene.hpm.stabiliser);
+  s.summary["hpm"]["stabiliser_given"] = scene.hpm_stabiliser_given;
+  if (!scene.hpm_stabiliser_reason.empty())
+    s.summary["hpm"]["stabiliser_choice"] = scene.hpm_stabiliser_reason;
   s.summary["hpm"]["free_surface"] = model->closure ? "consistent" : "natural";
   s.summary["hpm"]["nonlinear"] = scene.hpm.nonlinear;
   s.summary["hpm"]["active_region"] = scene.hpm.active_region;

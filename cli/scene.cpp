@@ -15,6 +15,7 @@
 #include "cli/scene_keys.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "solver/hpm/stabiliser.hpp"
 
 namespace hpmseis::app {
 namespace {
@@ -885,14 +886,66 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     scene.hpm.weight = parse_weight(r);
     {
       const std::string st = r.string_or_default("stabiliser");
+      scene.hpm_stabiliser_given = st;
+      // The largest lambda / mu of the materials (gridded: over its nodes; a fluid: infinite).
+      double lam_mu = 0.0;
+      std::string stiffest;
+      for (const solver::Material& m : scene.materials) {
+        double ratio = m.vs > 0.0 ? m.vp / m.vs : INFINITY;
+        if (m.grid)
+          for (std::size_t k = 0; k < m.grid->vp.size(); ++k)
+            ratio = std::max(ratio, m.grid->vs[k] > 0.0 ? m.grid->vp[k] / m.grid->vs[k] : INFINITY);
+        if (ratio * ratio - 2.0 > lam_mu || stiffest.empty()) {
+          lam_mu = std::max(lam_mu, ratio * ratio - 2.0);
+          stiffest = strprintf("'%s' (vp/vs %s)", m.name.c_str(), num(ratio).c_str());
+        }
+      }
+      // The dispersion-free stabiliser's transverse pair stiffness turns negative above
+      // lambda / mu = 1.62 (vp/vs 1.90, Poisson's ratio 0.31): its energy is then no longer
+      // positive for every motion, and at material interfaces the operator can lose
+      // positivity (docs/stability.md: a 1:10 contrast at Poisson 0.45 has no stable dt).
+      const double r_e = scene.hpm.influence_radius;
+      bool df_positive = r_e > std::sqrt(2.0) && r_e < 2.0 && std::isfinite(lam_mu);
+      if (df_positive) {
+        const solver::PairStiffness k =
+            solver::dispersion_free_coefficients(scene.hpm.weight, r_e, lam_mu);
+        df_positive = k.axis_l >= 0.0 && k.axis_t >= 0.0 && k.diag_l >= 0.0 && k.diag_t >= 0.0;
+      }
+      const bool e_hat_given = (given && given->contains("artificial_force")) || !material_e_hat_at.empty();
       if (st == "kondo")
         scene.hpm.stabiliser = solver::Stabiliser::kondo;
       else if (st == "dispersion_free")
         scene.hpm.stabiliser = solver::Stabiliser::dispersion_free;
-      else
-        r.fail("stabiliser", "unknown stabiliser '" + st + "'; use \"dispersion_free\" (the "
-                             "default, docs/method.md) or \"kondo\" (the paper's artificial "
-                             "force, E_hat = hpm.artificial_force)");
+      else if (st == "auto") {
+        if (e_hat_given) {
+          scene.hpm.stabiliser = solver::Stabiliser::kondo;
+          scene.hpm_stabiliser_reason = "auto: an artificial_force is given";
+        } else if (!(r_e > std::sqrt(2.0) && r_e < 2.0)) {
+          scene.hpm.stabiliser = solver::Stabiliser::kondo;
+          scene.hpm_stabiliser_reason = strprintf(
+              "auto: the dispersion-free stabiliser needs influence_radius between sqrt(2) and "
+              "2 (now %s)", num(r_e).c_str());
+        } else if (!df_positive) {
+          scene.hpm.stabiliser = solver::Stabiliser::kondo;
+          scene.hpm_stabiliser_reason = "auto: material " + stiffest +
+              " has vp/vs above 1.90, where the dispersion-free stabiliser's transverse pair "
+              "stiffness is negative and positivity at interfaces is not guaranteed";
+        } else {
+          scene.hpm.stabiliser = solver::Stabiliser::dispersion_free;
+          scene.hpm_stabiliser_reason = "auto: every material has vp/vs <= 1.90";
+        }
+      } else
+        r.fail("stabiliser", "unknown stabiliser '" + st + "'; use \"auto\" (the default: "
+                             "dispersion-free where every material has vp/vs <= 1.90 and no "
+                             "artificial_force is given, else Kondo's), \"dispersion_free\" "
+                             "(docs/method.md) or \"kondo\" (the paper's artificial force, "
+                             "E_hat = hpm.artificial_force)");
+      if (st == "dispersion_free" && !df_positive && std::isfinite(lam_mu) && r_e > std::sqrt(2.0) &&
+          r_e < 2.0)
+        r.warn("stabiliser", "\"dispersion_free\" with material " + stiffest +
+                             ": above vp/vs 1.90 its transverse pair stiffness is negative, and "
+                             "at material interfaces the operator can lose positivity (no dt is "
+                             "then stable; docs/stability.md); use \"auto\" or \"kondo\"");
       if (scene.hpm.stabiliser == solver::Stabiliser::dispersion_free &&
           !material_e_hat_at.empty())
         throw InputError(material_e_hat_at + ": applies to hpm.stabiliser = \"kondo\" only (the "

@@ -42,6 +42,10 @@ struct Scene {
   bool hpm_cpml = false;          ///< [hpm] absorber = "cpml" (experimental; default "sponge")
   /// [hpm] free_surface: "auto" (consistent where it applies), "consistent" or "natural".
   std::string hpm_free_surface = "auto";
+  /// [hpm] stabiliser as given ("auto", "dispersion_free" or "kondo") and, for "auto", why
+  /// it chose what it chose (the banner's line).
+  std::string hpm_stabiliser_given = "auto";
+  std::string hpm_stabiliser_reason;
   double fdm_spacing = 0.0;       ///< [fdm] spacing (m); default particles.spacing
   double fem_element_size = 0.0;  ///< [fem] element_size (m); default particles.spacing
   solver::TimeSettings time;  ///< duration, dt, safety (steps intervals filled by the app)

@@ -106,8 +106,8 @@ const std::vector<SceneKey>& scene_keys() {
       {"particles", "surface", "string", "", false, "\"fitted\"",
        "\"fitted\", \"staircase\" (the paper's) or \"conforming\" free surface"},
 
-      {"hpm", "stabiliser", "string", "", false, "\"dispersion_free\"",
-       "\"dispersion_free\" or \"kondo\" (the paper's artificial force)"},
+      {"hpm", "stabiliser", "string", "", false, "\"auto\"",
+       "\"auto\", \"dispersion_free\" or \"kondo\" (the paper's artificial force)"},
       {"hpm", "artificial_force", "number", "", false, "0.5", "kondo: E_hat / E, in [0, 10]; 0 = off"},
       {"hpm", "free_surface", "string", "", false, "\"auto\"",
        "\"auto\", \"consistent\" (ghosts and boundary terms) or \"natural\""},

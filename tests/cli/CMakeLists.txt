@@ -217,9 +217,15 @@ cli_test(sponge_wider_than_domain ${EXPECT} 2 "boundary.width_wavelengths: the s
 cli_test(sponge_width_twice ${EXPECT} 2 "boundary.width_wavelengths: give the sponge width either in m"
          -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/paper_fig7/paper_fig7.toml --set boundary.width=100 --set boundary.width_wavelengths=2)
 cli_test(material_artificial_force sh -c "rm -rf ${WORK}/mat_ehat && ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --out ${WORK}/mat_ehat -q --set time.duration=0.005 --set material.1.artificial_force=1.0 --set hpm.stabiliser=kondo && grep -q 'E_hat per material: rock 0.5 E, sediment 1 E' ${WORK}/mat_ehat/run.log")
+# stabiliser = "auto": dispersion-free for rock, Kondo's where a material's vp/vs exceeds 1.90
+# (negative transverse pair stiffness) or an artificial_force is given, and the banner says why;
+# an explicit "dispersion_free" on such a material warns.
+cli_test(stabiliser_auto_soft_material sh -c "${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --out ${WORK}/stab_auto --dry-run | grep -q \"stabiliser   kondo, the paper's artificial force (auto: material 'sediment' (vp/vs 3) has vp/vs above 1.90\" && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/stab_auto2 --dry-run | grep -q 'stabiliser   dispersion_free: .*(auto: every material has vp/vs <= 1.90)' && ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/stab_auto3 --dry-run --set hpm.artificial_force=0.4 | grep -q 'stabiliser   kondo, the paper.s artificial force (auto: an artificial_force is given)'")
+cli_test(stabiliser_dispersion_free_warns_soft sh -c "${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --out ${WORK}/stab_df --dry-run --set hpm.stabiliser=dispersion_free | grep -q \"warning      --set hpm.stabiliser=dispersion_free: hpm.stabiliser: .dispersion_free. with material 'sediment' (vp/vs 3): above vp/vs 1.90 its transverse pair stiffness is negative\"")
 cli_test(material_artificial_force_needs_kondo ${EXPECT} 2
          "material.1.artificial_force: applies to hpm.stabiliser = .kondo. only .*add stabiliser = .kondo. to \\[hpm\\]"
-         -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --set material.1.artificial_force=1.0)
+         -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --set material.1.artificial_force=1.0
+            --set hpm.stabiliser=dispersion_free)
 cli_test(material_artificial_force_range ${EXPECT} 2 "material.1.artificial_force: E_hat / E of this material must lie in .0, 10."
          -- ${HPMSEIS} run ${PROJECT_SOURCE_DIR}/samples/gmsh/two_layers.toml --set material.1.artificial_force=-1)
 # Gridded models ([[material]] grid): one error for a grid that misses part of the domain, in
