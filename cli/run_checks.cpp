@@ -92,11 +92,15 @@ SurfaceCheck check_free_surface(const Scene& scene, const Discretisation& disc,
   if (scene.initial_wave && scene.initial_wave->type == postproc::InitialWaveType::rayleigh)
     c.rayleigh_excited = true;
 
-  // The consistent free surface (the default's) has its own rule, whichever lattice surface.
+  // The consistent free surface (the default's) has its own rule on the fitted surface and on
+  // a lattice-aligned one; a staircase of a curved surface stays a staircase (its cells' tops
+  // are up to h/2 off the surface: it does not converge, closure or not).
+  const bool consistent = scene.hpm.consistent_surface &&
+                          (scene.surface == particles::SurfaceMode::fitted || c.lattice_aligned);
   const std::string surface =
-      method != "hpm"                  ? std::string()
-      : scene.hpm.consistent_surface ? std::string("consistent")
-                                       : std::string(particles::surface_mode_name(scene.surface));
+      method != "hpm" ? std::string()
+      : consistent    ? std::string("consistent")
+                      : std::string(particles::surface_mode_name(scene.surface));
   c.rule = find_rule(method, surface, c.lattice_aligned);
   const std::string what = method == "hpm"   ? surface + " surface"
                            : method == "fdm" ? std::string("FDM surface (stress imaging)")
