@@ -9,6 +9,9 @@
 # SAFETY (default 0.8, the default dt) is dt / stability limit. The third run, hill_sponge, keeps
 # the sample's absorbing sides (a 100 m sponge): its energy leaves the model, but the balance
 # counts the sponge's loss, so it must stay on the plateau too.
+# MODELS (default "homogeneous hill hill_sponge", the paper's operator) may also name
+# hill_default and homogeneous_default: the default operator on samples/paper_fig7 (every side
+# free) and samples/fullspace_small.
 # For each model: OUTDIR/<name>/ holds the run (energy.csv, summary.json); one JSON line per
 # model on stdout: steps, particles, dt, wall time, E = the largest total energy after the
 # source, max |balance - plateau| / E in the first and in the last 10 % of the run after the
