@@ -448,6 +448,23 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
   std::vector<char> is_owned(n, 0);
   for (std::int32_t i : owned_) is_owned[static_cast<std::size_t>(i)] = 1;
 
+  // The neighbours of particle i with their offsets and weights, then its ghosts.
+  struct Nb {
+    double rx, ry, w;
+    std::int32_t j;  // real particle, or -1 - ghost
+  };
+  auto neighbours_with_ghosts = [&](std::size_t i) {
+    std::vector<Nb> nbs;
+    m.for_each_neighbour(i, [&](std::size_t j, double, double, double wrx, double wry, double w) {
+      nbs.push_back({wrx / w, wry / w, w, static_cast<std::int32_t>(j)});
+    });
+    for (std::int32_t gi : ghost_nb[i]) {
+      const Ghost& gh = ghosts[static_cast<std::size_t>(gi)];
+      const double rx = gh.x - ps.x[i], ry = gh.y - ps.y[i];
+      nbs.push_back({rx, ry, hpmseis::weight(par.weight, std::hypot(rx, ry), re), -1 - gi});
+    }
+    return nbs;
+  };
   // Gradient maps: owned particles with their ghosts, every other particle from the model.
   std::unordered_map<std::int32_t, GradientMap> gmap;
   auto gradient_map = [&](std::size_t i) -> const GradientMap& {
@@ -465,19 +482,7 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
       g.add(key, -sx, -sy);
     } else {
       // A_i over the real neighbours and the ghosts, then g_ij = w A^-1 r.
-      struct Nb {
-        double rx, ry, w;
-        std::int32_t j;   // real particle, or -1 - ghost
-      };
-      std::vector<Nb> nbs;
-      m.for_each_neighbour(i, [&](std::size_t j, double, double, double wrx, double wry, double w) {
-        nbs.push_back({wrx / w, wry / w, w, static_cast<std::int32_t>(j)});
-      });
-      for (std::int32_t gi : ghost_nb[i]) {
-        const Ghost& gh = ghosts[static_cast<std::size_t>(gi)];
-        const double rx = gh.x - ps.x[i], ry = gh.y - ps.y[i];
-        nbs.push_back({rx, ry, hpmseis::weight(par.weight, std::hypot(rx, ry), re), -1 - gi});
-      }
+      const std::vector<Nb> nbs = neighbours_with_ghosts(i);
       double axx = 0, axy = 0, ayy = 0;
       for (const Nb& q : nbs) {
         axx += q.w * q.rx * q.rx;
@@ -543,25 +548,13 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
       }
     // Stabiliser: residuals to the real neighbours and to the ghosts.
     double tr_a = 0.0;
-    struct Pair {
-      double rx, ry, w;
-      std::int32_t j;
-    };
-    std::vector<Pair> pairs;
-    m.for_each_neighbour(i, [&](std::size_t j, double, double, double wrx, double wry, double w) {
-      pairs.push_back({wrx / w, wry / w, w, static_cast<std::int32_t>(j)});
-    });
-    for (std::int32_t gi : ghost_nb[i]) {
-      const Ghost& gh = ghosts[static_cast<std::size_t>(gi)];
-      const double rx = gh.x - ps.x[i], ry = gh.y - ps.y[i];
-      pairs.push_back({rx, ry, hpmseis::weight(par.weight, std::hypot(rx, ry), re), -1 - gi});
-    }
-    for (const Pair& q : pairs) tr_a += q.w * (q.rx * q.rx + q.ry * q.ry);
+    const std::vector<Nb> pairs = neighbours_with_ghosts(i);
+    for (const Nb& q : pairs) tr_a += q.w * (q.rx * q.rx + q.ry * q.ry);
     const double ratio = mu > 0.0 ? lam / mu : 0.0;
     const double s = mu * vol / (h * h) * tr_lattice / tr_a;
     const PairStiffness kk{k0.axis_l + ratio * k1.axis_l, k0.axis_t + ratio * k1.axis_t,
                            k0.diag_l + ratio * k1.diag_l, k0.diag_t + ratio * k1.diag_t};
-    for (const Pair& q : pairs) {
+    for (const Nb& q : pairs) {
       ScalarMap rmap;  // R = u_j - u_i - H_i r
       if (q.j >= 0) {
         rmap.add(q.j, 1.0);
