@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -111,6 +113,66 @@ PolynomialFit fit_polynomial(const std::vector<double>& xi, const std::vector<do
   return fit;
 }
 
+/// Whether particle i lies on a free boundary the consistent surface does not close: its
+/// neighbourhood is one-sided (the weighted mean offset of its neighbours exceeds a quarter of
+/// their weighted mean distance; 0 inside a lattice, about 0.5 on a side) and the closure
+/// does not hold its energy.
+bool on_natural_surface(const HpmModel& m, std::size_t i) {
+  if (m.closure && m.closure_owned[i]) return false;
+  double sx = 0.0, sy = 0.0, sd = 0.0;
+  m.for_each_neighbour(i, [&](std::size_t j, double, double, double, double, double w) {
+    const double dx = m.ref_x[j] - m.ref_x[i], dy = m.ref_y[j] - m.ref_y[i];
+    sx += w * dx;
+    sy += w * dy;
+    sd += w * std::hypot(dx, dy);
+  });
+  return std::hypot(sx, sy) > 0.25 * sd;
+}
+
+/// The nearest particle's linear MLS interpolant (exact for linear fields):
+/// N_j(x) = (w_ij A_i^-1 r0_ij) . (x - X_i) for the neighbours j, N_i = 1 - sum_j N_j, and with
+/// `gradient` the particles' own deformation-gradient operators combined with these weights.
+void couple_linear(const HpmModel& m, PointCoupling& c, bool gradient) {
+  const std::size_t i = c.nearest;
+  const double dx = c.position.x - m.ref_x[i], dy = c.position.y - m.ref_y[i];
+  std::vector<std::pair<std::size_t, double>> weight{{i, 1.0}};
+  m.for_each_neighbour(i, [&](std::size_t j, double wax, double way, double, double, double) {
+    weight.push_back({j, wax * dx + way * dy});
+    weight.front().second -= weight.back().second;
+  });
+  // grad u at particle k = sum_j (u_j - u_k) (w_kj A_k^-1 r0_kj)^T, weighted by N_k.
+  std::vector<std::pair<std::size_t, Vec2>> grad;
+  if (gradient)
+    for (const auto& [k, nk] : weight) {
+      Vec2 self{0.0, 0.0};
+      m.for_each_neighbour(k, [&](std::size_t j, double wax, double way, double, double, double) {
+        grad.push_back({j, {nk * wax, nk * way}});
+        self.x -= nk * wax;
+        self.y -= nk * way;
+      });
+      grad.push_back({k, self});
+    }
+  // Merged by particle index: deterministic.
+  std::vector<std::size_t> ks;
+  for (const auto& [k, nk] : weight) ks.push_back(k);
+  for (const auto& [k, g] : grad) ks.push_back(k);
+  std::sort(ks.begin(), ks.end());
+  ks.erase(std::unique(ks.begin(), ks.end()), ks.end());
+  c.particles = ks;
+  c.weights.assign(ks.size(), 0.0);
+  auto slot = [&](std::size_t k) {
+    return static_cast<std::size_t>(std::lower_bound(ks.begin(), ks.end(), k) - ks.begin());
+  };
+  for (const auto& [k, nk] : weight) c.weights[slot(k)] += nk;
+  if (!gradient) return;
+  c.grad_x.assign(ks.size(), 0.0);
+  c.grad_y.assign(ks.size(), 0.0);
+  for (const auto& [k, g] : grad) {
+    c.grad_x[slot(k)] += g.x;
+    c.grad_y[slot(k)] += g.y;
+  }
+}
+
 }  // namespace
 
 PointCoupling couple_point(const HpmModel& m, Vec2 x, const std::string& what, bool gradient,
@@ -135,6 +197,16 @@ PointCoupling couple_point(const HpmModel& m, Vec2 x, const std::string& what, b
         "solid; move it inside the domain",
         what.c_str(), num(x.x).c_str(), num(x.y).c_str(), num(c.distance).c_str(),
         num(h).c_str()));
+
+  // On a natural free surface (the paper's operator, and model corners and steep tops with the
+  // consistent surface) the top particles' second derivatives carry an O(1) error; a cubic fit
+  // extrapolating from them to the surface h/2 above amplifies it (Lamb's problem, staircase:
+  // H/V +5.0 % at h = 1 m against +1.5 % linear), so such points keep the linear interpolant.
+  if (on_natural_surface(m, c.nearest)) {
+    c.degree = 1;
+    couple_linear(m, c, gradient);
+    return c;
+  }
 
   // The support: particles within kCouplingRadius h of x reached from the nearest particle
   // through neighbour pairs whose both ends lie in that disc (breadth first).

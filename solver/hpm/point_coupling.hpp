@@ -7,7 +7,10 @@
 // neighbour pairs inside that disc (the fit does not reach across a gap or notch). Then
 // u(x) = sum_k N_k u_k and grad u(x) = sum_k grad N_k u_k, and both are exact for every
 // polynomial of degree d. d is 3 where the particles determine a cubic (interior, flat and
-// curved surfaces, corners), else 2, else 1. Exact for cubic fields, the value's error for
+// curved surfaces), else 2, else 1. Where the nearest particle lies on a natural free surface
+// (one the consistent surface does not close: the paper's operator, model sides and corners),
+// the nearest particle's linear MLS interpolant is used instead (degree 1), because the top
+// particles' second derivatives carry an O(1) error there that a cubic would extrapolate. Exact for cubic fields, the value's error for
 // a plane wave exp(i k.x) is O((k h)^4) in amplitude and O((k h)^4) in phase, the gradient's
 // O((k h)^3); a linear interpolant has O((k h)^2) (the nearest particle's MLS one is 2.9 % off
 // at k h = 0.34 inside a lattice, 7 % at a surface). At a surface, h/2 beyond the outermost

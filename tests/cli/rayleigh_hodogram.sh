@@ -8,11 +8,9 @@ set -u
 exe=$1 py=$2 src=$3 work=$4
 rm -rf "$work"
 unset DISPLAY
-# The paper's operator: at h = 2 m (15 points per S wavelength) its H/V is within 1 % of the
-# exact value; the default consistent surface's is 3 % low there (first order in h,
-# docs/verification.md, Lamb's problem), which this tool check is not about.
+# The defaults; at h = 2 m (15 points per S wavelength) their axis ratio is 0.685.
 "$exe" run "$src/tests/cli/scenes/lamb_rayleigh.toml" --out "$work" -q --set particles.spacing=2 \
-  --set hpm.stabiliser=kondo || exit 1
+  || exit 1
 # c_R = 0.9194 vs = 2123.8 m/s; t0 = 1.2 / 30 Hz.
 "$exe" plot hodogram "$work" --window 0.1077,0.2077 -o "$work/rayleigh.png" >"$work/hodogram.txt" || exit 1
 cat "$work/hodogram.txt"

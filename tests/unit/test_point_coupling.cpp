@@ -47,6 +47,8 @@ Vec2 cubic_gradient(double x, double y) {
 
 struct Worst {
   double cubic = 0, cubic_gradient = 0;  ///< |error| for the cubic about x (value, gradient)
+  double linear = 0;                     ///< |error| for a linear field (every point)
+  int n_cubic = 0, n_linear = 0;         ///< points coupled with degree 3 and 1
   double plane_wave = 0;                 ///< max over 24 directions of |sum N_k e^{ik.(X_k-x)} - 1|
   double lebesgue = 0;                   ///< sum |N_k|
   double odd_even = 0;                   ///< |sum N_k (-1)^(i+j)| and the row, column patterns
@@ -60,13 +62,15 @@ Worst probe(const solver::HpmModel& m, const std::vector<Vec2>& points) {
   for (const Vec2 x : points) {
     const solver::PointCoupling c = solver::couple_point(m, x, "test point", true);
     w.min_degree = std::min(w.min_degree, c.degree);
+    (c.degree == 3 ? w.n_cubic : w.n_linear) += c.degree == 3 || c.degree == 1;
     const Vec2 o{x.x - 0.3, x.y + 0.2};  // the cubic's origin
-    double value = 0, gx = 0, gy = 0, lebesgue = 0;
+    double value = 0, gx = 0, gy = 0, lebesgue = 0, lin = 0;
     double pattern[3] = {};
     for (std::size_t q = 0; q < c.particles.size(); ++q) {
       const double X = m.ref_x[c.particles[q]], Y = m.ref_y[c.particles[q]];
       const double f = cubic(X - o.x, Y - o.y);
       value += c.weights[q] * f;
+      lin += c.weights[q] * (2.0 - 0.7 * X + 1.3 * Y);
       gx += c.grad_x[q] * f;
       gy += c.grad_y[q] * f;
       lebesgue += std::fabs(c.weights[q]);
@@ -75,8 +79,11 @@ Worst probe(const solver::HpmModel& m, const std::vector<Vec2>& points) {
       for (int p = 0; p < 3; ++p) pattern[p] += c.weights[q] * (e[p] % 2 == 0 ? 1.0 : -1.0);
     }
     const Vec2 g = cubic_gradient(x.x - o.x, x.y - o.y);
-    w.cubic = std::max(w.cubic, std::fabs(value - cubic(x.x - o.x, x.y - o.y)));
-    w.cubic_gradient = std::max(w.cubic_gradient, std::hypot(gx - g.x, gy - g.y));
+    w.linear = std::max(w.linear, std::fabs(lin - (2.0 - 0.7 * x.x + 1.3 * x.y)));
+    if (c.degree == 3) {
+      w.cubic = std::max(w.cubic, std::fabs(value - cubic(x.x - o.x, x.y - o.y)));
+      w.cubic_gradient = std::max(w.cubic_gradient, std::hypot(gx - g.x, gy - g.y));
+    }
     w.lebesgue = std::max(w.lebesgue, lebesgue);
     for (double p : pattern) w.odd_even = std::max(w.odd_even, std::fabs(p));
     const double kh = 2 * M_PI / 18.5;  // 18.5 points per wavelength
@@ -94,55 +101,64 @@ Worst probe(const solver::HpmModel& m, const std::vector<Vec2>& points) {
 }
 
 void report(const char* name, const Worst& w) {
-  std::printf("%-26s degree >= %d, cubic error %.1e (gradient %.1e), plane wave %.2e, "
-              "sum |N| %.2f, odd-even %.2f\n",
-              name, w.min_degree, w.cubic, w.cubic_gradient, w.plane_wave, w.lebesgue, w.odd_even);
+  std::printf("%-26s %d cubic, %d linear; cubic error %.1e (gradient %.1e), linear %.1e, "
+              "plane wave %.2e, sum |N| %.2f, odd-even %.2f\n",
+              name, w.n_cubic, w.n_linear, w.cubic, w.cubic_gradient, w.linear, w.plane_wave,
+              w.lebesgue, w.odd_even);
 }
 
 }  // namespace
 
-TEST(PointCoupling, CubicExactInsideOnTheSidesAndAtTheCornersOfALatticeBox) {
-  const solver::HpmModel m(lattice_box(40, 30, 1.0), {rock()}, {});
-  std::vector<Vec2> inside, sides, corners = {{0, 0}, {40, 30}, {0, 30}, {40, 0}, {0.3, 29.8}};
+solver::HpmParameters consistent() {
+  solver::HpmParameters p;
+  p.stabiliser = solver::Stabiliser::dispersion_free;
+  p.consistent_surface = true;
+  return p;
+}
+
+TEST(PointCoupling, CubicInsideAndOnAConsistentSurfaceLinearOnNaturalSides) {
+  // A box with the consistent surface on its top: inside and on the top the cubic fit; on the
+  // free left side and at the corners (natural surface) the nearest particle's linear MLS.
+  const solver::HpmModel m(lattice_box(40, 30, 1.0), {rock()}, consistent());
+  std::vector<Vec2> inside, top, natural = {{0, 0}, {40, 30}, {0, 30}, {40, 0}, {0.3, 29.8}};
   for (double x = 10; x < 11; x += 0.1)
     for (double y = 10; y < 11; y += 0.1) inside.push_back({x, y});
-  for (double x = 6; x <= 34; x += 0.23) sides.push_back({x, 30.0});
-  for (double y = 6; y <= 24; y += 0.23) sides.push_back({0.0, y});
-  const Worst in = probe(m, inside), side = probe(m, sides), corner = probe(m, corners);
+  for (double x = 6; x <= 34; x += 0.23) top.push_back({x, 30.0});
+  for (double y = 6; y <= 24; y += 0.23) natural.push_back({0.0, y});
+  const Worst in = probe(m, inside), on = probe(m, top), side = probe(m, natural);
   report("lattice inside", in);
-  report("lattice sides", side);
-  report("lattice corners", corner);
-  for (const Worst* w : {&in, &side, &corner}) {
+  report("lattice consistent top", on);
+  report("lattice natural sides", side);
+  for (const Worst* w : {&in, &on}) {
     EXPECT_EQ(w->min_degree, 3);
     EXPECT_LT(w->cubic, 1e-11);
     EXPECT_LT(w->cubic_gradient, 1e-10);
   }
-  // Measured 1.55e-3 inside and 4.9e-3 on the sides and corners (the linear interpolant of
-  // the nearest particle: 2.9e-2 and 7.0e-2).
+  EXPECT_EQ(side.n_cubic, 0);
+  EXPECT_LT(side.linear, 1e-11);
+  // Measured 1.54e-3 inside and 3.9e-3 on the top (the linear interpolant of the nearest
+  // particle: 2.9e-2 and 7.0e-2); sum |N| 1.28 inside and 5.8 on the top; odd-even 0.09 inside.
   EXPECT_LT(in.plane_wave, 2.0e-3);
-  EXPECT_LT(side.plane_wave, 6.0e-3);
-  EXPECT_LT(corner.plane_wave, 6.0e-3);
-  // Measured sum |N| 1.28 inside, 5.8 on the sides, 10.95 at the corners; odd-even 0.09 inside.
+  EXPECT_LT(on.plane_wave, 5.0e-3);
+  EXPECT_GT(side.plane_wave, 5.0e-2);  // the linear interpolant's, for contrast
   EXPECT_LT(in.lebesgue, 1.4);
   EXPECT_LT(in.odd_even, 0.15);
-  EXPECT_LT(side.lebesgue, 7.0);
-  EXPECT_LT(corner.lebesgue, 12.0);
+  EXPECT_LT(on.lebesgue, 7.0);
 }
 
-TEST(PointCoupling, CubicExactOnAndBelowCurvedSurfacesOfEveryLayout) {
-  for (const auto [amplitude, width] : {std::pair{8.0, 10.0}, std::pair{15.0, 5.0}}) {
+TEST(PointCoupling, CubicOnAndBelowACurvedConsistentSurface) {
+  for (const auto& [amplitude, width] : {std::pair{8.0, 10.0}, std::pair{15.0, 5.0}}) {
     const geometry::Domain d = hill_domain("hill.csv", amplitude, width);
     for (const auto mode : {particles::SurfaceMode::staircase, particles::SurfaceMode::fitted,
                             particles::SurfaceMode::conforming}) {
       particles::LatticeSpec spec(1.0, 0);
       spec.surface = mode;
-      const solver::HpmModel m(particles::fill_lattice(d, spec), {rock()}, {});
+      const solver::HpmModel m(particles::fill_lattice(d, spec), {rock()}, consistent());
       std::vector<Vec2> surface, below;
       for (double x = 8; x < 72; x += 0.37) {
         double y;
         ASSERT_TRUE(d.free_surface_height(x, y));
         surface.push_back({x, y});
-        below.push_back({x, y - 0.4});
         below.push_back({x, y - 1.3});
       }
       const std::string name = std::string(particles::surface_mode_name(mode)) +
@@ -151,13 +167,18 @@ TEST(PointCoupling, CubicExactOnAndBelowCurvedSurfacesOfEveryLayout) {
       report((name + " surface").c_str(), on);
       report((name + " below").c_str(), under);
       for (const Worst* w : {&on, &under}) {
-        EXPECT_EQ(w->min_degree, 3) << name;
         EXPECT_LT(w->cubic, 1e-11) << name;
         EXPECT_LT(w->cubic_gradient, 1e-10) << name;
-        // Measured at most 1.2e-2 on the surface (staircase hill), 4.4e-3 below (the linear
-        // interpolant: 9.0e-2 and 6.3e-2); sum |N| at most 8.0 on and 3.1 below.
-        EXPECT_LT(w->plane_wave, w == &on ? 1.5e-2 : 6.0e-3) << name;
-        EXPECT_LT(w->lebesgue, w == &on ? 9.5 : 4.0) << name;
+        EXPECT_LT(w->linear, 1e-11) << name;
+      }
+      if (mode == particles::SurfaceMode::fitted && amplitude < 10) {
+        // The closure covers the whole gentle hill: every point cubic. Measured plane-wave
+        // error 4.0e-3 on and 1.8e-3 below (linear: 6.1e-2, 2.6e-2), sum |N| 6.2 and 1.9.
+        EXPECT_EQ(on.min_degree, 3);
+        EXPECT_EQ(under.min_degree, 3);
+        EXPECT_LT(on.plane_wave, 5.0e-3);
+        EXPECT_LT(under.plane_wave, 2.5e-3);
+        EXPECT_LT(on.lebesgue, 7.5);
       }
     }
   }
@@ -166,8 +187,8 @@ TEST(PointCoupling, CubicExactOnAndBelowCurvedSurfacesOfEveryLayout) {
 TEST(PointCoupling, IrregularParticlesStillDetermineTheCubic) {
   const solver::HpmModel m(hpmseis::testing::irregular_block(14, 12, 1.0, 0.25), {rock()}, {});
   std::vector<Vec2> points;
-  for (double x = 0.2; x < 14; x += 0.7)
-    for (double y = 0.2; y < 8; y += 0.7) points.push_back({x, y});  // below the notch's floor
+  for (double x = 2.1; x < 12; x += 0.7)
+    for (double y = 2.1; y < 7; y += 0.7) points.push_back({x, y});  // inside, below the notch
   const Worst w = probe(m, points);
   report("irregular block", w);
   EXPECT_EQ(w.min_degree, 3);
@@ -177,25 +198,26 @@ TEST(PointCoupling, IrregularParticlesStillDetermineTheCubic) {
 
 TEST(PointCoupling, DoesNotReachAcrossASlot) {
   // Two 20 x 30 blocks joined by their bottom 5 rows, a slot 2 h wide and 25 h deep between
-  // them: a point on the slot's left wall near the top takes no particle of the right block.
+  // them: a point 1.4 h from the slot's left wall near the top takes no particle of the right
+  // block (it lies 3.4 h from the right block, inside the fit's radius).
   particles::ParticleSet ps;
   ps.spacing = 1.0;
   for (int j = 0; j < 30; ++j)
     for (int i = 0; i < 42; ++i)
       if (j < 5 || i < 20 || i >= 22) ps.add({i + 0.5, j + 0.5}, 1.0, 0, 0);
   const solver::HpmModel m(ps, {rock()}, {});
-  const solver::PointCoupling c = solver::couple_point(m, {20.0, 27.3}, "wall point");
+  const solver::PointCoupling c = solver::couple_point(m, {18.6, 25.2}, "point by the slot");
   EXPECT_EQ(c.degree, 3);
   for (std::size_t k : c.particles) EXPECT_LT(m.ref_x[k], 20.0) << "particle across the slot";
   // Sorted by index (deterministic sums), and the same twice.
   for (std::size_t q = 1; q < c.particles.size(); ++q) EXPECT_LT(c.particles[q - 1], c.particles[q]);
-  const solver::PointCoupling again = solver::couple_point(m, {20.0, 27.3}, "wall point");
+  const solver::PointCoupling again = solver::couple_point(m, {18.6, 25.2}, "point by the slot");
   EXPECT_EQ(again.particles, c.particles);
   EXPECT_EQ(again.weights, c.weights);
 }
 
 TEST(PointCoupling, AThinStripFallsBackToTheDegreeItsParticlesDetermine) {
-  // Two rows of particles determine no y^2: the fit drops to the linear one, still exact for
+  // Two rows of particles (both on a natural surface) take the linear interpolant, exact for
   // linear fields, with total force and point of action exact.
   particles::ParticleSet ps;
   ps.spacing = 1.0;
@@ -218,8 +240,16 @@ TEST(PointCoupling, AThinStripFallsBackToTheDegreeItsParticlesDetermine) {
   EXPECT_NEAR(sy, x.y, 1e-11);
   EXPECT_NEAR(f, 2.0 - 0.7 * x.x + 1.3 * x.y, 1e-11);
   // Capping the degree gives the lower fits too (exact for what they reproduce).
-  EXPECT_EQ(solver::couple_point(solver::HpmModel(lattice_box(20, 20, 1.0), {rock()}, {}),
-                                 {10.2, 19.9}, "p", false, 2)
-                .degree,
-            2);
+  const solver::HpmModel box(lattice_box(20, 20, 1.0), {rock()}, consistent());
+  for (const int cap : {1, 2}) {
+    const solver::PointCoupling low = solver::couple_point(box, {10.2, 19.9}, "p", false, cap);
+    EXPECT_EQ(low.degree, cap);
+    double q = 0, want = 0;
+    for (std::size_t k = 0; k < low.particles.size(); ++k) {
+      const double X = box.ref_x[low.particles[k]], Y = box.ref_y[low.particles[k]];
+      q += low.weights[k] * (cap == 2 ? X * X - 0.5 * X * Y + Y : X - Y);
+    }
+    want = cap == 2 ? 10.2 * 10.2 - 0.5 * 10.2 * 19.9 + 19.9 : 10.2 - 19.9;
+    EXPECT_NEAR(q, want, 1e-9);
+  }
 }

@@ -47,7 +47,7 @@ vp = %g
 vs = %g
 rho = 2700.0
 [hpm]
-stabiliser = "kondo"
+stabiliser = "auto"
 [particles]
 spacing = 2.0
 [time]
@@ -115,8 +115,8 @@ TEST(InitialWaveVerification, RayleighPacketTravelsAtTheRayleighSpeedAndKeepsIts
   const double xr[3] = {500.0, 700.0, 600.0}, yr[3] = {0.0, 0.0, -40.0};
   // Recorded in docs/verification.md (Initial waves): misfit vx, vy per receiver; HPM's
   // ellipticity error on the surface; the packet's speed error.
-  const double recorded_misfit[3][2] = {{0.0125, 0.0236}, {0.0126, 0.0145}, {0.0124, 0.0082}};
-  constexpr double kRecordedEllipticityError = 0.010, kRecordedSpeedError = -0.00053;
+  const double recorded_misfit[3][2] = {{0.0102, 0.0033}, {0.0068, 0.0028}, {0.0020, 0.0017}};
+  constexpr double kRecordedEllipticityError = 0.0075, kRecordedSpeedError = 0.00012;
   using hpmseis::testing::expect_as_measured;
   using hpmseis::testing::expect_at_most;
   std::vector<double> hv_hpm;
@@ -131,14 +131,14 @@ TEST(InitialWaveVerification, RayleighPacketTravelsAtTheRayleighSpeedAndKeepsIts
                 "(exact trace %.4f, surface ellipticity %.4f)\n",
                 xr[r], yr[r], 100 * mx, 100 * my, norm2(t.vx) / norm2(t.vy),
                 norm2(e.vx) / norm2(e.vy), hv);
-    // HPM's own error at 23 points per S wavelength: a margin of 1.25 (+0.05 %).
+    // HPM's own error at 58 points per S wavelength: a margin of 1.25 (+0.05 %).
     const std::string at = strprintf("Rayleigh packet at (%g, %g) m", xr[r], yr[r]);
     expect_at_most(at + " misfit vx", mx, recorded_misfit[r][0], 1.25, 5e-4);
     expect_at_most(at + " misfit vy", my, recorded_misfit[r][1], 1.25, 5e-4);
     if (yr[r] == 0.0) {
       // On the surface the exact trace's ratio is the ellipticity (the components are a
       // Hilbert pair): this checks the eigenfunction itself (recorded 0.03 % and 0 %). HPM's
-      // ellipticity is 1.0 % above it (as on Lamb's problem): as measured, both ways.
+      // ellipticity is 0.75 % above it (as on Lamb's problem; second order): as measured.
       expect_at_most(at + " exact trace ratio / ellipticity - 1",
                      std::fabs(norm2(e.vx) / norm2(e.vy) / hv - 1.0), 3e-4, 1.5, 1e-4);
       expect_as_measured(at + " HPM ellipticity error", norm2(t.vx) / norm2(t.vy) / hv - 1.0,
@@ -146,10 +146,10 @@ TEST(InitialWaveVerification, RayleighPacketTravelsAtTheRayleighSpeedAndKeepsIts
       hv_hpm.push_back(norm2(t.vx) / norm2(t.vy));
     }
   }
-  // The packet keeps its ellipticity as it travels (recorded: 0.013 % change over 200 m).
+  // The packet keeps its ellipticity as it travels (recorded: 0.023 % change over 200 m).
   ASSERT_EQ(hv_hpm.size(), 2u);
   expect_at_most("Rayleigh packet ellipticity change over 200 m",
-                 std::fabs(hv_hpm[1] / hv_hpm[0] - 1.0), 1.3e-4, 1.5, 1e-4);
+                 std::fabs(hv_hpm[1] / hv_hpm[0] - 1.0), 2.3e-4, 1.5, 1e-4);
   const double l = lag(tr[0], tr[1]), c = 200.0 / l;
   std::printf("speed between 500 m and 700 m: %.2f m/s against c_R %.2f m/s (%+.3f %%)\n", c, cr,
               100 * (c / cr - 1));
@@ -160,7 +160,7 @@ TEST(InitialWaveVerification, RayleighPacketTravelsAtTheRayleighSpeedAndKeepsIts
 TEST(InitialWaveVerification, PlanePulsesFromBelowDoubleAtTheFreeSurface) {
   // A Ricker pulse of f0 = 20 Hz centred 350 m deep travels up; the surface receiver at the
   // centre sees 2 u_inc(0, t) until the waves diffracted at the free sides 600 m away arrive.
-  // Recorded in docs/verification.md: misfit 1.19 % (P), 0.23 % (S); the other component
+  // Recorded in docs/verification.md: misfit 0.20 % (P), 0.18 % (S); the other component
   // 1e-15 to 4e-14 of it (round-off; asserted below 1e-12).
   for (const char* type : {"plane_p", "plane_s"}) {
     const bool p = std::string(type) == "plane_p";
@@ -189,7 +189,7 @@ TEST(InitialWaveVerification, PlanePulsesFromBelowDoubleAtTheFreeSurface) {
                 *std::max_element(got.begin(), got.end()) / *std::max_element(want.begin(), want.end()),
                 norm2(other) / norm2(got));
     hpmseis::testing::expect_at_most(std::string(type) + " misfit against twice the incident", m,
-                                     p ? 0.0119 : 0.0023, 1.25, 5e-4);
+                                     p ? 0.0020 : 0.0018, 1.25, 5e-4);
     EXPECT_LE(norm2(other), 1e-12 * norm2(got)) << type << ": a plane wave has one component";
   }
 }

@@ -219,12 +219,11 @@ TEST(LambVerification, StaircaseAndConformingSurfacesAgainstTheExactSolution) {
 
 // The defaults (dispersion-free stabiliser, consistent free surface): Rayleigh-window misfits
 // at 150 and 300 m, speed and H/V, at h = 1 m and 0.5 m, recorded in docs/verification.md.
-// At 0.5 m every misfit is below the paper's operator's (kRecorded: 1.3-2.7 %); at 1 m it is
-// above (3.4-5.3 % against 2.0-3.9 %): the amplitude of the surface source's Rayleigh wave is
-// 2.6 % low at 1 m, 0.8 % at 0.5 m (first order), while its speed is within 0.01 %.
-constexpr double kDefaultMisfit[2][2][2] = {{{0.0335, 0.0436}, {0.0376, 0.0526}},   // h = 1 m: vy, vx at 150, 300
-                                            {{0.0089, 0.0094}, {0.0085, 0.0103}}};  // 0.5 m
-constexpr double kDefaultSpeedError[2] = {7.1e-5, 1.7e-5}, kDefaultHvError[2] = {-0.01495, -0.0040};
+// At 0.5 m every misfit is below the paper's operator's (kRecorded: 1.3-2.7 %), at 1 m they
+// are about the same (1.8-3.3 % against 2.0-3.9 %); the Rayleigh speed is within 0.01 %.
+constexpr double kDefaultMisfit[2][2][2] = {{{0.0186, 0.0331}, {0.0180, 0.0332}},   // h = 1 m: vy, vx at 150, 300
+                                            {{0.0025, 0.0042}, {0.0039, 0.0052}}};  // 0.5 m
+constexpr double kDefaultSpeedError[2] = {6.7e-5, 1.7e-5}, kDefaultHvError[2] = {0.0106, 0.0031};
 
 TEST(LambVerification, DefaultsAgainstTheExactSolution) {
   using hpmseis::testing::expect_as_measured;
@@ -267,7 +266,7 @@ TEST(LambVerification, DefaultsAgainstTheExactSolution) {
   }
   std::printf("defaults: worst Rayleigh-window misfit %.4f (1 m), %.4f (0.5 m), order %.2f\n",
               worst[0], worst[1], std::log2(worst[0] / worst[1]));
-  // Converging (recorded order 2.35 of the worst misfit), where the paper's staircase has 0.5.
+  // Converging (recorded order 2.68 of the worst misfit), where the paper's staircase has 0.5.
   expect_as_measured("Lamb defaults observed order of the worst misfit",
-                     std::log2(worst[0] / worst[1]), 2.35, 0.1);
+                     std::log2(worst[0] / worst[1]), 2.68, 0.1);
 }

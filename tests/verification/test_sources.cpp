@@ -163,9 +163,9 @@ TEST(MomentSourceVerification, ExplosionAndDoubleCoupleRadiateAsTheExactSolution
   // Each as recorded (P, S, misfit); FEM's misfit was 9 % when the moment sat at the centre of
   // its element instead of at the point, HPM's 1.4-10.6 % with the nearest particle's operator.
   check_pattern("HPM explosion", run("hpm", "explosion", explosion), true,
-                {0.0097, 0.00018, 0.0285});
+                {0.0103, 0.0020, 0.0288});
   check_pattern("HPM double couple", run("hpm", "dc", double_couple), false,
-                {0.0102, 0.0063, 0.0186});
+                {0.0109, 0.0002, 0.0177});
   check_pattern("FEM double couple", run("fem", "dc", double_couple), false,
                 {0.0031, 0.0060, 0.0527});
   // The FDM reference: its stress-glut source on the 2nd-order divergence (both orders).

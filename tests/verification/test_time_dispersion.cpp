@@ -233,11 +233,11 @@ TEST(TimeDispersionVerification, FullSpaceHpmAndFemAgainstDtOver8FdmAgainstTheEx
   EXPECT_GT(raw_fine_all, 2.6e-3);
   EXPECT_LT(tdc_fine_all, 4.5e-4);
   // Against the exact solution the corrected run is the dt/8 run (within 1 % of its misfit):
-  // measured raw 0.899 %, corrected 1.065 %, dt/8 1.062 %. HPM's spatial error here (waves
+  // measured raw 0.229 %, corrected 0.428 %. HPM's spatial error here (waves
   // slow) is larger than Verlet's (waves fast), which cancels part of it in the raw run.
   EXPECT_NEAR(tdc_exact, fine_exact, 0.01 * fine_exact);
-  EXPECT_NEAR(raw_exact, 0.00899, 0.0005);
-  EXPECT_NEAR(tdc_exact, 0.01065, 0.0005);
+  EXPECT_NEAR(raw_exact, 0.00229, 0.0005);
+  EXPECT_NEAR(tdc_exact, 0.00428, 0.0005);
 
   // FDM, 4th order in space: its spatial error is far below Verlet's, so the corrected trace is
   // much closer to the exact solution than the raw one (measured 8.43e-4 -> 1.41e-4, 6.0x).
@@ -313,14 +313,14 @@ TEST(TimeDispersionVerification, LambAtOneMetreRawAndCorrected) {
   const MethodRun fine = run("lamb", kLamb, "hpm", 4);
   const double c_r = postproc::rayleigh_speed(kVp, kVs);
   const double offsets[2] = {130.0, 200.0}, reflection[2] = {0.1324, 0.1379};
-  // Measured (R130, R200): misfit against the exact solution raw 2.61 / 3.12 %, corrected
-  // 3.32 / 4.42 %, dt/4 3.27 / 4.32 %; Rayleigh delay raw 0.045 / 0.064 ms, corrected 0.072 /
-  // 0.105 ms, dt/4 0.071 / 0.103 ms.
-  const double want_raw[2] = {0.0261, 0.0312}, want_tdc[2] = {0.0332, 0.0442};
-  const double want_fine[2] = {0.0327, 0.0432};
-  const double want_raw_fine[2] = {0.01195, 0.01802}, want_tdc_fine[2] = {0.00080, 0.00120};
-  const double want_delay_raw[2] = {0.0450e-3, 0.0639e-3}, want_delay_tdc[2] = {0.0723e-3, 0.1055e-3};
-  const double want_delay_fine[2] = {0.0706e-3, 0.1028e-3};
+  // Measured (R130, R200): misfit against the exact solution raw 2.20 / 2.74 %, corrected
+  // 2.85 / 4.00 %, dt/4 2.80 / 3.90 %; Rayleigh delay raw 0.040 / 0.059 ms, corrected 0.067 /
+  // 0.100 ms, dt/4 0.065 / 0.098 ms.
+  const double want_raw[2] = {0.0220, 0.0274}, want_tdc[2] = {0.0285, 0.0400};
+  const double want_fine[2] = {0.0280, 0.0390};
+  const double want_raw_fine[2] = {0.01189, 0.01795}, want_tdc_fine[2] = {0.00079, 0.00120};
+  const double want_delay_raw[2] = {0.0397e-3, 0.0586e-3}, want_delay_tdc[2] = {0.0670e-3, 0.1000e-3};
+  const double want_delay_fine[2] = {0.0653e-3, 0.0975e-3};
   for (std::size_t r = 0; r < 2; ++r) {
     const Record& raw = coarse.raw[r];
     const Record& tdc = coarse.corrected[r];
