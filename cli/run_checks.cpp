@@ -21,7 +21,7 @@ const std::vector<SurfaceRule>& surface_rules() {
       {"hpm", "staircase", SurfaceRule::Shape::other, INFINITY,
        "behind the hill 16.2-28.4 % at 17 points and 15.7-19.4 % at 34: it does not converge"},
       {"hpm", "consistent", SurfaceRule::Shape::any, 15.0,
-       "behind the hill (x = 500-850 m) at 17 points 2.6-6.2 % against SPECFEM2D, 0.44-0.74 % "
+       "behind the hill (x = 500-850 m) at 17 points 1.9-5.1 % against SPECFEM2D, 0.27-0.49 % "
        "at 34 (docs/performance.md)"},
       {"hpm", "fitted", SurfaceRule::Shape::any, 15.0,
        "behind the hill at 17 points: 4.2-5.3 % (2.6-3.1 % at 34)"},

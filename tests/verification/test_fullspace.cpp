@@ -91,8 +91,8 @@ postproc::WaveformFit fit(const Trace& a, const Trace& b, bool vy, double t1, do
 
 // Recorded in docs/verification.md (Full-space verification): relative L2 misfit of R1 and R2,
 // vx and vy, at h = 1 m and 0.5 m; P and S time shifts of R1 at 1 m (s).
-constexpr double kRecordedMisfit[2][2][2] = {{{0.0215, 0.0215}, {0.0321, 0.0180}},   // h = 1 m
-                                             {{0.0054, 0.0054}, {0.0080, 0.0045}}};  // 0.5 m
+constexpr double kRecordedMisfit[2][2][2] = {{{0.0155, 0.0155}, {0.0308, 0.0133}},   // h = 1 m
+                                             {{0.0038, 0.0038}, {0.0077, 0.0033}}};  // 0.5 m
 constexpr double kRecordedShiftP = 0.009e-3, kRecordedShiftS = 0.003e-3;
 
 TEST(FullSpaceVerification, PaperFig2SetupConvergesToTheExactSolution) {
@@ -149,9 +149,9 @@ TEST(FullSpaceVerification, PaperFig2SetupConvergesToTheExactSolution) {
 // The default operator (the dispersion-free stabiliser; scenes get it unless they ask for
 // "kondo"): the same set-up and receivers. Recorded in docs/verification.md: misfits of R1 and
 // R2, vx and vy, at h = 1 m and 0.5 m. Its spatial error is fourth order, so what is left is
-// mostly Verlet's time error (second order) and the source's and receivers' interpolation.
-constexpr double kRecordedMisfitDf[2][2][2] = {{{0.0176, 0.0175}, {0.0086, 0.0152}},   // h = 1 m
-                                               {{0.0043, 0.0043}, {0.0022, 0.0038}}};  // 0.5 m
+// Verlet's time error (second order).
+constexpr double kRecordedMisfitDf[2][2][2] = {{{0.0107, 0.0107}, {0.0065, 0.0095}},   // h = 1 m
+                                               {{0.0026, 0.0026}, {0.0016, 0.0024}}};  // 0.5 m
 
 TEST(FullSpaceVerification, DispersionFreeStabiliserAgainstTheExactSolution) {
   using hpmseis::testing::expect_as_measured;
@@ -176,10 +176,10 @@ TEST(FullSpaceVerification, DispersionFreeStabiliserAgainstTheExactSolution) {
                      kRecordedMisfitDf[0][receiver - 1][vy], 1.2, 5e-4);
       expect_at_most("full-space dispersion-free misfit " + what + " h = 0.5 m", f05.relative_l2,
                      kRecordedMisfitDf[1][receiver - 1][vy], 1.2, 5e-4);
-      // Second order (Verlet's time error and the point source's spreading; 2.02 measured
-      // at R1), and better than the paper's operator at both spacings (kRecordedMisfit).
+      // Second order (Verlet's time error; 2.06 measured at R1, 1.99 at R2), and better than
+      // the paper's operator at both spacings (kRecordedMisfit).
       expect_as_measured("full-space dispersion-free observed order " + what,
-                         std::log2(f1.relative_l2 / f05.relative_l2), receiver == 1 ? 2.02 : 1.98, 0.05);
+                         std::log2(f1.relative_l2 / f05.relative_l2), receiver == 1 ? 2.06 : 1.99, 0.05);
       EXPECT_LT(f1.relative_l2, kRecordedMisfit[0][receiver - 1][vy]) << what;
       EXPECT_LT(f05.relative_l2, kRecordedMisfit[1][receiver - 1][vy]) << what;
     }
