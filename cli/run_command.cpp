@@ -944,11 +944,14 @@ int run_command(const RunOptions& given) {
   log.line(strprintf("  stability    %s: dt limit %s s, Courant %.3f", ts.stability.method.c_str(),
                      num(ts.stability.dt_limit).c_str(), ts.courant_limit()));
   log.line(strprintf("  time step    dt = %s s (%s; %.2f of the limit), Courant vp dt/h = %.3f; "
-                     "%zu steps to t = %s s",
+                     "%zu steps to t = %s s; %s",
                      num(ts.dt).c_str(),
                      resumed ? "kept from the run so far" : ts.user_dt ? "from the scene" : "default",
                      ts.dt / ts.stability.dt_limit, ts.courant, ts.n_steps,
-                     num(static_cast<double>(ts.n_steps) * ts.dt).c_str()));
+                     num(static_cast<double>(ts.n_steps) * ts.dt).c_str(),
+                     scene.time.scheme == solver::TimeScheme::fourth_order
+                         ? "fourth-order scheme (two force evaluations per step)"
+                         : "Stormer-Verlet (second order)"));
   log.line(strprintf("  resolution   %.1f points per minimum S wavelength, %.1f per P (vs %s, vp %s "
                      "m/s at the wavelet band edge %s Hz; h = %s m)",
                      ppw_s, ppw_p, num(vs_min).c_str(), num(vp_min).c_str(), num(f_max).c_str(),
@@ -1059,6 +1062,8 @@ int run_command(const RunOptions& given) {
   summary["points"] = method.points;
   summary["spacing"] = h;
   summary["dt"] = ts.dt;
+  summary["time_scheme"] =
+      scene.time.scheme == solver::TimeScheme::fourth_order ? "fourth_order" : "verlet";
   summary["dt_limit"] = ts.stability.dt_limit;
   summary["dt_user"] = scene_dt;
   summary["courant"] = ts.courant;

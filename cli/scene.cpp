@@ -1031,6 +1031,15 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     scene.time.duration = r.required_number("duration", "simulated time in s");
     if (!(scene.time.duration > 0.0)) r.fail("duration", "must be > 0 s");
     scene.time.dt = r.number("dt");
+    const std::string scheme = r.string_or_default("scheme");
+    if (scheme == "fourth_order")
+      scene.time.scheme = solver::TimeScheme::fourth_order;
+    else if (scheme == "verlet")
+      scene.time.scheme = solver::TimeScheme::verlet;
+    else
+      r.fail("scheme", "'" + scheme + "': use \"verlet\" (Stormer-Verlet, second order, the "
+                       "paper's) or \"fourth_order\" (HPM only: the modified-equation step, two "
+                       "force evaluations, stable to sqrt(3) x Verlet's dt)");
     if (scene.time.dt && !(*scene.time.dt > 0.0)) r.fail("dt", "must be > 0 s");
     scene.time.allow_unstable = r.boolean_or_default("allow_unstable");
     if (scene.time.allow_unstable && !scene.time.dt)

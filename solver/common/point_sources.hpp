@@ -41,6 +41,18 @@ void apply_point_sources(const std::vector<PointSource>& sources,
                          const std::vector<NodalWeights>& coupling, double t, double half_dt,
                          bool kick, NodalState state, double& source_work);
 
+/// Adds `scale` x the force and moment sources' accelerations at time t to (ax, ay) (the
+/// building block of the fourth-order scheme's source term; velocity sources add nothing).
+void add_source_accelerations(const std::vector<PointSource>& sources,
+                              const std::vector<NodalWeights>& coupling, double t, double scale,
+                              double* ax, double* ay, const double* inv_mass);
+
+/// Applies the velocity sources at time t (as apply_point_sources with `kick` does) and adds
+/// their kinetic energy to `source_work`; force and moment sources are left out.
+void inject_velocity_sources(const std::vector<PointSource>& sources,
+                             const std::vector<NodalWeights>& coupling, double t, NodalState state,
+                             double& source_work);
+
 /// The nodal force of moment source `src` on its q-th node at time t (N/m).
 inline Vec2 moment_nodal_force(const PointSource& src, const NodalWeights& c, std::size_t q,
                                double t) {

@@ -51,8 +51,27 @@ struct Receiver {
   double bulk_modulus = 0.0;   ///< K = lambda + 2 mu / 3 at the receiver (Pa), for pressure
 };
 
+/// The time integrator. Both are explicit, two-level in (u, v) and symplectic for a linear
+/// force; HPM offers both, FDM and FEM Verlet only.
+enum class TimeScheme {
+  /// Kick-drift-kick Stormer-Verlet: second order, stable for omega_max dt <= 2; waves run
+  /// fast by (omega dt)^2 / 24 in phase velocity.
+  verlet,
+  /// The same step with the modified-equation acceleration a + (dt^2 / 12) (L a + g''), L the
+  /// linearised force per mass and g the sources' acceleration (Dablain 1986): the two-step
+  /// form u^{n+1} - 2 u^n + u^{n-1} = dt^2 (a + dt^2 (L a + g'') / 12) is fourth order,
+  /// stable for omega_max dt <= sqrt(12), and costs a second (linearised) force evaluation.
+  fourth_order
+};
+
+/// omega_max dt at the stability limit of `scheme` (2 for Verlet, sqrt(12) for fourth_order).
+inline double stable_omega_dt(TimeScheme scheme) {
+  return scheme == TimeScheme::fourth_order ? 3.4641016151377544 : 2.0;
+}
+
 struct TimeSettings {
   double duration = 0.0;          ///< s
+  TimeScheme scheme = TimeScheme::verlet;
   std::optional<double> dt;       ///< user time step (s); default: safety * stability limit
   double safety = 0.8;            ///< default dt = safety * limit
   int sample_every = 1;           ///< receiver samples every this many steps

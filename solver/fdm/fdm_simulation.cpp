@@ -154,6 +154,9 @@ FdmSimulation::FdmSimulation(const FdmModel& model, std::vector<PointSource> sou
   for (int j = 0; j < ny_; ++j)
     for (int i = 0; i <= nx_; ++i) mvy_(i, j) = mass_vy(i, j);
 
+  if (time.scheme != TimeScheme::verlet)
+    throw InputError("time.scheme = \"fourth_order\" is implemented for HPM only (this " + what_ +
+                     " steps with Stormer-Verlet): remove time.scheme, or run with --method hpm");
   // Time step from the closed-form Courant limit.
   const double c = courant_limit(model_.order);
   StabilityEstimate est;

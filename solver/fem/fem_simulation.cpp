@@ -51,6 +51,9 @@ FemSimulation::FemSimulation(const FemModel& model, std::vector<PointSource> sou
   for (const Receiver& r : receivers_)
     receiver_coupling_.push_back(couple(r.position.x, r.position.y, "receiver '" + r.name + "'"));
 
+  if (time.scheme != TimeScheme::verlet)
+    throw InputError("time.scheme = \"fourth_order\" is implemented for HPM only (this " + what_ +
+                     " steps with Stormer-Verlet): remove time.scheme, or run with --method hpm");
   // Central differences with lumped M are stable for dt <= 2 / omega_max, and the element
   // bound omega_max_bound >= omega_max of the assembled M^-1 K.
   StabilityEstimate st;

@@ -8,8 +8,8 @@
 namespace hpmseis::solver {
 
 ActiveRegion::ActiveRegion(const HpmModel& model, const std::vector<std::size_t>& seeds,
-                           const Wavefront* wavefront)
-    : model_(model), distance_rule_(wavefront != nullptr) {
+                           const Wavefront* wavefront, int rings)
+    : model_(model), distance_rule_(wavefront != nullptr), rings_(rings) {
   const std::size_t n = model.size();
   n_blocks_ = static_cast<std::int32_t>((n + kBlock - 1) / kBlock);
   // Block adjacency from the neighbour lists (each block is adjacent to itself).
@@ -70,19 +70,27 @@ void ActiveRegion::activate(std::int32_t block) {
 
 void ActiveRegion::make_live(std::int32_t block) {
   live_[static_cast<std::size_t>(block)] = 1;
-  // Two rings: every block adjacent to a block adjacent to `block`.
-  for (std::int64_t p = adj_begin_[static_cast<std::size_t>(block)];
-       p < adj_begin_[static_cast<std::size_t>(block) + 1]; ++p) {
-    const std::int32_t c = adj_[static_cast<std::size_t>(p)];
-    for (std::int64_t q = adj_begin_[static_cast<std::size_t>(c)];
-         q < adj_begin_[static_cast<std::size_t>(c) + 1]; ++q) {
-      const std::int32_t d = adj_[static_cast<std::size_t>(q)];
-      if (active_[static_cast<std::size_t>(d)]) continue;
-      active_[static_cast<std::size_t>(d)] = 1;
-      ++n_active_blocks_;
-      if (!live_[static_cast<std::size_t>(d)]) frontier_.push_back(d);
-      changed_ = true;
-    }
+  // rings_ rings: every block reached from `block` in rings_ adjacency steps.
+  reach_.assign(1, block);
+  auto visit = [&](std::int32_t d) {
+    if (active_[static_cast<std::size_t>(d)]) return;
+    active_[static_cast<std::size_t>(d)] = 1;
+    ++n_active_blocks_;
+    if (!live_[static_cast<std::size_t>(d)]) frontier_.push_back(d);
+    changed_ = true;
+  };
+  for (int ring = 0; ring < rings_; ++ring) {
+    next_reach_.clear();
+    for (std::int32_t c : reach_)
+      for (std::int64_t p = adj_begin_[static_cast<std::size_t>(c)];
+           p < adj_begin_[static_cast<std::size_t>(c) + 1]; ++p) {
+        const std::int32_t d = adj_[static_cast<std::size_t>(p)];
+        next_reach_.push_back(d);
+        visit(d);
+      }
+    std::sort(next_reach_.begin(), next_reach_.end());
+    next_reach_.erase(std::unique(next_reach_.begin(), next_reach_.end()), next_reach_.end());
+    reach_.swap(next_reach_);
   }
 }
 

@@ -6,9 +6,11 @@
 // u, v and a are exactly zero with a zero two-ring neighbourhood gets M = 0, f = 0 and stays at
 // exactly +0 (v + dt/2 (+-0) = +0). So the step is skipped for every particle outside the
 // two-ring dilation of the particles that are not exactly at rest, and the results are bitwise
-// those of updating everything. Bookkeeping is by blocks of kBlock consecutive particles:
+// those of updating everything. (The fourth-order time scheme also evaluates the linearised
+// force of the accelerations: its step reaches four rings, and `rings` says so.)
+// Bookkeeping is by blocks of kBlock consecutive particles:
 //   live    a block with some nonzero u, v or a (sources are live from the start);
-//   active  a block within two rings of a live block (grows monotonically; updated every step).
+//   active  a block within two (four) rings of a live block (grows monotonically; updated every step).
 // After each step only the active blocks that are not yet live (the frontier) are scanned.
 //
 // How far ahead of the physical wave front this reaches is set by the discrete operator, not by
@@ -55,9 +57,11 @@ class ActiveRegion {
   static constexpr std::int32_t kBlock = 16;
 
   /// `seeds`: particles that are live from the start (the sources' particles). With `wavefront`
-  /// the distance rule replaces the exact-zero tracking.
+  /// the distance rule replaces the exact-zero tracking. `rings`: how many neighbour rings one
+  /// step reaches (2 for Verlet; 4 for the fourth-order scheme, whose second force evaluation
+  /// reads the accelerations of two more rings).
   ActiveRegion(const HpmModel& model, const std::vector<std::size_t>& seeds,
-               const Wavefront* wavefront = nullptr);
+               const Wavefront* wavefront = nullptr, int rings = 2);
 
   /// True once every block is active: the caller then uses the plain full loops.
   bool everything() const { return everything_; }
@@ -65,7 +69,7 @@ class ActiveRegion {
   std::size_t active_particles() const { return n_active_particles_; }
 
   /// After a step that ended at time t: frontier blocks holding a nonzero value become live and
-  /// activate their two rings (or, with the distance rule, the blocks the front reaches by
+  /// activate their rings (or, with the distance rule, the blocks the front reaches by
   /// t_next, the end of the next step). All arrays have model.size() entries.
   void update(const double* ux, const double* uy, const double* vx, const double* vy,
               const double* ax, const double* ay, double t_next);
@@ -88,6 +92,8 @@ class ActiveRegion {
   std::vector<std::int32_t> frontier_;  ///< active, not live
   std::vector<std::int32_t> scan_;      ///< the frontier being scanned (reused: no allocation per step)
   bool distance_rule_ = false;
+  int rings_ = 2;
+  std::vector<std::int32_t> reach_, next_reach_;  ///< make_live's ring-by-ring scratch
   std::vector<std::pair<double, std::int32_t>> pending_;  ///< distance rule: (time, block), sorted
   std::size_t next_pending_ = 0;
   std::int32_t n_active_blocks_ = 0;

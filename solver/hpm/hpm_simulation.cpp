@@ -10,13 +10,47 @@
 #include "core/reduce.hpp"
 
 namespace hpmseis::solver {
+namespace {
+
+/// Runs f(i) for the particles of `active` (its contiguous ranges), or for all n when null;
+/// OpenMP with a static schedule, each i written by one thread (bitwise for any thread count).
+template <class F>
+void for_active_ranges(const ActiveWork* active, std::ptrdiff_t n, F&& f) {
+  if (active) {
+    const std::int32_t* begin = active->range_begin.data();
+    const std::int32_t* end = active->range_end.data();
+    const auto n_ranges = static_cast<std::ptrdiff_t>(active->range_begin.size());
+#pragma omp parallel
+    {
+      flush_subnormals_to_zero();
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t r = 0; r < n_ranges; ++r) {
+#pragma omp simd
+        for (std::ptrdiff_t i = begin[r]; i < end[r]; ++i) f(i);
+      }
+    }
+  } else {
+#pragma omp parallel
+    {
+      flush_subnormals_to_zero();
+#pragma omp for simd schedule(static)
+      for (std::ptrdiff_t i = 0; i < n; ++i) f(i);
+    }
+  }
+}
+
+}  // namespace
 
 HpmSimulation::HpmSimulation(const HpmModel& model, std::vector<PointSource> sources,
                              std::vector<Receiver> receivers, const TimeSettings& time,
                              Sponge sponge, HpmPmlProfile pml)
     : Simulation(time, std::move(receivers), "particle set"), model_(model),
-      sources_(std::move(sources)), sponge_(std::move(sponge)) {
+      sources_(std::move(sources)), sponge_(std::move(sponge)), scheme_(time.scheme) {
   flush_subnormals_to_zero();  // the calling thread (sources, receivers, serial parts)
+  if (scheme_ == TimeScheme::fourth_order && pml.enabled())
+    throw InputError("time.scheme = \"fourth_order\" does not work with the C-PML yet (its memory "
+                     "variables are integrated for Verlet): use the sponge (remove hpm.absorber) "
+                     "or remove time.scheme");
   if (sponge_.node.size() != sponge_.gamma.size())
     throw InputError("sponge: particle and gamma lists differ in length");
   for (std::size_t k = 0; k < sponge_.node.size(); ++k)
@@ -44,8 +78,13 @@ HpmSimulation::HpmSimulation(const HpmModel& model, std::vector<PointSource> sou
 
   // Time step from the stability limit of this particle set; where its fastest mode lives.
   std::vector<double> mode;
-  info_ = choose_time_step(time, estimate_stability(model_, 400, 1e-5, &mode),
-                           max_p_velocity(model_), model_.spacing(), what_);
+  StabilityEstimate stability = estimate_stability(model_, 400, 1e-5, &mode);
+  const double omega_dt_limit = stable_omega_dt(scheme_);  // 2 or sqrt(12)
+  if (scheme_ == TimeScheme::fourth_order) {
+    stability.dt_limit *= 0.5 * omega_dt_limit;
+    stability.method += "; fourth-order time scheme: dt <= sqrt(12) / omega_max";
+  }
+  info_ = choose_time_step(time, stability, max_p_velocity(model_), model_.spacing(), what_);
   limiting_mode_.particles = top_particles(mode, 5);
   {
     const double all = deterministic_sum(mode.size(), [&](std::size_t i) { return mode[i]; });
@@ -54,8 +93,8 @@ HpmSimulation::HpmSimulation(const HpmModel& model, std::vector<PointSource> sou
     limiting_mode_.share = all > 0.0 ? top / all : 0.0;
     const bool any = !limiting_mode_.particles.empty();
     const std::size_t i = any ? limiting_mode_.particles.front() : 0;
-    limiting_mode_.lattice_dt_limit = any ? 2.0 / lattice_omega_max(model_, i) : NAN;
-    limiting_mode_.block_dt_limit = any ? 2.0 / block_omega_max(model_, i) : NAN;
+    limiting_mode_.lattice_dt_limit = any ? omega_dt_limit / lattice_omega_max(model_, i) : NAN;
+    limiting_mode_.block_dt_limit = any ? omega_dt_limit / block_omega_max(model_, i) : NAN;
   }
   // The non-affine guard's weights g_i = V_i (lambda + 2 mu)_i / (2 tr A_i).
   nonaffine_weight_.resize(model_.size());
@@ -95,6 +134,11 @@ HpmSimulation::HpmSimulation(const HpmModel& model, std::vector<PointSource> sou
   vy_.assign(n, 0.0);
   ax_.assign(n, 0.0);
   ay_.assign(n, 0.0);
+  if (scheme_ == TimeScheme::fourth_order) {
+    lax_.assign(n, 0.0);
+    lay_.assign(n, 0.0);
+    receiver_accel_.assign(6 * receivers_.size(), 0.0);
+  }
   scratch_.resize(n);
   compute_acceleration(0.0);
   // At rest and unstrained the initial kick is empty; a^0 holds f^ext(0)/m.
@@ -120,14 +164,15 @@ void HpmSimulation::reset_active_region() {
   // The distance rule needs every disturbance to start at a source; an initial wavefield uses
   // the exact rule.
   const double margin = model_.parameters().active_region_margin;
+  const int rings = scheme_ == TimeScheme::fourth_order ? 4 : 2;
   if (margin > 0.0 && !initial_motion) {
     Wavefront wf;
     for (const PointSource& s : sources_) wf.sources.push_back(s.position);
     wf.vp_max = max_p_velocity(model_);
     wf.margin = margin * model_.spacing();
-    active_.emplace(model_, seeds, &wf);
+    active_.emplace(model_, seeds, &wf, rings);
   } else {
-    active_.emplace(model_, seeds);
+    active_.emplace(model_, seeds, nullptr, rings);
   }
   if (active_->everything()) all_active_from_ = time();
 }
@@ -139,7 +184,8 @@ std::optional<double> HpmSimulation::updated_fraction() const {
 }
 
 std::size_t HpmSimulation::memory_bytes() const {
-  return 7 * sizeof(double) * ux_.size() + in_absorber_.size() + scratch_.memory_bytes() +
+  return sizeof(double) * (7 * ux_.size() + lax_.size() + lay_.size()) + in_absorber_.size() +
+         scratch_.memory_bytes() +
          (sizeof(std::int32_t) + 2 * sizeof(double)) * sponge_.node.size() +
          (pml_ ? pml_->memory_bytes() : 0);
 }
@@ -196,6 +242,8 @@ void HpmSimulation::save_solver_state(StateWriter& w) const {
   w.array("hpm.vy", vy_);
   w.array("hpm.ax", ax_);
   w.array("hpm.ay", ay_);
+  w.value("hpm.fourth_order", scheme_ == TimeScheme::fourth_order);
+  if (scheme_ == TimeScheme::fourth_order) w.array("hpm.receiver_accel", receiver_accel_);
   w.value("hpm.source_work", source_work_);
   w.value("hpm.sponge_loss", sponge_loss_);
   w.value("hpm.updated_particle_steps", updated_particle_steps_);
@@ -217,6 +265,8 @@ void HpmSimulation::load_solver_state(StateReader& r) {
   r.array("hpm.vy", vy_);
   r.array("hpm.ax", ax_);
   r.array("hpm.ay", ay_);
+  r.same("hpm.fourth_order", scheme_ == TimeScheme::fourth_order, "time.scheme");
+  if (scheme_ == TimeScheme::fourth_order) r.array("hpm.receiver_accel", receiver_accel_);
   r.value("hpm.source_work", source_work_);
   r.value("hpm.sponge_loss", sponge_loss_);
   r.value("hpm.updated_particle_steps", updated_particle_steps_);
@@ -239,6 +289,75 @@ void HpmSimulation::compute_acceleration(double t) {
                         0.0, scratch_);
   if (pml_) pml_->correct(ux_.data(), uy_.data(), ax_.data(), ay_.data(), nullptr, nullptr, 0.0);
   apply_sources(t, false);
+  if (scheme_ != TimeScheme::fourth_order) return;
+  add_fourth_order_term(t, nullptr);
+  // The receivers' history as if a had changed at its rate da/dt = L v + g' before t, so that
+  // the first samples' da/dt is right too (an initial wavefield moves from the start).
+  std::vector<double> jx(ux_.size()), jy(ux_.size());
+  internal_acceleration(model_, vx_.data(), vy_.data(), jx.data(), jy.data(), nullptr, nullptr,
+                        0.0, scratch_, Strain::linearised);
+  const double dt = info_.dt;
+  add_source_accelerations(sources_, source_weights_, t + dt, 0.5 / dt, jx.data(), jy.data(),
+                           model_.inv_mass.data());
+  add_source_accelerations(sources_, source_weights_, t - dt, -0.5 / dt, jx.data(), jy.data(),
+                           model_.inv_mass.data());
+  record_receiver_accelerations();
+  for (std::size_t r = 0; r < receiver_coupling_.size(); ++r) {
+    double* h = &receiver_accel_[6 * r];
+    const double jrx = receiver_coupling_[r].interpolate(jx.data());
+    const double jry = receiver_coupling_[r].interpolate(jy.data());
+    h[2] = h[0] - dt * jrx;
+    h[3] = h[1] - dt * jry;
+    h[4] = h[0] - 2.0 * dt * jrx;
+    h[5] = h[1] - 2.0 * dt * jry;
+  }
+}
+
+void HpmSimulation::add_fourth_order_term(double t, const ActiveWork* active) {
+  // L a: the linearised force of the displacement field a, per mass (for small strain exactly
+  // the operator of the step); g'' by the second difference over +-dt (its O(dt^2) error is
+  // O(dt^4) in the step).
+  double* lx = lax_.data();
+  double* ly = lay_.data();
+  internal_acceleration(model_, ax_.data(), ay_.data(), lx, ly, nullptr, nullptr, 0.0, scratch_,
+                        Strain::linearised, active);
+  const double dt = info_.dt, inv_dt2 = 1.0 / (dt * dt), c = dt * dt / 12.0;
+  const double* im = model_.inv_mass.data();
+  add_source_accelerations(sources_, source_weights_, t - dt, inv_dt2, lx, ly, im);
+  add_source_accelerations(sources_, source_weights_, t, -2.0 * inv_dt2, lx, ly, im);
+  add_source_accelerations(sources_, source_weights_, t + dt, inv_dt2, lx, ly, im);
+  double* ax = ax_.data();
+  double* ay = ay_.data();
+  for_active_ranges(active, static_cast<std::ptrdiff_t>(ux_.size()), [&](std::ptrdiff_t i) {
+    ax[i] += c * lx[i];
+    ay[i] += c * ly[i];
+  });
+}
+
+void HpmSimulation::half_kick(const ActiveWork* active) {
+  const double half_dt = 0.5 * info_.dt;
+  double* vx = vx_.data();
+  double* vy = vy_.data();
+  const double* ax = ax_.data();
+  const double* ay = ay_.data();
+  for_active_ranges(active, static_cast<std::ptrdiff_t>(ux_.size()), [&](std::ptrdiff_t i) {
+    vx[i] += half_dt * ax[i];
+    vy[i] += half_dt * ay[i];
+  });
+}
+
+void HpmSimulation::record_receiver_accelerations() {
+  const double c = info_.dt * info_.dt / 12.0;
+  for (std::size_t r = 0; r < receiver_coupling_.size(); ++r) {
+    const PointCoupling& pc = receiver_coupling_[r];
+    double* h = &receiver_accel_[6 * r];
+    h[4] = h[2];
+    h[5] = h[3];
+    h[2] = h[0];
+    h[3] = h[1];
+    h[0] = pc.interpolate(ax_.data()) - c * pc.interpolate(lax_.data());
+    h[1] = pc.interpolate(ay_.data()) - c * pc.interpolate(lay_.data());
+  }
 }
 
 void HpmSimulation::apply_sources(double t, bool kick) {
@@ -267,47 +386,34 @@ void HpmSimulation::step() {
   // Only the active region while the wave has not yet set every particle moving.
   const ActiveWork* active = active_ && !active_->everything() ? &active_->work() : nullptr;
   // Opening half kick and drift.
-  if (active) {
-    const std::int32_t* begin = active->range_begin.data();
-    const std::int32_t* end = active->range_end.data();
-    const auto n_ranges = static_cast<std::ptrdiff_t>(active->range_begin.size());
-#pragma omp parallel
-    {
-      flush_subnormals_to_zero();
-#pragma omp for schedule(static)
-      for (std::ptrdiff_t r = 0; r < n_ranges; ++r) {
-#pragma omp simd
-        for (std::ptrdiff_t i = begin[r]; i < end[r]; ++i) {
-          vx[i] += half_dt * ax[i];
-          vy[i] += half_dt * ay[i];
-          ux[i] += dt * vx[i];
-          uy[i] += dt * vy[i];
-        }
-      }
-    }
-  } else {
-#pragma omp parallel
-    {
-      flush_subnormals_to_zero();
-#pragma omp for simd schedule(static)
-      for (std::ptrdiff_t i = 0; i < n; ++i) {
-        vx[i] += half_dt * ax[i];
-        vy[i] += half_dt * ay[i];
-        ux[i] += dt * vx[i];
-        uy[i] += dt * vy[i];
-      }
-    }
-  }
+  for_active_ranges(active, n, [&](std::ptrdiff_t i) {
+    vx[i] += half_dt * ax[i];
+    vy[i] += half_dt * ay[i];
+    ux[i] += dt * vx[i];
+    uy[i] += dt * vy[i];
+  });
   if (pml_) pml_->clamp_edge(ux, uy, vx, vy);
   source_work_ += 0.5 * half_dt * (p_before + source_power(t_open));
   ++step_;
   const double t = time();
   const double p_half = source_power(t);
-  // a^{n+1} and the closing half kick, fused into the force pass.
-  internal_acceleration(model_, ux, uy, ax_.data(), ay_.data(), vx, vy, half_dt, scratch_,
-                        Strain::model, active);
-  apply_sources(t, true);
-  if (pml_) pml_->correct(ux, uy, ax_.data(), ay_.data(), vx, vy, half_dt);
+  if (scheme_ == TimeScheme::verlet) {
+    // a^{n+1} and the closing half kick, fused into the force pass.
+    internal_acceleration(model_, ux, uy, ax_.data(), ay_.data(), vx, vy, half_dt, scratch_,
+                          Strain::model, active);
+    apply_sources(t, true);
+    if (pml_) pml_->correct(ux, uy, ax_.data(), ay_.data(), vx, vy, half_dt);
+  } else {
+    // a*^{n+1} = a + (dt^2 / 12)(L a + g''), then the closing half kick with it.
+    internal_acceleration(model_, ux, uy, ax_.data(), ay_.data(), nullptr, nullptr, 0.0, scratch_,
+                          Strain::model, active);
+    add_source_accelerations(sources_, source_weights_, t, 1.0, ax_.data(), ay_.data(),
+                             model_.inv_mass.data());
+    add_fourth_order_term(t, active);
+    half_kick(active);
+    inject_velocity_sources(sources_, source_weights_, t,
+                            {vx, vy, ax_.data(), ay_.data(), model_.inv_mass.data()}, source_work_);
+  }
   source_work_ += 0.5 * half_dt * (p_half + source_power(t));
   if (!sponge_.node.empty()) apply_sponge();
   if (active_) {
@@ -317,6 +423,7 @@ void HpmSimulation::step() {
       if (active_->everything()) all_active_from_ = t;
     }
   }
+  if (scheme_ == TimeScheme::fourth_order) record_receiver_accelerations();
 }
 
 void HpmSimulation::apply_sponge() {
@@ -358,7 +465,17 @@ std::vector<ReceiverSample> HpmSimulation::sample_receivers() const {
     ReceiverSample s{c.interpolate(vx_.data()), c.interpolate(vy_.data()),
                      c.interpolate(ux_.data()), c.interpolate(uy_.data())};
     const unsigned q = receivers_[r].quantities;
-    if (q & kReceiverAcceleration) {  // a^n = f^n / m (internal and source forces)
+    if (scheme_ == TimeScheme::fourth_order) {
+      // v = v^n - (dt^2 / 6) da/dt with the second-order backward difference of a; a itself.
+      const double* h = &receiver_accel_[6 * r];
+      const double k = info_.dt / 12.0;  // (dt^2 / 6) / (2 dt)
+      s.vx -= k * (3.0 * h[0] - 4.0 * h[2] + h[4]);
+      s.vy -= k * (3.0 * h[1] - 4.0 * h[3] + h[5]);
+      if (q & kReceiverAcceleration) {
+        s.ax = h[0];
+        s.ay = h[1];
+      }
+    } else if (q & kReceiverAcceleration) {  // a^n = f^n / m (internal and source forces)
       s.ax = c.interpolate(ax_.data());
       s.ay = c.interpolate(ay_.data());
     }

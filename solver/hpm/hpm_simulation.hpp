@@ -3,6 +3,12 @@
 //   v^{n+1/2} = v^n + (dt/2) a^n,  u^{n+1} = u^n + dt v^{n+1/2},  v^{n+1} = v^{n+1/2} + (dt/2) a^{n+1}
 // with a = (f^el + f^art + f^ext(t)) / m. Velocities handed to the observer at t^n = n dt are
 // v^n, synchronised with u^n. Simulation::run drives it (solver/common/simulation.hpp).
+// With TimeScheme::fourth_order the kicks use the modified-equation acceleration
+//   a* = a + (dt^2 / 12) (L a + g''),   L: the linearised internal force per mass, g = f^ext / m,
+// which makes u^{n+1} - 2 u^n + u^{n-1} = dt^2 a*^n fourth order (Dablain 1986). The kick's
+// v^n = (u^{n+1} - u^{n-1}) / (2 dt) is then still second order, u' + (dt^2 / 6) u''': the
+// receivers get v^n - (dt^2 / 6) da/dt (da/dt from the receiver's last three accelerations),
+// fourth order too; snapshots and the kinetic energy use v^n as it is.
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -35,7 +41,7 @@ class HpmSimulation final : public Simulation {
   const std::vector<PointCoupling>& source_couplings() const { return source_coupling_; }
   const Sponge& sponge() const { return sponge_; }
 
-  void step() override;  ///< one full kick-drift-kick step
+  void step() override;  ///< one full kick-drift-kick step (either scheme)
   EnergyRecord energy() override;
   std::vector<ReceiverSample> sample_receivers() const override;
   FieldView fields() const override;
@@ -101,7 +107,15 @@ class HpmSimulation final : public Simulation {
     io.value("hpm.guard.warned", s.warned_);
     io.value("hpm.guard.growing_checks", s.growing_checks_);
   }
-  void compute_acceleration(double t);  ///< a^{n}, and the closing half kick of v
+  void compute_acceleration(double t);  ///< a*^n of every particle (set-up)
+  /// The fourth-order scheme's term: a += (dt^2 / 12) (L a + g''(t)), L a + g'' into lax_, lay_,
+  /// over the active particles (null: all).
+  void add_fourth_order_term(double t, const ActiveWork* active);
+  /// Kicks v += (dt / 2) a* over the active particles (null: all).
+  void half_kick(const ActiveWork* active);
+  /// Fourth order: the receivers' accelerations a = a* - (dt^2 / 12)(L a + g'') at this step
+  /// shift into receiver_accel_ (the newest three per receiver).
+  void record_receiver_accelerations();
   void apply_sources(double t, bool kick);
   double source_power(double t) const;  ///< sum over force sources of F(t) . v(x_src)
   void apply_sponge();
@@ -118,7 +132,11 @@ class HpmSimulation final : public Simulation {
   std::vector<PointCoupling> receiver_gradient_;  ///< with grad N_k; empty unless strain is asked
   std::vector<NodalWeights> source_weights_;  ///< views of source_coupling_
 
-  std::vector<double> ux_, uy_, vx_, vy_, ax_, ay_;
+  std::vector<double> ux_, uy_, vx_, vy_, ax_, ay_;  ///< ax_, ay_: a*, the kicks' acceleration
+  TimeScheme scheme_ = TimeScheme::verlet;
+  std::vector<double> lax_, lay_;  ///< fourth order: L a + g'' (m/s^4); else empty
+  /// Fourth order: per receiver (ax, ay) at steps n, n-1, n-2 (6 values); else empty.
+  std::vector<double> receiver_accel_;
   mutable std::vector<double> div_, curl_;  ///< snapshots with the P/S split
   HpmScratch scratch_;
   double source_work_ = 0.0, sponge_loss_ = 0.0;

@@ -119,6 +119,12 @@ cli_test(safety_at_limit ${EXPECT} 2 "time.safety: must lie in .0, 0.99.: the de
          -- ${HPMSEIS} run ${SCENES}/small.toml --set time.safety=1.0)
 cli_test(safety_with_dt ${EXPECT} 2 "time.safety: has no effect when time.dt is given"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set time.dt=1e-4 --set time.safety=0.5)
+cli_test(time_scheme_unknown ${EXPECT} 2 "time.scheme: 'rk4': use .verlet."
+         -- ${HPMSEIS} run ${SCENES}/small.toml "--set=time.scheme=\"rk4\"")
+cli_test(time_scheme_fourth_order_fdm ${EXPECT} 2 "is implemented for HPM only .this grid steps with Stormer-Verlet."
+         -- ${HPMSEIS} run ${SCENES}/small.toml --method fdm "--set=time.scheme=\"fourth_order\"")
+cli_test(time_scheme_fourth_order_cpml ${EXPECT} 2 "does not work with the C-PML yet"
+         -- ${HPMSEIS} run ${SCENES}/lamb_rayleigh.toml "--set=time.scheme=\"fourth_order\"" --set hpm.absorber=cpml)
 cli_test(compare_negative_shift ${EXPECT} 2 "--max-shift -1: must lie between 0"
          -- ${HPMSEIS} compare ${SCENES}/../reference/R.csv ${SCENES}/../reference/R.csv --max-shift -1)
 cli_test(compare_huge_shift ${EXPECT} 2 "--max-shift 1e\\+09: must lie between 0"

@@ -39,9 +39,10 @@ struct Recorder : solver::Observer {
   std::size_t at_ = 0;
 };
 
-solver::TimeSettings settings() {
+solver::TimeSettings settings(solver::TimeScheme scheme = solver::TimeScheme::verlet) {
   solver::TimeSettings ts;
   ts.duration = 0.02;
+  ts.scheme = scheme;
   return ts;
 }
 
@@ -121,14 +122,18 @@ TEST(StateIo, RecordsRoundTripAndMismatchesAreNamed) {
 
 TEST(Checkpoint, RestoredHpmStateContinuesBitwise) {
   // Sponge, force source and the active region (still growing at the stop): every piece of
-  // state a step reads must be in the checkpoint.
+  // state a step reads must be in the checkpoint, for both time schemes (the fourth-order one
+  // also keeps the receivers' acceleration history).
   const auto ps = lattice_box(40, 30, 1.0);
   const solver::HpmModel m(ps, {rock()}, {});
   const std::vector<solver::Receiver> rec = {{"A", {30.0, 20.0}}, {"B", {5.5, 2.5}}};
+  for (const solver::TimeScheme scheme : {solver::TimeScheme::verlet, solver::TimeScheme::fourth_order}) {
+  SCOPED_TRACE(scheme == solver::TimeScheme::verlet ? "verlet" : "fourth_order");
+  auto settings = [&] { return ::settings(scheme); };
   solver::HpmSimulation whole(m, {source()}, rec, settings(), sponge(m));
   Recorder ref;
   whole.run(ref);
-  ASSERT_GT(whole.steps_done(), 60u);
+  ASSERT_GT(whole.steps_done(), 45u);  // 95 Verlet steps, 53 fourth-order ones
 
   solver::HpmSimulation first(m, {source()}, rec, settings(), sponge(m));
   Recorder part;
@@ -149,6 +154,7 @@ TEST(Checkpoint, RestoredHpmStateContinuesBitwise) {
   EXPECT_EQ(std::memcmp(part.values.data(), ref.values.data(), sizeof(double) * ref.values.size()), 0);
   EXPECT_EQ(r2.energy_balance_error, whole.run(ref).energy_balance_error);  // loop state restored
   EXPECT_EQ(second.updated_fraction(), whole.updated_fraction());
+  }
 }
 
 TEST(Checkpoint, AnotherSetUpIsRefused) {

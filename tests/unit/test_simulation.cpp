@@ -565,10 +565,12 @@ struct RunRecord {
 RunRecord record_run(const solver::HpmModel& m, const std::vector<solver::PointSource>& sources,
                      const solver::Sponge& sponge, double duration, int threads,
                      const std::vector<double>* initial_vx = nullptr,
-                     const std::vector<double>* initial_vy = nullptr) {
+                     const std::vector<double>* initial_vy = nullptr,
+                     solver::TimeScheme scheme = solver::TimeScheme::verlet) {
   omp_set_num_threads(threads);
   solver::TimeSettings ts;
   ts.duration = duration;
+  ts.scheme = scheme;
   ts.snapshot_div_curl = true;
   solver::HpmSimulation sim(m, sources, {{"R1", {55.5, 44.4}}, {"R2", {12.25, 3.0}}}, ts, sponge);
   sim.set_output_intervals(1, 1, true, true);
@@ -604,7 +606,8 @@ TEST(ActiveRegion, SkippingParticlesAtRestIsBitwiseIdenticalToUpdatingEverything
   // A lattice box (interior runs and surface particles with pair lists), a jittered block with
   // a notch (every particle irregular), small and finite strain, with and without the
   // artificial force, a sponge on one side, two sources (one starting late): the active
-  // region must give the same bits as updating every particle, for 1 and 2 threads.
+  // region must give the same bits as updating every particle, for 1 and 2 threads, with both
+  // time schemes (the fourth-order step reaches four rings).
   struct Case {
     const char* name;
     particles::ParticleSet ps;
@@ -616,8 +619,9 @@ TEST(ActiveRegion, SkippingParticlesAtRestIsBitwiseIdenticalToUpdatingEverything
   cases.push_back({"jittered notch, small strain, 0.5 E",
                    hpmseis::testing::irregular_block(200, 120, 1.0, 0.25), params(0.5, false)});
   const int saved = omp_get_max_threads();
+  for (const solver::TimeScheme scheme : {solver::TimeScheme::verlet, solver::TimeScheme::fourth_order})
   for (const Case& c : cases) {
-    SCOPED_TRACE(c.name);
+    SCOPED_TRACE(std::string(c.name) + (scheme == solver::TimeScheme::verlet ? ", verlet" : ", fourth order"));
     const solver::HpmModel on(c.ps, {rock()}, with_active_region(c.p, true));
     const solver::HpmModel off(c.ps, {rock()}, with_active_region(c.p, false));
     solver::PointSource s1, s2;
@@ -634,15 +638,19 @@ TEST(ActiveRegion, SkippingParticlesAtRestIsBitwiseIdenticalToUpdatingEverything
         sponge.node.push_back(static_cast<std::int32_t>(i));
         sponge.gamma.push_back(300.0 * (on.ref_x[i] - 190.0) / 10.0);
       }
-    const RunRecord ref = record_run(off, {s1, s2}, sponge, 0.012, 1);
-    const RunRecord one = record_run(on, {s1, s2}, sponge, 0.012, 1);
-    const RunRecord two = record_run(on, {s1, s2}, sponge, 0.012, 2);
+    const RunRecord ref = record_run(off, {s1, s2}, sponge, 0.012, 1, nullptr, nullptr, scheme);
+    const RunRecord one = record_run(on, {s1, s2}, sponge, 0.012, 1, nullptr, nullptr, scheme);
+    const RunRecord two = record_run(on, {s1, s2}, sponge, 0.012, 2, nullptr, nullptr, scheme);
     ASSERT_EQ(ref.values.size(), one.values.size());
     EXPECT_EQ(0, std::memcmp(ref.values.data(), one.values.data(), ref.values.size() * sizeof(double)));
     EXPECT_EQ(0, std::memcmp(ref.values.data(), two.values.data(), ref.values.size() * sizeof(double)));
     // The test must exercise the skipping: early in the run most particles are at rest.
     EXPECT_EQ(ref.updated_end, 1.0);
-    EXPECT_LT(one.updated_mid, 0.6) << "the active region skipped too little";
+    // Its reach per unit time is 4 rings per sqrt(3) Verlet steps with the fourth-order scheme.
+    EXPECT_LT(one.updated_mid, scheme == solver::TimeScheme::verlet ? 0.6 : 0.8)
+        << "the active region skipped too little";
+    std::printf("%s: updated at a quarter of the run %.3f\n",
+                scheme == solver::TimeScheme::verlet ? "verlet" : "fourth order", one.updated_mid);
     EXPECT_LT(one.updated_end, 1.0);
     EXPECT_EQ(one.updated_end, two.updated_end);
   }
