@@ -172,8 +172,10 @@ Case build_case(const std::string& g, double nu, int size, double jitter, double
   return c;
 }
 
-double energy_error(const solver::HpmModel& m, double courant, int steps) {
+double energy_error(const solver::HpmModel& m, double courant, int steps,
+                    solver::TimeScheme scheme) {
   solver::TimeSettings ts;
+  ts.scheme = scheme;
   ts.dt = courant * m.spacing() / kVp;
   ts.duration = *ts.dt * steps;
   ts.allow_unstable = true;

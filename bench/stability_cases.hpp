@@ -32,6 +32,7 @@
 
 #include "particlizer/particle_set.hpp"
 #include "solver/common/material.hpp"
+#include "solver/common/simulation.hpp"
 #include "solver/hpm/hpm_model.hpp"
 
 namespace hpmseis::stability_cases {
@@ -55,6 +56,7 @@ Case build_case(const std::string& geometry, double nu, int size = 40, double ji
 
 /// Largest |H - H0| / H0 over `steps` steps at Courant number kVp dt / h from a broadband
 /// initial velocity (smooth modes plus white noise); INFINITY once above 1 (a blow-up).
-double energy_error(const solver::HpmModel& m, double courant, int steps);
+double energy_error(const solver::HpmModel& m, double courant, int steps,
+                    solver::TimeScheme scheme = solver::TimeScheme::verlet);
 
 }  // namespace hpmseis::stability_cases

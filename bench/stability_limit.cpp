@@ -12,6 +12,9 @@
 //   stability_limit [--size 40] [--steps 4000] [--radii 1.9] [--ehats 0,0.25,0.5,1,2]
 //                   [--poisson 0.25] [--jitter 0] [--geometries block]
 //                   [--stabiliser kondo|dispersion_free] [--closure on|off]
+//                   [--scheme verlet|fourth_order]
+// --scheme fourth_order maps the fourth-order time scheme: its estimate is sqrt(12) / omega_max
+// instead of 2 / omega_max (the Courant numbers are sqrt(3) times Verlet's).
 // --stabiliser dispersion_free (hpmseis's default; no E_hat, so --ehats is ignored) with
 // --closure on (the consistent free surface, the default with it) maps the default operator.
 // The defaults are the paper's setting (rock, nu = 0.25) over E_hat; the stability map is
@@ -57,6 +60,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> geometries = {"block"};
   solver::Stabiliser stabiliser = solver::Stabiliser::kondo;
   bool closure = false;
+  solver::TimeScheme scheme = solver::TimeScheme::verlet;
   for (int a = 1; a + 1 < argc; a += 2) {
     const std::string k = argv[a];
     if (k == "--size") size = std::stoi(argv[a + 1]);
@@ -70,6 +74,10 @@ int main(int argc, char** argv) {
       stabiliser = solver::Stabiliser::kondo;
     else if (k == "--stabiliser" && std::string(argv[a + 1]) == "dispersion_free")
       stabiliser = solver::Stabiliser::dispersion_free;
+    else if (k == "--scheme" && std::string(argv[a + 1]) == "verlet")
+      scheme = solver::TimeScheme::verlet;
+    else if (k == "--scheme" && std::string(argv[a + 1]) == "fourth_order")
+      scheme = solver::TimeScheme::fourth_order;
     else if (k == "--closure" && (std::string(argv[a + 1]) == "on" || std::string(argv[a + 1]) == "off"))
       closure = std::string(argv[a + 1]) == "on";
     else {
@@ -99,6 +107,8 @@ int main(int argc, char** argv) {
             if (stabiliser == solver::Stabiliser::dispersion_free)
               config += strprintf(", \"stabiliser\": \"dispersion_free\", \"closure\": %s",
                                   closure ? "true" : "false");
+            if (scheme == solver::TimeScheme::fourth_order)
+              config += ", \"scheme\": \"fourth_order\"";
             try {
               const stability_cases::Case c =
                   stability_cases::build_case(geometry, nu, size, jit, radius);
@@ -112,28 +122,29 @@ int main(int argc, char** argv) {
               const solver::StabilityEstimate est = solver::estimate_stability(m);
               const double t_est =
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-              const double c_est = stability_cases::kVp * est.dt_limit / m.spacing();
+              const double c_est = stability_cases::kVp * est.dt_limit / m.spacing() * 0.5 *
+                                   solver::stable_omega_dt(scheme);
               double lo = 0.5 * c_est, hi = 1.5 * c_est;  // stable / unstable brackets
               // An estimate far above the limit: move the stable bracket down (never for the
               // block, whose limit is within 0.2 % of the estimate).
-              bool lo_stable = std::isfinite(energy_error(m, lo, steps));
+              bool lo_stable = std::isfinite(energy_error(m, lo, steps, scheme));
               while (!lo_stable && lo > 0.02 * c_est) {
                 hi = lo;
                 lo *= 0.5;
-                lo_stable = std::isfinite(energy_error(m, lo, steps));
+                lo_stable = std::isfinite(energy_error(m, lo, steps, scheme));
               }
-              if (!lo_stable || std::isfinite(energy_error(m, hi, steps))) {
+              if (!lo_stable || std::isfinite(energy_error(m, hi, steps, scheme))) {
                 std::printf("{\"benchmark\": \"stability_limit\", %s, \"error\": \"no bracket "
                             "in [0.02, 1.5] x the estimate\"}\n", config.c_str());
                 continue;
               }
               while (hi - lo > 1e-3 * c_est) {
                 const double mid = 0.5 * (lo + hi);
-                (std::isfinite(energy_error(m, mid, steps)) ? lo : hi) = mid;
+                (std::isfinite(energy_error(m, mid, steps, scheme)) ? lo : hi) = mid;
               }
               const double measured = 0.5 * (lo + hi);
               const double default_courant = 0.8 * c_est;
-              const double err_default = energy_error(m, default_courant, steps);
+              const double err_default = energy_error(m, default_courant, steps, scheme);
               std::printf("{\"benchmark\": \"stability_limit\", %s, \"courant_estimated\": %.4f, "
                           "\"courant_measured\": %.4f, \"estimate_over_measured\": %.4f, ",
                           config.c_str(), c_est, measured, c_est / measured);

@@ -114,7 +114,7 @@ MethodSetup setup_fdm(const Scene& scene, Discretisation& disc) {
   }
   auto sim = with_time_keys(scene, [&] {
     return std::make_unique<solver::fdm::FdmSimulation>(
-        *model, disc.sources, disc.receivers, scene.time, sides,
+        *model, disc.sources, disc.receivers, verlet_if_auto(scene), sides,
         cpml.enabled() ? solver::SpongeProfile{} : profile, cpml);
   });
   s.wall.emplace_back("set_up", seconds_since(t0));

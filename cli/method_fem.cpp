@@ -87,7 +87,7 @@ MethodSetup setup_fem(const Scene& scene, Discretisation& disc) {
   const solver::Sponge sponge = sponge_on_points(profile, d, model->x, model->y);
   auto sim = with_time_keys(scene, [&] {
     return std::make_unique<solver::fem::FemSimulation>(*model, disc.sources, disc.receivers,
-                                                        scene.time, sponge);
+                                                        verlet_if_auto(scene), sponge);
   });
   s.wall.emplace_back("set_up", seconds_since(t0));
   s.n_points = model->n_nodes();

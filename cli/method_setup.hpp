@@ -67,6 +67,14 @@ auto with_time_keys(const Scene& scene, Make&& make) -> decltype(make()) {
   }
 }
 
+/// The scene's time settings for a reference solver (FDM, FEM): Verlet where time.scheme is
+/// "auto" (their only scheme); an explicit "fourth_order" is passed on for the solver to refuse.
+inline solver::TimeSettings verlet_if_auto(const Scene& scene) {
+  solver::TimeSettings t = scene.time;
+  if (scene.time_scheme_auto) t.scheme = solver::TimeScheme::verlet;
+  return t;
+}
+
 /// Banner text for source k at `position` (m): kind, size, position and wavelet; the solver's
 /// coupling ("spread over 9 particles") is appended by the caller.
 std::string describe_source(std::size_t k, const solver::PointSource& src, Vec2 position);

@@ -941,6 +941,15 @@ int run_command(const RunOptions& given) {
                        num(vs_max).c_str(), num(rho_min).c_str(), num(rho_max).c_str()));
   log.line(strprintf("  receivers    %zu%s", scene.receivers.size(),
                      scene.receivers.empty() ? " (none: no seismograms will be written)" : ""));
+  const std::string time_scheme_reason =
+      !scene.time_scheme_auto ? "given"
+      : method.name == "hpm"  ? scene.time_scheme_reason
+                              : "auto: the only scheme of --method " + method.name;
+  const std::string time_scheme_line =
+      (ts.scheme == solver::TimeScheme::fourth_order
+           ? std::string("fourth-order scheme, two force evaluations per step")
+           : std::string("Stormer-Verlet, second order")) +
+      " (" + time_scheme_reason + ")";
   log.line(strprintf("  stability    %s: dt limit %s s, Courant %.3f", ts.stability.method.c_str(),
                      num(ts.stability.dt_limit).c_str(), ts.courant_limit()));
   log.line(strprintf("  time step    dt = %s s (%s; %.2f of the limit), Courant vp dt/h = %.3f; "
@@ -949,9 +958,7 @@ int run_command(const RunOptions& given) {
                      resumed ? "kept from the run so far" : ts.user_dt ? "from the scene" : "default",
                      ts.dt / ts.stability.dt_limit, ts.courant, ts.n_steps,
                      num(static_cast<double>(ts.n_steps) * ts.dt).c_str(),
-                     scene.time.scheme == solver::TimeScheme::fourth_order
-                         ? "fourth-order scheme (two force evaluations per step)"
-                         : "Stormer-Verlet (second order)"));
+                     time_scheme_line.c_str()));
   log.line(strprintf("  resolution   %.1f points per minimum S wavelength, %.1f per P (vs %s, vp %s "
                      "m/s at the wavelet band edge %s Hz; h = %s m)",
                      ppw_s, ppw_p, num(vs_min).c_str(), num(vp_min).c_str(), num(f_max).c_str(),
@@ -1062,8 +1069,8 @@ int run_command(const RunOptions& given) {
   summary["points"] = method.points;
   summary["spacing"] = h;
   summary["dt"] = ts.dt;
-  summary["time_scheme"] =
-      scene.time.scheme == solver::TimeScheme::fourth_order ? "fourth_order" : "verlet";
+  summary["time_scheme"] = ts.scheme == solver::TimeScheme::fourth_order ? "fourth_order" : "verlet";
+  summary["time_scheme_choice"] = time_scheme_reason;
   summary["dt_limit"] = ts.stability.dt_limit;
   summary["dt_user"] = scene_dt;
   summary["courant"] = ts.courant;

@@ -1032,14 +1032,21 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     if (!(scene.time.duration > 0.0)) r.fail("duration", "must be > 0 s");
     scene.time.dt = r.number("dt");
     const std::string scheme = r.string_or_default("scheme");
-    if (scheme == "fourth_order")
-      scene.time.scheme = solver::TimeScheme::fourth_order;
+    scene.time_scheme_auto = scheme == "auto";
+    if (scheme == "fourth_order" || scheme == "auto")
+      scene.time.scheme = solver::TimeScheme::fourth_order;  // "auto": revisited after [output]
     else if (scheme == "verlet")
       scene.time.scheme = solver::TimeScheme::verlet;
     else
-      r.fail("scheme", "'" + scheme + "': use \"verlet\" (Stormer-Verlet, second order, the "
-                       "paper's) or \"fourth_order\" (HPM only: the modified-equation step, two "
-                       "force evaluations, stable to sqrt(3) x Verlet's dt)");
+      r.fail("scheme", "'" + scheme + "': use \"auto\" (the default: fourth_order for HPM "
+                       "where it applies), \"fourth_order\" (HPM only: the modified-equation "
+                       "step, two force evaluations, stable to sqrt(3) x Verlet's dt) or "
+                       "\"verlet\" (Stormer-Verlet, second order, the paper's)");
+    if (!scene.time_scheme_auto && scene.time.scheme == solver::TimeScheme::fourth_order &&
+        scene.hpm_cpml)
+      r.fail("scheme", "\"fourth_order\" does not work with hpm.absorber = \"cpml\" yet (the "
+                       "C-PML's memory variables are integrated for Verlet): use the sponge, or "
+                       "set time.scheme = \"verlet\" (or \"auto\")");
     if (scene.time.dt && !(*scene.time.dt > 0.0)) r.fail("dt", "must be > 0 s");
     scene.time.allow_unstable = r.boolean_or_default("allow_unstable");
     if (scene.time.allow_unstable && !scene.time.dt)
@@ -1404,6 +1411,12 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     }
     scene.remove_time_dispersion = r.boolean_or_default("remove_time_dispersion");
     if (scene.remove_time_dispersion) check_time_dispersion_removal(r, scene);
+    if (scene.remove_time_dispersion && !scene.time_scheme_auto &&
+        scene.time.scheme == solver::TimeScheme::fourth_order)
+      r.fail("remove_time_dispersion",
+             "removes Stormer-Verlet's time dispersion, and time.scheme = \"fourth_order\" has "
+             "none of that kind (its time error is O(dt^4)): set time.scheme = \"verlet\", or "
+             "remove output.remove_time_dispersion");
     if (const auto formats = r.strings("seismogram_formats")) {
       for (const std::string& name : *formats) {
         if (name == "su") scene.write_su = true;
@@ -1431,6 +1444,21 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     r.finish();
   }
   top.finish();
+  if (scene.time_scheme_auto) {
+    if (scene.hpm_cpml) {
+      scene.time.scheme = solver::TimeScheme::verlet;
+      scene.time_scheme_reason = "auto: the C-PML (hpm.absorber) is integrated for Verlet";
+    } else if (scene.remove_time_dispersion) {
+      scene.time.scheme = solver::TimeScheme::verlet;
+      scene.time_scheme_reason = "auto: output.remove_time_dispersion corrects Verlet's error";
+    } else if (scene.hpm.stabiliser == solver::Stabiliser::kondo) {
+      scene.time.scheme = solver::TimeScheme::verlet;
+      scene.time_scheme_reason = "auto: with Kondo's stabiliser (waves slow) Verlet's time error "
+                                 "(waves fast) makes the answer more accurate";
+    } else {
+      scene.time_scheme_reason = "auto: the most accurate with the dispersion-free stabiliser";
+    }
+  }
   return scene;
 }
 

@@ -46,6 +46,12 @@ struct Scene {
   /// it chose what it chose (the banner's line).
   std::string hpm_stabiliser_given = "auto";
   std::string hpm_stabiliser_reason;
+  /// [time] scheme: true for "auto" (the default). HPM then steps with the fourth-order scheme
+  /// with the dispersion-free stabiliser, unless the C-PML or output.remove_time_dispersion
+  /// (both made for Verlet) is asked; with Kondo's stabiliser, and for FDM and FEM, Verlet.
+  /// time.scheme holds HPM's choice, time_scheme_reason says why.
+  bool time_scheme_auto = true;
+  std::string time_scheme_reason;
   double fdm_spacing = 0.0;       ///< [fdm] spacing (m); default particles.spacing
   double fem_element_size = 0.0;  ///< [fem] element_size (m); default particles.spacing
   solver::TimeSettings time;  ///< duration, dt, safety (steps intervals filled by the app)

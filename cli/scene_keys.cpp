@@ -133,8 +133,8 @@ const std::vector<SceneKey>& scene_keys() {
        "target edge length of the Q4 mesh"},
 
       {"time", "duration", "number", "s", true, "", "simulated time"},
-      {"time", "scheme", "string", "", false, "\"verlet\"",
-       "\"verlet\" or \"fourth_order\" (HPM: modified-equation step, sqrt(3) x the dt)"},
+      {"time", "scheme", "string", "", false, "\"auto\"",
+       "\"auto\", \"fourth_order\" (HPM) or \"verlet\" (the paper's; FDM, FEM)"},
       {"time", "dt", "number", "s", false, "from the stability limit",
        "time step; refused above 0.99 of the stability limit"},
       {"time", "safety", "number", "", false, "0.8",

@@ -103,6 +103,13 @@ double verlet_inverse(double omega_d, double courant, double vp) {
   return 2.0 / dt * std::sin(0.5 * omega_d * dt);
 }
 
+double fourth_order_inverse(double omega_d, double courant, double vp) {
+  if (courant == 0.0) return omega_d;
+  const double dt = courant / vp, s = std::sin(0.5 * omega_d * dt);
+  const double z = 6.0 * (1.0 - std::sqrt(1.0 - 4.0 * s * s / 3.0));  // the root below 6
+  return std::sqrt(z) / dt;
+}
+
 WeightFunction parse_weight(const std::string& name) {
   if (name == "mps") return WeightFunction::mps;
   if (name == "quadratic") return WeightFunction::quadratic;
@@ -342,6 +349,7 @@ PhaseVelocity BulkAnalysis::phase_velocity(int wave, double ppw_s, double angle,
   v.c_f = omega0 / wavenumber_of(omega0);
   const double semi = verlet_inverse(omega0, courant, vp);  // Verlet turns semi into omega0
   v.c_f_verlet = omega0 / wavenumber_of(semi);
+  v.c_f_fourth = omega0 / wavenumber_of(fourth_order_inverse(omega0, courant, vp));
   const double dk = 1e-4 * k_exact;
   v.group = (omega(k_exact + dk) - omega(k_exact - dk)) / (2.0 * dk);
   return v;
@@ -596,7 +604,7 @@ RayleighResult RayleighAnalysis::at(double ppw, double courant, double depth_wav
       // Within 5 % of the cell's Bragg condition k |T| = pi (a wave 2 |T| long, |T| the
       // period along the slope): the surface's periodicity reflects it, the branch folds and
       // the wave of that frequency has no phase velocity of its own.
-      res.v.c_f = res.v.c_f_verlet = NAN;
+      res.v.c_f = res.v.c_f_verlet = res.v.c_f_fourth = NAN;
       return res;
     }
     try {
@@ -607,13 +615,14 @@ RayleighResult RayleighAnalysis::at(double ppw, double courant, double depth_wav
     } catch (const std::runtime_error&) {
       // No Rayleigh mode at the wavenumber of that frequency (it hybridises with spurious
       // modes where the wave is far too slow, e.g. without the artificial force): no value.
-      res.v.c_f = res.v.c_f_verlet = NAN;
+      res.v.c_f = res.v.c_f_verlet = res.v.c_f_fourth = NAN;
       return res;
     }
   }
   res.v.c_f = omega0 / (k + (omega0 - omega) / group);
   // Verlet: the semi-discrete frequency that Verlet turns into omega0 (a step of ~1e-3).
   res.v.c_f_verlet = omega0 / (k + (verlet_inverse(omega0, courant, vp) - omega) / group);
+  res.v.c_f_fourth = omega0 / (k + (fourth_order_inverse(omega0, courant, vp) - omega) / group);
   return res;
 }
 

@@ -48,6 +48,9 @@ struct Medium {
 double verlet_frequency(double omega, double courant, double vp);
 /// The inverse: the semi-discrete frequency Verlet turns into omega_d.
 double verlet_inverse(double omega_d, double courant, double vp);
+/// The semi-discrete frequency the fourth-order time scheme (solver::TimeScheme::fourth_order)
+/// turns into omega_d: 4 sin^2(omega_d dt / 2) = z - z^2 / 12, z = (omega dt)^2.
+double fourth_order_inverse(double omega_d, double courant, double vp);
 
 /// What the probing measured about the operator (relative to the largest entry or norm).
 struct OperatorChecks {
@@ -101,6 +104,7 @@ struct PhaseVelocity {
   double c_f = 0.0;
   double c_k_verlet = 0.0;    ///< with Verlet's time dispersion, at the exact wavenumber
   double c_f_verlet = 0.0;    ///< with Verlet's time dispersion, at the frequency (NaN as c_f)
+  double c_f_fourth = 0.0;    ///< with the fourth-order scheme's, at the frequency (NaN as c_f)
   double group = 0.0;         ///< semi-discrete group velocity d omega / dk at the exact k
 };
 

@@ -35,6 +35,7 @@ TimeStepInfo choose_time_step(const TimeSettings& time, const StabilityEstimate&
   if (!(time.safety > 0.0 && time.safety <= 1.0))
     throw InputError("time step safety factor must lie in (0, 1]");
   TimeStepInfo info;
+  info.scheme = time.scheme;
   info.stability = stability;
   info.vp_max = vp_max;
   info.spacing = spacing;

@@ -95,6 +95,7 @@ struct StabilityEstimate {
 struct TimeStepInfo {
   double dt = 0.0;              ///< s
   std::size_t n_steps = 0;
+  TimeScheme scheme = TimeScheme::verlet;
   StabilityEstimate stability;
   double vp_max = 0.0;          ///< m/s
   double spacing = 0.0;         ///< m: the h of the Courant number

@@ -137,7 +137,7 @@ HpmSimulation::HpmSimulation(const HpmModel& model, std::vector<PointSource> sou
   if (scheme_ == TimeScheme::fourth_order) {
     lax_.assign(n, 0.0);
     lay_.assign(n, 0.0);
-    receiver_accel_.assign(6 * receivers_.size(), 0.0);
+    receiver_accel_.assign(kAccelHistory * receivers_.size(), 0.0);
   }
   scratch_.resize(n);
   compute_acceleration(0.0);
@@ -291,25 +291,32 @@ void HpmSimulation::compute_acceleration(double t) {
   apply_sources(t, false);
   if (scheme_ != TimeScheme::fourth_order) return;
   add_fourth_order_term(t, nullptr);
-  // The receivers' history as if a had changed at its rate da/dt = L v + g' before t, so that
-  // the first samples' da/dt is right too (an initial wavefield moves from the start).
+  // da/dt = L v + g'. The kick's velocity is v^n = u' + (dt^2 / 6) u''' + O(dt^4) (docs/
+  // method.md): started from v^0 = u'(0) as it is, an initial wavefield would carry an O(dt^3)
+  // error, so v^0 gets (dt^2 / 6) L v^0 (sources start from rest: their g'(0) is left out).
   std::vector<double> jx(ux_.size()), jy(ux_.size());
   internal_acceleration(model_, vx_.data(), vy_.data(), jx.data(), jy.data(), nullptr, nullptr,
                         0.0, scratch_, Strain::linearised);
-  const double dt = info_.dt;
+  const double dt = info_.dt, c = dt * dt / 6.0;
+  for (std::size_t i = 0; i < vx_.size(); ++i) {
+    vx_[i] += c * jx[i];
+    vy_[i] += c * jy[i];
+  }
+  // The receivers' history as if a had changed at the rate da/dt before t, so that the first
+  // samples' da/dt is right too.
   add_source_accelerations(sources_, source_weights_, t + dt, 0.5 / dt, jx.data(), jy.data(),
                            model_.inv_mass.data());
   add_source_accelerations(sources_, source_weights_, t - dt, -0.5 / dt, jx.data(), jy.data(),
                            model_.inv_mass.data());
   record_receiver_accelerations();
   for (std::size_t r = 0; r < receiver_coupling_.size(); ++r) {
-    double* h = &receiver_accel_[6 * r];
+    double* h = &receiver_accel_[kAccelHistory * r];
     const double jrx = receiver_coupling_[r].interpolate(jx.data());
     const double jry = receiver_coupling_[r].interpolate(jy.data());
-    h[2] = h[0] - dt * jrx;
-    h[3] = h[1] - dt * jry;
-    h[4] = h[0] - 2.0 * dt * jrx;
-    h[5] = h[1] - 2.0 * dt * jry;
+    for (std::size_t k = 1; 2 * k < kAccelHistory; ++k) {
+      h[2 * k] = h[0] - static_cast<double>(k) * dt * jrx;
+      h[2 * k + 1] = h[1] - static_cast<double>(k) * dt * jry;
+    }
   }
 }
 
@@ -350,11 +357,8 @@ void HpmSimulation::record_receiver_accelerations() {
   const double c = info_.dt * info_.dt / 12.0;
   for (std::size_t r = 0; r < receiver_coupling_.size(); ++r) {
     const PointCoupling& pc = receiver_coupling_[r];
-    double* h = &receiver_accel_[6 * r];
-    h[4] = h[2];
-    h[5] = h[3];
-    h[2] = h[0];
-    h[3] = h[1];
+    double* h = &receiver_accel_[kAccelHistory * r];
+    for (std::size_t k = kAccelHistory - 1; k >= 2; --k) h[k] = h[k - 2];
     h[0] = pc.interpolate(ax_.data()) - c * pc.interpolate(lax_.data());
     h[1] = pc.interpolate(ay_.data()) - c * pc.interpolate(lay_.data());
   }
@@ -466,11 +470,12 @@ std::vector<ReceiverSample> HpmSimulation::sample_receivers() const {
                      c.interpolate(ux_.data()), c.interpolate(uy_.data())};
     const unsigned q = receivers_[r].quantities;
     if (scheme_ == TimeScheme::fourth_order) {
-      // v = v^n - (dt^2 / 6) da/dt with the second-order backward difference of a; a itself.
-      const double* h = &receiver_accel_[6 * r];
-      const double k = info_.dt / 12.0;  // (dt^2 / 6) / (2 dt)
-      s.vx -= k * (3.0 * h[0] - 4.0 * h[2] + h[4]);
-      s.vy -= k * (3.0 * h[1] - 4.0 * h[3] + h[5]);
+      // v = v^n - (dt^2 / 6) da/dt with the third-order backward difference
+      // da/dt = (11 a^n - 18 a^{n-1} + 9 a^{n-2} - 2 a^{n-3}) / (6 dt) + O(dt^3); a itself.
+      const double* h = &receiver_accel_[kAccelHistory * r];
+      const double k = info_.dt / 36.0;  // (dt^2 / 6) / (6 dt)
+      s.vx -= k * (11.0 * h[0] - 18.0 * h[2] + 9.0 * h[4] - 2.0 * h[6]);
+      s.vy -= k * (11.0 * h[1] - 18.0 * h[3] + 9.0 * h[5] - 2.0 * h[7]);
       if (q & kReceiverAcceleration) {
         s.ax = h[0];
         s.ay = h[1];

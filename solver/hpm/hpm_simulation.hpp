@@ -7,7 +7,7 @@
 //   a* = a + (dt^2 / 12) (L a + g''),   L: the linearised internal force per mass, g = f^ext / m,
 // which makes u^{n+1} - 2 u^n + u^{n-1} = dt^2 a*^n fourth order (Dablain 1986). The kick's
 // v^n = (u^{n+1} - u^{n-1}) / (2 dt) is then still second order, u' + (dt^2 / 6) u''': the
-// receivers get v^n - (dt^2 / 6) da/dt (da/dt from the receiver's last three accelerations),
+// receivers get v^n - (dt^2 / 6) da/dt (da/dt from the receiver's last four accelerations),
 // fourth order too; snapshots and the kinetic energy use v^n as it is.
 #include <cstddef>
 #include <cstdint>
@@ -114,7 +114,7 @@ class HpmSimulation final : public Simulation {
   /// Kicks v += (dt / 2) a* over the active particles (null: all).
   void half_kick(const ActiveWork* active);
   /// Fourth order: the receivers' accelerations a = a* - (dt^2 / 12)(L a + g'') at this step
-  /// shift into receiver_accel_ (the newest three per receiver).
+  /// shift into receiver_accel_ (the newest four per receiver).
   void record_receiver_accelerations();
   void apply_sources(double t, bool kick);
   double source_power(double t) const;  ///< sum over force sources of F(t) . v(x_src)
@@ -135,7 +135,8 @@ class HpmSimulation final : public Simulation {
   std::vector<double> ux_, uy_, vx_, vy_, ax_, ay_;  ///< ax_, ay_: a*, the kicks' acceleration
   TimeScheme scheme_ = TimeScheme::verlet;
   std::vector<double> lax_, lay_;  ///< fourth order: L a + g'' (m/s^4); else empty
-  /// Fourth order: per receiver (ax, ay) at steps n, n-1, n-2 (6 values); else empty.
+  /// Fourth order: per receiver (ax, ay) at steps n, n-1, n-2, n-3; else empty.
+  static constexpr std::size_t kAccelHistory = 8;
   std::vector<double> receiver_accel_;
   mutable std::vector<double> div_, curl_;  ///< snapshots with the P/S split
   HpmScratch scratch_;

@@ -64,8 +64,10 @@ cli_test(vs_negative ${EXPECT} 2 "vs = -1 m/s. the S-wave speed must be >= 0"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set material.0.vs=-1)
 cli_test(vs_not_below_vp ${EXPECT} 2 "vs = 4500 m/s is not below vp = 4000 m/s"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set material.0.vs=4500)
-cli_test(dt_above_limit ${EXPECT} 2 "--set time.dt=3e-4: time.dt: dt = 0.0003 s exceeds the stability limit"
-         --absent ${WORK}/dt_above_limit -- ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/dt_above_limit --set time.dt=3e-4)
+cli_test(dt_above_limit ${EXPECT} 2 "--set time.dt=4e-4: time.dt: dt = 0.0004 s exceeds the stability limit 0.00031664. s of this particle set .* fourth-order time scheme: dt <= sqrt.12. / omega_max"
+         --absent ${WORK}/dt_above_limit -- ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/dt_above_limit --set time.dt=4e-4)
+cli_test(dt_above_limit_verlet ${EXPECT} 2 "--set time.dt=3e-4: time.dt: dt = 0.0003 s exceeds the stability limit 0.00018281. s"
+         --absent ${WORK}/dt_above_limit_verlet -- ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/dt_above_limit_verlet --set time.dt=3e-4 "--set=time.scheme=\"verlet\"")
 cli_test(spacing_does_not_divide ${EXPECT} 2 "--set particles.spacing=0.7: particles.spacing: 0.7 m does not divide the box x-extent 200 m"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set particles.spacing=0.7)
 cli_test(source_outside ${EXPECT} 2 "source.0.position: the source at \\(300, -100.6\\) m lies outside the domain"
@@ -113,17 +115,19 @@ cli_test(t0_absurd ${EXPECT} 2 "source.0.t0: t0 = 1e\\+300 s is beyond"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set source.0.t0=1e300)
 cli_test(source_unresolved ${EXPECT} 2 "source.0.f0: f0 = 20000 Hz has wavelengths down to .* shorter than two spacings \\(particles.spacing"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set source.0.f0=20000)
-cli_test(dt_at_limit ${EXPECT} 2 "time.dt: dt = 0.000182 s is within 1 % of the stability limit"
-         -- ${HPMSEIS} run ${SCENES}/small.toml --set time.dt=1.82e-4)
+cli_test(dt_at_limit ${EXPECT} 2 "time.dt: dt = 0.000316 s is within 1 % of the stability limit"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set time.dt=3.16e-4)
+cli_test(dt_at_limit_verlet ${EXPECT} 2 "time.dt: dt = 0.000182 s is within 1 % of the stability limit"
+         -- ${HPMSEIS} run ${SCENES}/small.toml --set time.dt=1.82e-4 "--set=time.scheme=\"verlet\"")
 cli_test(safety_at_limit ${EXPECT} 2 "time.safety: must lie in .0, 0.99.: the default dt is safety x the stability limit"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set time.safety=1.0)
 cli_test(safety_with_dt ${EXPECT} 2 "time.safety: has no effect when time.dt is given"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set time.dt=1e-4 --set time.safety=0.5)
-cli_test(time_scheme_unknown ${EXPECT} 2 "time.scheme: 'rk4': use .verlet."
+cli_test(time_scheme_unknown ${EXPECT} 2 "time.scheme: 'rk4': use .auto. .the default: fourth_order for HPM where it applies."
          -- ${HPMSEIS} run ${SCENES}/small.toml "--set=time.scheme=\"rk4\"")
 cli_test(time_scheme_fourth_order_fdm ${EXPECT} 2 "is implemented for HPM only .this grid steps with Stormer-Verlet."
          -- ${HPMSEIS} run ${SCENES}/small.toml --method fdm "--set=time.scheme=\"fourth_order\"")
-cli_test(time_scheme_fourth_order_cpml ${EXPECT} 2 "does not work with the C-PML yet"
+cli_test(time_scheme_fourth_order_cpml ${EXPECT} 2 "time.scheme: .fourth_order. does not work with hpm.absorber = .cpml. yet"
          -- ${HPMSEIS} run ${SCENES}/lamb_rayleigh.toml "--set=time.scheme=\"fourth_order\"" --set hpm.absorber=cpml)
 cli_test(compare_negative_shift ${EXPECT} 2 "--max-shift -1: must lie between 0"
          -- ${HPMSEIS} compare ${SCENES}/../reference/R.csv ${SCENES}/../reference/R.csv --max-shift -1)

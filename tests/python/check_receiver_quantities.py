@@ -6,7 +6,10 @@
 - their CSVs have the asked columns with units in the comments ("# column ax: ... m/s^2");
   the receiver that asks nothing has t,vx,vy,ux,uy only;
 - the acceleration is that of the velocity: v(t_k+1) - v(t_k) = dt (a_k + a_k+1) / 2, the
-  trapezoidal rule that all three methods' time stepping obeys (sampled every step);
+  trapezoidal rule that Stormer-Verlet obeys exactly (all three methods; sampled every step);
+  with HPM's fourth-order scheme (summary.json time_scheme) v and a are both fourth order, and
+  the rule with its end correction - dt^2 (a'_k+1 - a'_k) / 12 (a' by central differences)
+  holds to the scheme's O(dt^4);
 - pressure = -K (exx + eyy) with the K of the header comment.
 Read with the project's reader, scripts/hpmseis_io.py.
 """
@@ -21,7 +24,9 @@ import hpmseis_io as hio  # noqa: E402
 
 out = sys.argv[1]
 traces = hio.read_seismograms(out)
-method = hio.read_summary(out)["method"]
+summary = hio.read_summary(out)
+method = summary["method"]
+fourth_order = summary.get("time_scheme") == "fourth_order"
 fails = []
 want = {f"S{k + 1}": (60.0 + 20.0 * k, 0.0) for k in range(5)}
 want.update({f"D{k + 1}": (80.0 + 25.0 * k, -110.0) for k in range(3)})
@@ -51,6 +56,11 @@ for name, s in sorted(traces.items()):
         for v, a in (("vx", "ax"), ("vy", "ay")):
             dv = np.diff(s[v])
             trap = 0.5 * dt * (s[a][1:] + s[a][:-1])
+            if fourth_order:  # Euler-Maclaurin: the trapezoid's dt^2 / 12 end correction
+                h, x = dt[0], s[a]  # a' by the fourth-order central difference (every step)
+                da = (x[:-4] - 8.0 * x[1:-3] + 8.0 * x[3:-1] - x[4:]) / (12.0 * h)
+                trap = trap[2:-2] - h ** 2 / 12.0 * np.diff(da)
+                dv = dv[2:-2]
             err = np.abs(dv - trap).max() / np.abs(dv).max()
             worst_a = max(worst_a, err)
     if "pressure" in s and "exx" in s:
@@ -60,9 +70,11 @@ for name, s in sorted(traces.items()):
         worst_p = max(worst_p, err)
         if not np.abs(s["pressure"]).max() > 0:
             fails.append(f"{name}: pressure is zero throughout")
-# Limits: measured 3.4e-9 (HPM), 5.4e-9 (FDM), 6.5e-9 (FEM), the rounding of the CSV's 10
-# significant digits; the acceleration one step late would leave 0.18-0.33 (measured).
-if not worst_a < 5e-8:
+# Limits: with Verlet measured 3.4e-9 (HPM), 5.4e-9 (FDM), 6.5e-9 (FEM), the rounding of the
+# CSV's 10 significant digits; the acceleration one step late would leave 0.18-0.33 (measured).
+# The fourth-order scheme: MEASURED4 (without the end correction 8.1e-3, with a second-order
+# v 4.0e-2).
+if not worst_a < (1e-3 if fourth_order else 5e-8):
     fails.append(f"acceleration: trapezoidal rule residual {worst_a:.3g} of the largest dv")
 # Measured 4.8e-10 to 6.8e-10: the CSV's rounding of exx and eyy.
 if not worst_p < 5e-9:

@@ -1,11 +1,14 @@
 // Representative points of the stability map (docs/stability.md, bench/stability_limit): each
 // configuration runs 4000 steps at the default dt, 0.8 of the start-up estimate
 // (solver::estimate_stability), from a broadband initial velocity that excites the fastest
-// mode, and the energy error max |H - H0| / H0 must stay at the bounded Stormer-Verlet level.
+// mode, and the energy error max |H - H0| / H0 must stay at the bounded Stormer-Verlet level;
+// the same points with the fourth-order time scheme (FourthOrder/..., at 0.8 of its own limit
+// sqrt(12) / omega_max).
 // A blow-up exceeds it by orders of magnitude; HPMSEIS_STRESS_SAFETY=1.1 runs the same cases
 // above the estimate (they must then fail: the check of the check, docs/stability.md).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <ostream>
 #include <string>
@@ -29,6 +32,10 @@ void PrintTo(const MapPoint& p, std::ostream* os) { *os << p.geometry; }
 // Bounded Stormer-Verlet error at 0.8 of the limit: 4e-3 .. 2.5e-2 over the map (largest at
 // r_e = 3 h); a blow-up is reported as infinity once above 1.
 constexpr double kMaxEnergyError = 5e-2;
+// The fourth-order scheme at 0.8 of sqrt(12) / omega_max (omega dt up to 2.77 on the fastest
+// modes, whose physical energy differs more from the scheme's conserved one): measured up to
+// 4.1e-2 (column1x2_r2_5; Verlet's largest 1.4e-2). At 1.1 of the estimate all 35 points fail.
+constexpr double kMaxEnergyErrorFourthOrder = 5e-2;
 constexpr int kSteps = 4000;
 
 double safety() {
@@ -36,10 +43,9 @@ double safety() {
   return s ? std::atof(s) : 0.8;
 }
 
-class StabilityMap : public ::testing::TestWithParam<MapPoint> {};
-
-TEST_P(StabilityMap, DefaultDtKeepsEnergyBounded) {
-  const MapPoint& p = GetParam();
+/// Runs point p at the default dt of `scheme` and returns the energy error (and the failure
+/// message's context).
+void check_point(const MapPoint& p, solver::TimeScheme scheme, double max_error) {
   const stability_cases::Case c =
       stability_cases::build_case(p.geometry, p.poisson, 40, p.jitter, p.radius);
   solver::HpmParameters hp;
@@ -51,11 +57,24 @@ TEST_P(StabilityMap, DefaultDtKeepsEnergyBounded) {
   }
   const solver::HpmModel m(c.particles, c.materials, hp);
   const solver::StabilityEstimate est = solver::estimate_stability(m);
-  const double courant = safety() * stability_cases::kVp * est.dt_limit / m.spacing();
-  const double err = stability_cases::energy_error(m, courant, kSteps);
-  EXPECT_LT(err, kMaxEnergyError) << c.description << ": " << c.particles.size()
-                                  << " particles, Courant " << courant << " (" << safety()
-                                  << " of the estimate, " << est.method << ")";
+  const double courant = safety() * stability_cases::kVp * est.dt_limit / m.spacing() * 0.5 *
+                         solver::stable_omega_dt(scheme);
+  const double err = stability_cases::energy_error(m, courant, kSteps, scheme);
+  std::printf("%s, %s: max |H - H0| / H0 = %.3e at Courant %.4f\n", p.name,
+              scheme == solver::TimeScheme::verlet ? "verlet" : "fourth order", err, courant);
+  EXPECT_LT(err, max_error) << c.description << ": " << c.particles.size()
+                            << " particles, Courant " << courant << " (" << safety()
+                            << " of the estimate, " << est.method << ")";
+}
+
+class StabilityMap : public ::testing::TestWithParam<MapPoint> {};
+
+TEST_P(StabilityMap, DefaultDtKeepsEnergyBounded) {
+  check_point(GetParam(), solver::TimeScheme::verlet, kMaxEnergyError);
+}
+
+TEST_P(StabilityMap, FourthOrderDefaultDtKeepsEnergyBounded) {
+  check_point(GetParam(), solver::TimeScheme::fourth_order, kMaxEnergyErrorFourthOrder);
 }
 
 INSTANTIATE_TEST_SUITE_P(

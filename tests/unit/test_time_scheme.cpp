@@ -31,7 +31,7 @@ struct Record {
 };
 
 Record run(const solver::HpmModel& m, TimeScheme scheme, double dt, std::size_t stride,
-           double duration) {
+           double duration, bool initial_state = false) {
   solver::PointSource s;
   s.position = {20.3, 20.6};
   s.direction = {0.6, 0.8};
@@ -43,7 +43,21 @@ Record run(const solver::HpmModel& m, TimeScheme scheme, double dt, std::size_t 
   ts.scheme = scheme;
   std::vector<solver::Receiver> rec = {{"A", {45.3, 28.7}, solver::kReceiverAcceleration},
                                        {"B", {30.0, 35.2}, solver::kReceiverAcceleration}};
-  solver::HpmSimulation sim(m, {s}, rec, ts);
+  solver::HpmSimulation sim(m, initial_state ? std::vector<solver::PointSource>{}
+                                           : std::vector<solver::PointSource>{s},
+                            rec, ts);
+  if (initial_state) {  // a smooth bump of velocity and displacement, no source
+    std::vector<double> ux(m.size()), uy(m.size()), vx(m.size()), vy(m.size());
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      const double dx = m.ref_x[i] - 25.0, dy = m.ref_y[i] - 22.0;
+      const double g = std::exp(-(dx * dx + dy * dy) / 30.0);
+      vx[i] = g * (0.8 + 0.01 * dy);
+      vy[i] = -0.5 * g;
+      ux[i] = 1e-4 * g * dx;
+      uy[i] = 2e-4 * g;
+    }
+    sim.set_initial_state(ux, uy, vx, vy);
+  }
   Record out;
   for (std::size_t k = 1; k <= sim.time_step().n_steps; ++k) {
     sim.step();
@@ -150,7 +164,7 @@ TEST(TimeScheme, FourthOrderConvergesAtFourthOrderInDtVerletAtSecond) {
       std::printf("%s %s: errors %.3e %.3e %.3e, orders %.2f %.2f\n",
                   fourth ? "fourth_order" : "verlet", c < 6 ? names[c] : "u field", e[0][c],
                   e[1][c], e[2][c], order1, order2);
-      // Measured: fourth order 3.90-4.02 over the first halving, 3.67-4.04 over the second;
+      // Measured: fourth order 3.90-4.59 over the first halving, 3.67-4.04 over the second;
       // Verlet 2.00-2.02.
       const char* what = c < 6 ? names[c] : "u field";
       if (fourth) {
@@ -167,6 +181,33 @@ TEST(TimeScheme, FourthOrderConvergesAtFourthOrderInDtVerletAtSecond) {
     } else {
       EXPECT_GT(e[0][6], 5e-3) << "Verlet at 0.4 of its limit (measured 6.2e-3)";
     }
+  }
+}
+
+TEST(TimeScheme, AnInitialWavefieldStartsAtFourthOrder) {
+  // From u^0, v^0 (no source) the kick's velocity must start as u' + (dt^2 / 6) u''': without
+  // that term the orders drop to 2.
+  const auto ps = lattice_box(60, 50, 1.0);
+  const solver::HpmModel m(ps, {rock()}, {});
+  const double dt0 = 0.4 * solver::estimate_stability(m).dt_limit, duration = 60 * dt0;
+  const Record ref = run(m, TimeScheme::fourth_order, dt0 / 16, 16, duration, true);
+  double e[3][3];
+  for (int level = 0; level < 3; ++level) {
+    const std::size_t stride = std::size_t{1} << level;
+    const Record r =
+        run(m, TimeScheme::fourth_order, dt0 / static_cast<double>(stride), stride, duration, true);
+    e[level][0] = error(r.samples[0], ref.samples[0]);
+    e[level][1] = error(r.samples[2], ref.samples[2]);
+    e[level][2] = error(r.ux, ref.ux);
+  }
+  const char* names[3] = {"vx", "ux", "u field"};
+  for (int c = 0; c < 3; ++c) {
+    const double order1 = std::log2(e[0][c] / e[1][c]), order2 = std::log2(e[1][c] / e[2][c]);
+    std::printf("initial wavefield %s: errors %.3e %.3e %.3e, orders %.2f %.2f\n", names[c],
+                e[0][c], e[1][c], e[2][c], order1, order2);
+    // Measured 3.84-4.01 (without the start's term 2.01-2.07).
+    EXPECT_GT(order1, 3.7) << names[c];
+    EXPECT_GT(order2, 3.7) << names[c];
   }
 }
 

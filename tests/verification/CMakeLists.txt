@@ -20,6 +20,10 @@ add_test(NAME verification.fullspace_dispersion_free COMMAND test_verification
          --gtest_filter=FullSpaceVerification.DispersionFreeStabiliserAgainstTheExactSolution)
 set_tests_properties(verification.fullspace_dispersion_free PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
                      RUN_SERIAL TRUE TIMEOUT 900)
+add_test(NAME verification.fullspace_kondo_time_schemes COMMAND test_verification
+         --gtest_filter=FullSpaceVerification.KondoIsMoreAccurateWithVerletThanWithTheFourthOrderScheme)
+set_tests_properties(verification.fullspace_kondo_time_schemes PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive
+                     RUN_SERIAL TRUE TIMEOUT 900)
 add_test(NAME verification.lamb_defaults COMMAND test_verification
          --gtest_filter=LambVerification.DefaultsAgainstTheExactSolution)
 set_tests_properties(verification.lamb_defaults PROPERTIES LABELS verification ENVIRONMENT OMP_WAIT_POLICY=passive

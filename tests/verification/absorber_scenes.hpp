@@ -20,6 +20,7 @@ stabiliser = "kondo"
 [particles]
 spacing = 1.0
 [time]
+scheme = "verlet"
 duration = 0.45
 [[source]]
 position = [300.0, -100.0]
@@ -53,6 +54,7 @@ stabiliser = "kondo"
 [particles]
 spacing = 1.0
 [time]
+scheme = "verlet"
 duration = 0.3
 [[source]]
 position = [570.0, -500.0]
@@ -85,6 +87,7 @@ stabiliser = "kondo"
 [particles]
 spacing = 1.0
 [time]
+scheme = "verlet"
 duration = 0.4
 [[source]]
 position = [400.0, -0.5]

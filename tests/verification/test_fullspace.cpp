@@ -36,7 +36,8 @@ struct Traces {
 };
 
 Traces run_hpm(double h, double e_hat, double* seconds,
-               solver::Stabiliser stabiliser = solver::Stabiliser::kondo) {
+               solver::Stabiliser stabiliser = solver::Stabiliser::kondo,
+               solver::TimeScheme scheme = solver::TimeScheme::verlet) {
   const auto t0 = std::chrono::steady_clock::now();
   const geometry::Domain box = geometry::make_box({0.0, 1000.0, -1000.0, 0.0, {}});
   const particles::ParticleSet ps = particles::fill_lattice(box, {h, 0});
@@ -51,6 +52,7 @@ Traces run_hpm(double h, double e_hat, double* seconds,
   src.wavelet = {solver::WaveletType::ricker, kF0, kT0};
   solver::TimeSettings ts;
   ts.duration = kWindowEnd;
+  ts.scheme = scheme;
   solver::HpmSimulation sim(model, {src}, {{"R1", kReceiver}, {"R2", kReceiver2}}, ts);
   Traces tr;
   for (Trace* t : {&tr.r1, &tr.r2}) {
@@ -146,42 +148,86 @@ TEST(FullSpaceVerification, PaperFig2SetupConvergesToTheExactSolution) {
   }
 }
 
-// The default operator (the dispersion-free stabiliser; scenes get it unless they ask for
-// "kondo"): the same set-up and receivers. Recorded in docs/verification.md: misfits of R1 and
-// R2, vx and vy, at h = 1 m and 0.5 m. Its spatial error is fourth order, so what is left is
-// Verlet's time error (second order).
-constexpr double kRecordedMisfitDf[2][2][2] = {{{0.0107, 0.0107}, {0.0065, 0.0095}},   // h = 1 m
-                                               {{0.0026, 0.0026}, {0.0016, 0.0024}}};  // 0.5 m
+// The default operator and time scheme (the dispersion-free stabiliser, scenes get it unless
+// they ask for "kondo", with the fourth-order time scheme that time.scheme = "auto" gives it):
+// the same set-up and receivers. Recorded in docs/verification.md: misfits of R1 and R2, vx and
+// vy, at h = 1 m and 0.5 m, with the fourth-order scheme (0.024-0.071 % and 0.0026-0.0046 %,
+// observed order 3.25-3.94) and with Verlet at 1 m (0.65-1.07 %). The operator's spatial error
+// is fourth order, so with Verlet what is left is Verlet's time error (second order); with
+// the fourth-order scheme the misfit converges at fourth order.
+constexpr double kRecordedMisfitDf[2][2][2] = {{{0.00071, 0.00071}, {0.00024, 0.00050}},   // h = 1 m
+                                               {{4.6e-5, 4.6e-5}, {2.6e-5, 3.3e-5}}};  // 0.5 m
+constexpr double kRecordedOrderDf[2][2] = {{3.94, 3.94}, {3.25, 3.91}};  // R1, R2 x vx, vy
+constexpr double kRecordedMisfitDfVerlet[2][2][2] = {{{0.0107, 0.0107}, {0.0065, 0.0095}},   // h = 1 m
+                                                     {{0.0026, 0.0026}, {0.0016, 0.0024}}};  // 0.5 m
 
 TEST(FullSpaceVerification, DispersionFreeStabiliserAgainstTheExactSolution) {
   using hpmseis::testing::expect_as_measured;
   using hpmseis::testing::expect_at_most;
-  double sec1 = 0, sec05 = 0;
-  const Traces h1 = run_hpm(1.0, 0.0, &sec1, solver::Stabiliser::dispersion_free);
-  const Traces h05 = run_hpm(0.5, 0.0, &sec05, solver::Stabiliser::dispersion_free);
+  double sec1 = 0, sec05 = 0, sec_v = 0;
+  const solver::Stabiliser df = solver::Stabiliser::dispersion_free;
+  const solver::TimeScheme fourth = solver::TimeScheme::fourth_order;
+  const Traces h1 = run_hpm(1.0, 0.0, &sec1, df, fourth);
+  const Traces h05 = run_hpm(0.5, 0.0, &sec05, df, fourth);
+  const Traces v1 = run_hpm(1.0, 0.0, &sec_v, df, solver::TimeScheme::verlet);
   for (int receiver = 1; receiver <= 2; ++receiver) {
     const Vec2 at = receiver == 1 ? kReceiver : kReceiver2;
     const double end = receiver == 1 ? kWindowEnd : kWindowEnd2;
     const Trace& a1 = receiver == 1 ? h1.r1 : h1.r2;
     const Trace& a05 = receiver == 1 ? h05.r1 : h05.r2;
-    const Trace e1 = exact_at(a1.t, at), e05 = exact_at(a05.t, at);
+    const Trace& av = receiver == 1 ? v1.r1 : v1.r2;
+    const Trace e1 = exact_at(a1.t, at), e05 = exact_at(a05.t, at), ev = exact_at(av.t, at);
     for (bool vy : {false, true}) {
       const auto f1 = fit(a1, e1, vy, 0.0, end);
       const auto f05 = fit(a05, e05, vy, 0.0, end);
+      const auto fv = fit(av, ev, vy, 0.0, end);
       const std::string what = strprintf("R%d %s", receiver, vy ? "vy" : "vx");
-      std::printf("dispersion-free %s: misfit %.4f (h = 1 m), %.4f (0.5 m), order %.2f\n",
+      std::printf("dispersion-free, fourth order %s: misfit %.4f (h = 1 m), %.4f (0.5 m), order "
+                  "%.2f; Verlet at 1 m %.4f\n",
                   what.c_str(), f1.relative_l2, f05.relative_l2,
-                  std::log2(f1.relative_l2 / f05.relative_l2));
-      expect_at_most("full-space dispersion-free misfit " + what + " h = 1 m", f1.relative_l2,
-                     kRecordedMisfitDf[0][receiver - 1][vy], 1.2, 5e-4);
-      expect_at_most("full-space dispersion-free misfit " + what + " h = 0.5 m", f05.relative_l2,
-                     kRecordedMisfitDf[1][receiver - 1][vy], 1.2, 5e-4);
-      // Second order (Verlet's time error; 2.06 measured at R1, 1.99 at R2), and better than
-      // the paper's operator at both spacings (kRecordedMisfit).
-      expect_as_measured("full-space dispersion-free observed order " + what,
-                         std::log2(f1.relative_l2 / f05.relative_l2), receiver == 1 ? 2.06 : 1.99, 0.05);
-      EXPECT_LT(f1.relative_l2, kRecordedMisfit[0][receiver - 1][vy]) << what;
+                  std::log2(f1.relative_l2 / f05.relative_l2), fv.relative_l2);
+      expect_at_most("full-space defaults misfit " + what + " h = 1 m", f1.relative_l2,
+                     kRecordedMisfitDf[0][receiver - 1][vy], 1.2, 5e-5);
+      expect_at_most("full-space defaults misfit " + what + " h = 0.5 m", f05.relative_l2,
+                     kRecordedMisfitDf[1][receiver - 1][vy], 1.2, 1e-5);
+      expect_as_measured("full-space defaults observed order " + what,
+                         std::log2(f1.relative_l2 / f05.relative_l2), kRecordedOrderDf[receiver - 1][vy], 0.08);
+      // With Verlet (the former default) as recorded; the fourth-order scheme is better, and
+      // both are better than the paper's operator (kRecordedMisfit).
+      expect_at_most("full-space dispersion-free, Verlet, misfit " + what + " h = 1 m", fv.relative_l2,
+                     kRecordedMisfitDfVerlet[0][receiver - 1][vy], 1.2, 5e-4);
+      EXPECT_LT(f1.relative_l2, 0.5 * fv.relative_l2) << what;
+      EXPECT_LT(fv.relative_l2, kRecordedMisfit[0][receiver - 1][vy]) << what;
       EXPECT_LT(f05.relative_l2, kRecordedMisfit[1][receiver - 1][vy]) << what;
+    }
+  }
+}
+
+// Why time.scheme = "auto" keeps Verlet with Kondo's stabiliser: its spatial error makes the
+// waves slow, Verlet's time error makes them fast, and removing the time error (the
+// fourth-order scheme) leaves the larger spatial one. h = 1 m, E_hat = 0.5 E.
+TEST(FullSpaceVerification, KondoIsMoreAccurateWithVerletThanWithTheFourthOrderScheme) {
+  using hpmseis::testing::expect_as_measured;
+  double sec = 0;
+  const solver::Stabiliser kondo = solver::Stabiliser::kondo;
+  const Traces v = run_hpm(1.0, 0.5, &sec, kondo, solver::TimeScheme::verlet);
+  const Traces f = run_hpm(1.0, 0.5, &sec, kondo, solver::TimeScheme::fourth_order);
+  const double recorded[2][2][2] = {{{0.0155, 0.0155}, {0.0308, 0.0133}},   // Verlet: R1, R2 x vx, vy
+                                    {{0.0299, 0.0299}, {0.0423, 0.0264}}};  // fourth order
+  for (int receiver = 1; receiver <= 2; ++receiver) {
+    const Vec2 at = receiver == 1 ? kReceiver : kReceiver2;
+    const double end = receiver == 1 ? kWindowEnd : kWindowEnd2;
+    const Trace& av = receiver == 1 ? v.r1 : v.r2;
+    const Trace& af = receiver == 1 ? f.r1 : f.r2;
+    const Trace ev = exact_at(av.t, at), ef = exact_at(af.t, at);
+    for (bool vy : {false, true}) {
+      const double mv = fit(av, ev, vy, 0.0, end).relative_l2, mf = fit(af, ef, vy, 0.0, end).relative_l2;
+      const std::string what = strprintf("R%d %s", receiver, vy ? "vy" : "vx");
+      std::printf("Kondo %s: misfit with Verlet %.4f, with the fourth-order scheme %.4f\n",
+                  what.c_str(), mv, mf);
+      expect_as_measured("full-space Kondo, Verlet, misfit " + what, mv, recorded[0][receiver - 1][vy], 0.1);
+      expect_as_measured("full-space Kondo, fourth order, misfit " + what, mf, recorded[1][receiver - 1][vy], 0.1);
+      EXPECT_GT(mf, 1.2 * mv) << what;
     }
   }
 }

@@ -115,8 +115,10 @@ TEST(InitialWaveVerification, RayleighPacketTravelsAtTheRayleighSpeedAndKeepsIts
   const double xr[3] = {500.0, 700.0, 600.0}, yr[3] = {0.0, 0.0, -40.0};
   // Recorded in docs/verification.md (Initial waves): misfit vx, vy per receiver; HPM's
   // ellipticity error on the surface; the packet's speed error.
-  const double recorded_misfit[3][2] = {{0.0102, 0.0033}, {0.0068, 0.0028}, {0.0020, 0.0017}};
-  constexpr double kRecordedEllipticityError = 0.0075, kRecordedSpeedError = 0.00012;
+  // The defaults, fourth-order time scheme (with Verlet: 1.02 / 0.33, 0.68 / 0.28,
+  // 0.20 / 0.17 %, speed +0.012 %).
+  const double recorded_misfit[3][2] = {{0.0117, 0.0065}, {0.0065, 0.0014}, {0.0011, 0.0005}};
+  constexpr double kRecordedEllipticityError = 0.0075, kRecordedSpeedError = 0.000048;
   using hpmseis::testing::expect_as_measured;
   using hpmseis::testing::expect_at_most;
   std::vector<double> hv_hpm;
@@ -131,10 +133,10 @@ TEST(InitialWaveVerification, RayleighPacketTravelsAtTheRayleighSpeedAndKeepsIts
                 "(exact trace %.4f, surface ellipticity %.4f)\n",
                 xr[r], yr[r], 100 * mx, 100 * my, norm2(t.vx) / norm2(t.vy),
                 norm2(e.vx) / norm2(e.vy), hv);
-    // HPM's own error at 58 points per S wavelength: a margin of 1.25 (+0.05 %).
+    // HPM's own error at 58 points per S wavelength: a margin of 1.2 (+0.02 %).
     const std::string at = strprintf("Rayleigh packet at (%g, %g) m", xr[r], yr[r]);
-    expect_at_most(at + " misfit vx", mx, recorded_misfit[r][0], 1.25, 5e-4);
-    expect_at_most(at + " misfit vy", my, recorded_misfit[r][1], 1.25, 5e-4);
+    expect_at_most(at + " misfit vx", mx, recorded_misfit[r][0], 1.2, 2e-4);
+    expect_at_most(at + " misfit vy", my, recorded_misfit[r][1], 1.2, 2e-4);
     if (yr[r] == 0.0) {
       // On the surface the exact trace's ratio is the ellipticity (the components are a
       // Hilbert pair): this checks the eigenfunction itself (recorded 0.03 % and 0 %). HPM's
@@ -146,15 +148,15 @@ TEST(InitialWaveVerification, RayleighPacketTravelsAtTheRayleighSpeedAndKeepsIts
       hv_hpm.push_back(norm2(t.vx) / norm2(t.vy));
     }
   }
-  // The packet keeps its ellipticity as it travels (recorded: 0.023 % change over 200 m).
+  // The packet keeps its ellipticity as it travels (recorded: 0.027 % change over 200 m).
   ASSERT_EQ(hv_hpm.size(), 2u);
   expect_at_most("Rayleigh packet ellipticity change over 200 m",
-                 std::fabs(hv_hpm[1] / hv_hpm[0] - 1.0), 2.3e-4, 1.5, 1e-4);
+                 std::fabs(hv_hpm[1] / hv_hpm[0] - 1.0), 2.7e-4, 1.5, 1e-4);
   const double l = lag(tr[0], tr[1]), c = 200.0 / l;
   std::printf("speed between 500 m and 700 m: %.2f m/s against c_R %.2f m/s (%+.3f %%)\n", c, cr,
               100 * (c / cr - 1));
-  // As recorded, both ways (20 % plus 0.01 percentage points): a dispersion regression fails.
-  expect_as_measured("Rayleigh packet speed error", c / cr - 1.0, kRecordedSpeedError, 0.2, 1e-4);
+  // As recorded, both ways (20 % plus 0.005 percentage points): a dispersion regression fails.
+  expect_as_measured("Rayleigh packet speed error", c / cr - 1.0, kRecordedSpeedError, 0.2, 5e-5);
 }
 
 TEST(InitialWaveVerification, PlanePulsesFromBelowDoubleAtTheFreeSurface) {

@@ -152,8 +152,8 @@ TEST(LambVerification, StaircaseAndConformingSurfacesAgainstTheExactSolution) {
     const double h = hi == 0 ? 1.0 : 0.5;
     // The paper's operator (Kondo's artificial force, natural surface).
     std::vector<std::vector<Trace>> runs = {
-        run_hpm(h, {"particles.surface=staircase", "hpm.stabiliser=kondo"}),
-        run_hpm(h, {"particles.surface=conforming", "hpm.stabiliser=kondo"})};
+        run_hpm(h, {"particles.surface=staircase", "hpm.stabiliser=kondo", "time.scheme=verlet"}),
+        run_hpm(h, {"particles.surface=conforming", "hpm.stabiliser=kondo", "time.scheme=verlet"})};
     const char* names[] = {"staircase", "conforming"};
     for (std::size_t m = 0; m < 2; ++m) {
       const std::vector<Trace>& tr = runs[m];
@@ -217,13 +217,14 @@ TEST(LambVerification, StaircaseAndConformingSurfacesAgainstTheExactSolution) {
   }
 }
 
-// The defaults (dispersion-free stabiliser, consistent free surface): Rayleigh-window misfits
-// at 150 and 300 m, speed and H/V, at h = 1 m and 0.5 m, recorded in docs/verification.md.
-// At 0.5 m every misfit is below the paper's operator's (kRecorded: 1.3-2.7 %), at 1 m they
-// are about the same (1.8-3.3 % against 2.0-3.9 %); the Rayleigh speed is within 0.01 %.
-constexpr double kDefaultMisfit[2][2][2] = {{{0.0186, 0.0331}, {0.0180, 0.0332}},   // h = 1 m: vy, vx at 150, 300
-                                            {{0.0025, 0.0042}, {0.0039, 0.0052}}};  // 0.5 m
-constexpr double kDefaultSpeedError[2] = {6.7e-5, 1.7e-5}, kDefaultHvError[2] = {0.0106, 0.0031};
+// The defaults (dispersion-free stabiliser, consistent free surface, the fourth-order time
+// scheme): Rayleigh-window misfits at 150 and 300 m, speed and H/V, at h = 1 m and 0.5 m,
+// recorded in docs/verification.md. At 0.5 m every misfit is below the paper's operator's
+// (kRecorded: 1.3-2.7 %), at 1 m they are below it too (1.3-2.2 % against 2.0-3.9 %); the
+// Rayleigh speed is within 0.01 %. (With Verlet they were 1.8-3.3 % and 0.25-0.52 %.)
+constexpr double kDefaultMisfit[2][2][2] = {{{0.0129, 0.0212}, {0.0127, 0.0215}},   // h = 1 m: vy, vx at 150, 300
+                                            {{0.0015, 0.0017}, {0.0036, 0.0037}}};  // 0.5 m
+constexpr double kDefaultSpeedError[2] = {9.9e-5, 5.3e-6}, kDefaultHvError[2] = {0.0106, 0.0031};
 
 TEST(LambVerification, DefaultsAgainstTheExactSolution) {
   using hpmseis::testing::expect_as_measured;
@@ -244,8 +245,8 @@ TEST(LambVerification, DefaultsAgainstTheExactSolution) {
       std::printf("%s: Rayleigh window misfit vy %.4f vx %.4f, shift %+.4f ms, amplitude %.4f\n",
                   at.c_str(), fy.relative_l2, fx.relative_l2, 1e3 * fy.time_shift,
                   fy.amplitude_ratio);
-      expect_at_most("Lamb misfit vy " + at, fy.relative_l2, kDefaultMisfit[hi][0][r], 1.25, 0.001);
-      expect_at_most("Lamb misfit vx " + at, fx.relative_l2, kDefaultMisfit[hi][1][r], 1.25, 0.001);
+      expect_at_most("Lamb misfit vy " + at, fy.relative_l2, kDefaultMisfit[hi][0][r], 1.2, 0.0003);
+      expect_at_most("Lamb misfit vx " + at, fx.relative_l2, kDefaultMisfit[hi][1][r], 1.2, 0.0003);
       worst[hi] = std::max({worst[hi], fy.relative_l2, fx.relative_l2});
       if (hi == 1) {
         EXPECT_LT(fy.relative_l2, kRecorded[1][0].misfit_vy[r]) << "better than the paper's operator";
@@ -266,7 +267,7 @@ TEST(LambVerification, DefaultsAgainstTheExactSolution) {
   }
   std::printf("defaults: worst Rayleigh-window misfit %.4f (1 m), %.4f (0.5 m), order %.2f\n",
               worst[0], worst[1], std::log2(worst[0] / worst[1]));
-  // Converging (recorded order 2.68 of the worst misfit), where the paper's staircase has 0.5.
+  // Converging (recorded order 2.55 of the worst misfit), where the paper's staircase has 0.5.
   expect_as_measured("Lamb defaults observed order of the worst misfit",
-                     std::log2(worst[0] / worst[1]), 2.68, 0.1);
+                     std::log2(worst[0] / worst[1]), 2.55, 0.1);
 }

@@ -38,7 +38,7 @@ constexpr double kCycles = 3.0, kSeparation = 10.0;  // envelope L and receiver 
 struct Measurement {
   double measured = 0.0;        ///< c / c_R - 1 from the run (vy)
   double measured_vx = 0.0;     ///< the same from vx
-  double predicted = 0.0;       ///< analysis with Verlet at the run's Courant number
+  double predicted = 0.0;       ///< analysis with the run's time scheme at its Courant number
   double semi_discrete = 0.0;   ///< analysis without time dispersion
   double courant = 0.0;
 };
@@ -125,13 +125,15 @@ position = [%.1f, 0.0]
   spec.depth = 3.5 * ppw * medium.rayleigh() + 2.0 * scene.hpm.influence_radius + 3.0;
   const dispersion::RayleighAnalysis ra(scene.hpm, medium, spec);
   const dispersion::RayleighResult r = ra.at(ppw, m.courant);
-  m.predicted = r.v.c_f_verlet / medium.rayleigh() - 1.0;
+  const bool fourth = setup.sim->time_step().scheme == solver::TimeScheme::fourth_order;
+  m.predicted = (fourth ? r.v.c_f_fourth : r.v.c_f_verlet) / medium.rayleigh() - 1.0;
   m.semi_discrete = r.v.c_f / medium.rayleigh() - 1.0;
   std::printf("%g points per S wavelength (f0 = %.3f Hz, %s surface, %zu particles, %zu steps, "
-              "Courant %.4f): c/c_R - 1 measured %+.5f %% (vx %+.5f %%), analysis with Verlet "
+              "Courant %.4f): c/c_R - 1 measured %+.5f %% (vx %+.5f %%), analysis with %s "
               "%+.5f %%, semi-discrete %+.5f %%\n",
               ppw, f0, particles::surface_mode_name(scene.surface), setup.n_points,
               setup.sim->time_step().n_steps, m.courant, 100 * m.measured, 100 * m.measured_vx,
+              fourth ? "the fourth-order scheme" : "Verlet",
               100 * m.predicted, 100 * m.semi_discrete);
   return m;
 }
@@ -140,7 +142,8 @@ position = [%.1f, 0.0]
 
 TEST(RayleighDispersion, TimeDomainSpeedFollowsTheAnalysisWithVerlet) {
   // The paper's operator (natural surface): its runs follow the analysis to round-off.
-  const std::vector<std::string> paper = {"hpm.stabiliser=kondo", "particles.surface=staircase"};
+  const std::vector<std::string> paper = {"hpm.stabiliser=kondo", "particles.surface=staircase",
+                                          "time.scheme=verlet"};
   const Measurement coarse = measure(18.5, paper), fine = measure(37.0, paper);
   for (const Measurement* m : {&coarse, &fine}) {
     // Measured (docs/method.md, "Dispersion of the operator"): the run and the analysis agree
@@ -155,20 +158,21 @@ TEST(RayleighDispersion, TimeDomainSpeedFollowsTheAnalysisWithVerlet) {
   EXPECT_GT(std::fabs(coarse.measured - coarse.semi_discrete), 1e-3);
 }
 
-// The defaults (dispersion-free stabiliser, consistent surface): the runs follow the analysis
-// to 7.2e-5 of c_R at 18.5 ppw and 1.8e-5 at 37 ppw (measured +0.19332 / +0.02219 % against
-// +0.20049 / +0.02397 %), not to round-off as above: the packet starts from the continuum's
-// eigenfunction, which differs from the discrete mode near the surface at first order
-// (docs/verification.md, Lamb's problem: H/V), and the difference biases the phase at f0.
+// The defaults (dispersion-free stabiliser, consistent surface, the fourth-order time scheme):
+// the runs follow the analysis with that scheme's time dispersion to 3.8e-7 of c_R at 18.5 ppw
+// and 5.1e-8 at 37 ppw (measured +0.14357 / +0.00974 % against +0.14361 / +0.00975 %). (With
+// Verlet the runs were 7.2e-5 and 1.8e-5 off its analysis, which the packet's start from the
+// continuum's eigenfunction was taken to explain; with the fourth-order scheme and its start
+// that difference is not seen.)
 TEST(RayleighDispersion, TimeDomainSpeedOfTheDefaultsFollowsTheAnalysis) {
   using hpmseis::testing::expect_at_most;
   const Measurement coarse = measure(18.5), fine = measure(37.0);
-  expect_at_most("|run - analysis| at 18.5 ppw, defaults", std::fabs(coarse.measured - coarse.predicted), 7.2e-5);
-  expect_at_most("|run - analysis| at 37 ppw, defaults", std::fabs(fine.measured - fine.predicted), 1.8e-5);
+  expect_at_most("|run - analysis| at 18.5 ppw, defaults", std::fabs(coarse.measured - coarse.predicted), 3.8e-7, 1.5, 2e-7);
+  expect_at_most("|run - analysis| at 37 ppw, defaults", std::fabs(fine.measured - fine.predicted), 5.1e-8, 1.5, 2e-7);
   EXPECT_NEAR(coarse.measured_vx, coarse.measured, 1e-6);
   EXPECT_NEAR(fine.measured_vx, fine.measured, 1e-6);
-  // The convergence the analysis predicts: +0.2005 % to +0.0240 %, measured +0.1933 to +0.0222 %.
-  EXPECT_GT(coarse.measured / fine.measured, 7.0);
+  // The convergence the analysis predicts: +0.1436 % to +0.0098 %, measured the same.
+  EXPECT_GT(coarse.measured / fine.measured, 12.0);
 }
 
 namespace {

@@ -175,6 +175,7 @@ artificial_force = 0.5
 [fdm]
 order = 4
 [time]
+scheme = "verlet"
 duration = 0.2
 [[source]]
 position = [300.0, -300.0]
@@ -289,6 +290,7 @@ stabiliser = "kondo"
 weight = "mps"
 artificial_force = 0.5
 [time]
+scheme = "verlet"
 duration = 0.15
 [[source]]
 position = [200.0, -3.0]
