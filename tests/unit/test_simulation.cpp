@@ -13,10 +13,12 @@
 #include "core/format.hpp"
 #include "solver/common/wavelet.hpp"
 #include "solver/hpm/hpm_simulation.hpp"
+#include "tests/support/broadband.hpp"
 #include "tests/support/particle_sets.hpp"
 #include "tests/support/temp_files.hpp"
 
 using namespace hpmseis;
+using hpmseis::testing::broadband_velocity;
 using hpmseis::testing::lattice_box;
 using hpmseis::testing::rock;
 
@@ -27,19 +29,6 @@ solver::HpmParameters params(double e_hat, bool nonlinear = true) {
   p.artificial_force_ratio = e_hat;
   p.nonlinear = nonlinear;
   return p;
-}
-
-/// Smooth modes plus 10 % white noise (excites the whole spectrum, the top modes included).
-void broadband_velocity(const solver::HpmModel& m, std::vector<double>& vx,
-                        std::vector<double>& vy, unsigned seed = 1) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  vx.resize(m.size());
-  vy.resize(m.size());
-  for (std::size_t i = 0; i < m.size(); ++i) {
-    vx[i] = std::sin(0.2 * m.ref_x[i]) * std::cos(0.13 * m.ref_y[i]) + 0.1 * u(rng);
-    vy[i] = std::cos(0.17 * m.ref_x[i] + 0.3) * std::sin(0.11 * m.ref_y[i]) + 0.1 * u(rng);
-  }
 }
 
 struct EnergyHistory {

@@ -14,6 +14,7 @@
 #include "core/error.hpp"
 #include "solver/hpm/hpm_simulation.hpp"
 #include "solver/hpm/stability.hpp"
+#include "tests/support/broadband.hpp"
 #include "tests/support/particle_sets.hpp"
 
 using namespace hpmseis;
@@ -83,18 +84,6 @@ double error(const std::vector<double>& a, const std::vector<double>& ref) {
   return e / peak;
 }
 
-/// Smooth modes plus 10 % white noise: every mode of the set is excited, the fastest included.
-void broadband(const solver::HpmModel& m, std::vector<double>& vx, std::vector<double>& vy) {
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  vx.resize(m.size());
-  vy.resize(m.size());
-  for (std::size_t i = 0; i < m.size(); ++i) {
-    vx[i] = std::sin(0.2 * m.ref_x[i]) * std::cos(0.13 * m.ref_y[i]) + 0.1 * u(rng);
-    vy[i] = std::cos(0.17 * m.ref_x[i] + 0.3) * std::sin(0.11 * m.ref_y[i]) + 0.1 * u(rng);
-  }
-}
-
 /// Largest |H - H0| / H0 of a free vibration with broadband velocities, at dt = share x the
 /// scheme's own limit, every 20 steps; also the mean of (H - H0) / H0 early and late.
 struct Drift {
@@ -109,7 +98,7 @@ Drift free_vibration(const solver::HpmModel& m, TimeScheme scheme, double share,
   ts.allow_unstable = share > 0.95;  // a user dt that close to the limit is refused otherwise
   solver::HpmSimulation sim(m, {}, {}, ts);
   std::vector<double> vx, vy;
-  broadband(m, vx, vy);
+  hpmseis::testing::broadband_velocity(m, vx, vy, 3);
   sim.set_initial_velocity(vx, vy);
   const double h0 = sim.energy().total();
   Drift d;
@@ -220,7 +209,7 @@ TEST(TimeScheme, StableUpToSqrt12OverOmegaMaxWithoutEnergyDrift) {
   const Drift above = free_vibration(m, TimeScheme::fourth_order, 1.02, 4000);
   std::printf("fourth order at 0.99 x sqrt(12)/omega_max: max |dH/H0| %.2e; at 1.02 x: %.2e\n",
               below.max_abs, above.max_abs);
-  EXPECT_LT(below.max_abs, 0.2);
+  EXPECT_LT(below.max_abs, 0.06);  // measured 4.0e-2
   EXPECT_GT(above.max_abs, 10.0);
 
   solver::TimeSettings ts;
@@ -238,7 +227,7 @@ TEST(TimeScheme, StableUpToSqrt12OverOmegaMaxWithoutEnergyDrift) {
   const Drift d = free_vibration(m, TimeScheme::fourth_order, 0.8, 10000);
   std::printf("fourth order at 0.8 x: max |dH/H0| %.2e, mean early %.2e late %.2e\n", d.max_abs,
               d.early, d.late);
-  EXPECT_LT(d.max_abs, 0.05);
+  EXPECT_LT(d.max_abs, 0.035);  // measured 2.7e-2
   EXPECT_LT(std::fabs(d.late - d.early), 0.1 * d.max_abs);
 }
 

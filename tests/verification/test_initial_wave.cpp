@@ -162,7 +162,7 @@ TEST(InitialWaveVerification, RayleighPacketTravelsAtTheRayleighSpeedAndKeepsIts
 TEST(InitialWaveVerification, PlanePulsesFromBelowDoubleAtTheFreeSurface) {
   // A Ricker pulse of f0 = 20 Hz centred 350 m deep travels up; the surface receiver at the
   // centre sees 2 u_inc(0, t) until the waves diffracted at the free sides 600 m away arrive.
-  // Recorded in docs/verification.md: misfit 0.086 % (P), 0.092 % (S) (with Verlet 0.20 and
+  // Recorded in docs/verification.md: misfit 0.019 % (P), 0.037 % (S) (with Verlet 0.20 and
   // 0.18 %); the other component
   // 1e-15 to 4e-14 of it (round-off; asserted below 1e-12).
   for (const char* type : {"plane_p", "plane_s"}) {
@@ -192,7 +192,7 @@ TEST(InitialWaveVerification, PlanePulsesFromBelowDoubleAtTheFreeSurface) {
                 *std::max_element(got.begin(), got.end()) / *std::max_element(want.begin(), want.end()),
                 norm2(other) / norm2(got));
     hpmseis::testing::expect_at_most(std::string(type) + " misfit against twice the incident", m,
-                                     p ? 0.00086 : 0.00092, 1.25, 2e-4);
+                                     p ? 0.00019 : 0.00037, 1.25, 1e-4);
     EXPECT_LE(norm2(other), 1e-12 * norm2(got)) << type << ": a plane wave has one component";
   }
 }

@@ -159,16 +159,16 @@ TEST(RayleighDispersion, TimeDomainSpeedFollowsTheAnalysisWithVerlet) {
 }
 
 // The defaults (dispersion-free stabiliser, consistent surface, the fourth-order time scheme):
-// the runs follow the analysis with that scheme's time dispersion to 3.8e-7 of c_R at 18.5 ppw
-// and 5.1e-8 at 37 ppw (measured +0.14357 / +0.00974 % against +0.14361 / +0.00975 %). (With
+// the runs follow the analysis with that scheme's time dispersion to 3.5e-7 of c_R at 18.5 ppw
+// and 4.3e-8 at 37 ppw (measured +0.14358 / +0.00974 % against +0.14361 / +0.00975 %). (With
 // Verlet the runs were 7.2e-5 and 1.8e-5 off its analysis, which the packet's start from the
 // continuum's eigenfunction was taken to explain; with the fourth-order scheme and its start
 // that difference is not seen.)
 TEST(RayleighDispersion, TimeDomainSpeedOfTheDefaultsFollowsTheAnalysis) {
   using hpmseis::testing::expect_at_most;
   const Measurement coarse = measure(18.5), fine = measure(37.0);
-  expect_at_most("|run - analysis| at 18.5 ppw, defaults", std::fabs(coarse.measured - coarse.predicted), 3.8e-7, 1.5, 2e-7);
-  expect_at_most("|run - analysis| at 37 ppw, defaults", std::fabs(fine.measured - fine.predicted), 5.1e-8, 1.5, 2e-7);
+  expect_at_most("|run - analysis| at 18.5 ppw, defaults", std::fabs(coarse.measured - coarse.predicted), 3.5e-7, 1.5, 2e-7);
+  expect_at_most("|run - analysis| at 37 ppw, defaults", std::fabs(fine.measured - fine.predicted), 4.3e-8, 1.5, 2e-7);
   EXPECT_NEAR(coarse.measured_vx, coarse.measured, 1e-6);
   EXPECT_NEAR(fine.measured_vx, fine.measured, 1e-6);
   // The convergence the analysis predicts: +0.1436 % to +0.0098 %, measured the same.
