@@ -579,8 +579,10 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
     }
   }
 
-  // 2. The boundary terms at each closure column's surface, from its top particle and the one
-  //    below: E = sum_r w_r F_r^T M_r S_r, M_r = [(h^2/24) Phi - h^2 J] . n (h / n_y).
+  // 2. The boundary terms at each closure column's surface, extrapolated from its top three
+  //    particles: E = sum_r w_r F_r^T M_r S_r, M_r = [(h^2/24) Phi - h^2 J] . n (h / n_y).
+  //    Quadratic, because a linear extrapolation's (3/8) h^2 d_yy error in these O(h^2) terms
+  //    is an O(h^4) energy error as large as the rest of the closure's.
   auto hessian_map = [&](std::size_t i) {
     // u_a,bc = 1/2 (d_c H_ab + d_b H_ac), d_c H_ab = sum_j g_ij,c (H_j,ab - H_i,ab) over the
     // real neighbours with the model's coefficients.
@@ -601,23 +603,26 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
     return hm;
   };
   // Second derivatives of row `row` (0: top) of a closure column from the particles' H along
-  // the lattice: d_y H from the quadratic through the column's top three particles, d_x H
-  // from the same row of the neighbouring columns (central, along the line through them,
-  // minus its slope times d_y H). Second order at the surface, where the model's one-sided
-  // least-squares gradient of H is first order only. Falls back to that where a neighbouring
-  // column is shorter than three particles.
+  // the lattice: d_y H from the quadratic through the rows row - 1, row, row + 1 (the top three
+  // for the top row), d_x H from the same row of the neighbouring columns (central, along the
+  // line through them, minus its slope times d_y H). Second order at the surface, where the
+  // model's one-sided least-squares gradient of H is first order only. Falls back to that
+  // where a neighbouring column is shorter than three particles.
   auto column_hessian = [&](long long key, int row) {
     const std::vector<std::int32_t>& col = columns[key];
     const auto left = columns.find(key - 1), right = columns.find(key + 1);
     const bool l3 = left != columns.end() && left->second.size() >= 3;
     const bool r3 = right != columns.end() && right->second.size() >= 3;
     const auto self = static_cast<std::size_t>(col[static_cast<std::size_t>(row)]);
-    if (!l3 || !r3) return hessian_map(self);
+    const int first = row == 0 ? 0 : row - 1;  // the quadratic's rows: first ... first + 2
+    if (!l3 || !r3 || col.size() < static_cast<std::size_t>(first + 3)) return hessian_map(self);
     double yy[3], dw[3];
-    for (int a = 0; a < 3; ++a) yy[a] = ps.y[static_cast<std::size_t>(col[static_cast<std::size_t>(a)])];
+    for (int a = 0; a < 3; ++a)
+      yy[a] = ps.y[static_cast<std::size_t>(col[static_cast<std::size_t>(first + a)])];
+    const double y = ps.y[self];
     for (int a = 0; a < 3; ++a) {
       const int b = (a + 1) % 3, c = (a + 2) % 3;
-      dw[a] = ((yy[row] - yy[b]) + (yy[row] - yy[c])) / ((yy[a] - yy[b]) * (yy[a] - yy[c]));
+      dw[a] = ((y - yy[b]) + (y - yy[c])) / ((yy[a] - yy[b]) * (yy[a] - yy[c]));
     }
     const auto jl = static_cast<std::size_t>(left->second[static_cast<std::size_t>(row)]);
     const auto jr = static_cast<std::size_t>(right->second[static_cast<std::size_t>(row)]);
@@ -625,7 +630,7 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
     // d_c H = sum_j d_j,c H_j
     std::vector<std::pair<std::size_t, std::array<double, 2>>> d;
     for (int a = 0; a < 3; ++a)
-      d.push_back({static_cast<std::size_t>(col[static_cast<std::size_t>(a)]), {-sigma * dw[a], dw[a]}});
+      d.push_back({static_cast<std::size_t>(col[static_cast<std::size_t>(first + a)]), {-sigma * dw[a], dw[a]}});
     d.push_back({jr, {1.0 / dxl, 0.0}});
     d.push_back({jl, {-1.0 / dxl, 0.0}});
     HessianMap hm;
@@ -652,14 +657,17 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
   };
   for (long long key : closure_keys) {
     const std::vector<std::int32_t>& col = columns[key];
-    const auto t = static_cast<std::size_t>(col[0]), b = static_cast<std::size_t>(col[1]);
     const double sl = slope_of.at(key), len = std::hypot(1.0, sl);
     const double nx = -sl / len, ny = 1.0 / len;  // outward normal of the surface above
-    const double ys = ps.y[t] + 0.5 * h;          // the surface above the column
-    const double wt = (ys - ps.y[b]) / (ps.y[t] - ps.y[b]), wb = 1.0 - wt;
-    for (int row = 0; row < 2; ++row) {
-      const std::size_t r = row == 0 ? t : b;
-      const double w = row == 0 ? wt : wb;
+    // The surface above the column, and the quadratic extrapolation to it from the top three
+    // particles (weights 15/8, -5/4, 3/8 on a lattice column).
+    const double ys = ps.y[static_cast<std::size_t>(col[0])] + 0.5 * h;
+    double yr[3];
+    for (int a = 0; a < 3; ++a) yr[a] = ps.y[static_cast<std::size_t>(col[static_cast<std::size_t>(a)])];
+    for (int row = 0; row < 3; ++row) {
+      const auto r = static_cast<std::size_t>(col[static_cast<std::size_t>(row)]);
+      const int o1 = (row + 1) % 3, o2 = (row + 2) % 3;
+      const double w = (ys - yr[o1]) * (ys - yr[o2]) / ((yr[row] - yr[o1]) * (yr[row] - yr[o2]));
       double lam, mu;
       moduli(r, lam, mu);
       double px[4][6], py[4][6], mm[4][6];

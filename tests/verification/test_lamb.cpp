@@ -220,11 +220,13 @@ TEST(LambVerification, StaircaseAndConformingSurfacesAgainstTheExactSolution) {
 // The defaults (dispersion-free stabiliser, consistent free surface, the fourth-order time
 // scheme): Rayleigh-window misfits at 150 and 300 m, speed and H/V, at h = 1 m and 0.5 m,
 // recorded in docs/verification.md. At 0.5 m every misfit is below the paper's operator's
-// (kRecorded: 1.3-2.7 %), at 1 m they are below it too (1.3-2.2 % against 2.0-3.9 %); the
-// Rayleigh speed is within 0.01 %. (With Verlet they were 1.8-3.3 % and 0.25-0.52 %.)
-constexpr double kDefaultMisfit[2][2][2] = {{{0.0129, 0.0212}, {0.0127, 0.0215}},   // h = 1 m: vy, vx at 150, 300
-                                            {{0.0015, 0.0017}, {0.0036, 0.0037}}};  // 0.5 m
-constexpr double kDefaultSpeedError[2] = {9.9e-5, 5.3e-6}, kDefaultHvError[2] = {0.0106, 0.0031};
+// (kRecorded: 1.3-2.7 %), at 1 m they are below it too (0.7-1.5 % against 2.0-3.9 %); the
+// Rayleigh speed is within 0.002 %, and what is left in vx is the H/V error (+1.35 % and
+// +0.39 %). (With the boundary terms extrapolated linearly: 1.3-2.2 % and 0.15-0.37 %, H/V
+// +1.06 / +0.31 %; with Verlet 1.8-3.3 % and 0.25-0.52 %.)
+constexpr double kDefaultMisfit[2][2][2] = {{{0.0071, 0.0089}, {0.0139, 0.0149}},   // h = 1 m: vy, vx at 150, 300
+                                            {{0.0013, 0.0014}, {0.0048, 0.0047}}};  // 0.5 m
+constexpr double kDefaultSpeedError[2] = {1.7e-5, -5.6e-6}, kDefaultHvError[2] = {0.0135, 0.0039};
 
 TEST(LambVerification, DefaultsAgainstTheExactSolution) {
   using hpmseis::testing::expect_as_measured;
@@ -267,7 +269,8 @@ TEST(LambVerification, DefaultsAgainstTheExactSolution) {
   }
   std::printf("defaults: worst Rayleigh-window misfit %.4f (1 m), %.4f (0.5 m), order %.2f\n",
               worst[0], worst[1], std::log2(worst[0] / worst[1]));
-  // Converging (recorded order 2.55 of the worst misfit), where the paper's staircase has 0.5.
+  // Converging (recorded order 1.64 of the worst misfit, the H/V error's in vx), where the
+  // paper's staircase has 0.5.
   expect_as_measured("Lamb defaults observed order of the worst misfit",
-                     std::log2(worst[0] / worst[1]), 2.55, 0.1);
+                     std::log2(worst[0] / worst[1]), 1.64, 0.1);
 }

@@ -159,20 +159,22 @@ TEST(RayleighDispersion, TimeDomainSpeedFollowsTheAnalysisWithVerlet) {
 }
 
 // The defaults (dispersion-free stabiliser, consistent surface, the fourth-order time scheme):
-// the runs follow the analysis with that scheme's time dispersion to 3.5e-7 of c_R at 18.5 ppw
-// and 4.3e-8 at 37 ppw (measured +0.14358 / +0.00974 % against +0.14361 / +0.00975 %). (With
+// the runs follow the analysis with that scheme's time dispersion to 1.7e-7 of c_R at 18.5 ppw
+// and 1.2e-8 at 37 ppw (measured +0.06464 / -0.00078 % against +0.06462 / -0.00078 %). (With
 // Verlet the runs were 7.2e-5 and 1.8e-5 off its analysis, which the packet's start from the
 // continuum's eigenfunction was taken to explain; with the fourth-order scheme and its start
 // that difference is not seen.)
 TEST(RayleighDispersion, TimeDomainSpeedOfTheDefaultsFollowsTheAnalysis) {
   using hpmseis::testing::expect_at_most;
   const Measurement coarse = measure(18.5), fine = measure(37.0);
-  expect_at_most("|run - analysis| at 18.5 ppw, defaults", std::fabs(coarse.measured - coarse.predicted), 3.5e-7, 1.5, 2e-7);
-  expect_at_most("|run - analysis| at 37 ppw, defaults", std::fabs(fine.measured - fine.predicted), 4.3e-8, 1.5, 2e-7);
+  expect_at_most("|run - analysis| at 18.5 ppw, defaults", std::fabs(coarse.measured - coarse.predicted), 1.7e-7, 1.5, 2e-7);
+  expect_at_most("|run - analysis| at 37 ppw, defaults", std::fabs(fine.measured - fine.predicted), 1.2e-8, 1.5, 2e-7);
   EXPECT_NEAR(coarse.measured_vx, coarse.measured, 1e-6);
   EXPECT_NEAR(fine.measured_vx, fine.measured, 1e-6);
-  // The convergence the analysis predicts: +0.1436 % to +0.0098 %, measured the same.
-  EXPECT_GT(coarse.measured / fine.measured, 12.0);
+  // The convergence the analysis predicts, measured the same: +0.0646 % at 18.5 ppw, -0.0008 %
+  // at 37 (the natural surface: -0.06 % and -0.16 %).
+  expect_at_most("|run| at 18.5 ppw, defaults (c/c_R - 1)", std::fabs(coarse.measured), 6.46e-4, 1.1);
+  expect_at_most("|run| at 37 ppw, defaults (c/c_R - 1)", std::fabs(fine.measured), 7.8e-6, 1.25, 2e-6);
 }
 
 namespace {
@@ -204,36 +206,38 @@ std::vector<double> rayleigh_errors(bool consistent, int p, int q, const std::ve
 // The consistent free surface (docs/method.md, "The consistent free surface") against the
 // natural one, both with the dispersion-free stabiliser: the analysis of the operator the
 // kernel builds (time error excluded). Recorded values (docs/method.md tables): flat
-// +0.1438 / +0.0098 / +0.0004 % at 18.5 / 37 / 74 points per S wavelength (order 3.9 and
-// 4.8), slope 1/4 (fitted) +0.1471 / +0.0088 / -0.0061 %, slope 1/2 +0.0698 / -0.0242 / -0.0085 %; the
-// natural surface (flat) -0.0560 / -0.1618 / -0.0648 %.
+// +0.0649 / -0.00077 / -0.00070 / -0.00012 % at 18.5 / 37 / 74 / 148 points per S wavelength,
+// slope 1/4 (fitted) +0.0636 / -0.0023 / -0.0073 %, slope 1/2 -0.0056 / -0.0325 / -0.0091 %;
+// the natural surface (flat) -0.0560 / -0.1618 / -0.0648 %. (With the boundary terms
+// extrapolated linearly from the top two particles: flat +0.1438 / +0.0098 / +0.0004 %.)
 TEST(RayleighDispersion, ConsistentSurfaceConvergesWhereTheNaturalOneDoesNot) {
   using hpmseis::testing::expect_as_measured;
   using hpmseis::testing::expect_at_most;
   const std::vector<double> ppw = {18.5, 37.0, 74.0};
-  const auto flat = rayleigh_errors(true, 0, 1, ppw);
+  const auto flat = rayleigh_errors(true, 0, 1, {18.5, 37.0, 74.0, 148.0});
   const auto quarter = rayleigh_errors(true, 1, 4, ppw);
   const auto half = rayleigh_errors(true, 1, 2, ppw);
   const auto natural = rayleigh_errors(false, 0, 1, ppw);
   // 18.5 ppw: the surface's leading error, as measured (both ways: a change moves the docs).
-  expect_as_measured("flat, consistent, 18.5 ppw (%)", 100 * flat[0], 0.1438, 0.05);
-  expect_as_measured("slope 1/4, consistent, 18.5 ppw (%)", 100 * quarter[0], 0.1471, 0.05);
-  expect_as_measured("slope 1/2, consistent, 18.5 ppw (%)", 100 * half[0], 0.0698, 0.05);
-  // 37 and 74 ppw: fourth order on the flat surface (3.88 and 4.79 measured, 3.5 asserted) and
-  // between 18.5 and 37 on the 14-degree slope (4.06); within 0.01 % at 37 ppw on both.
-  expect_at_most("|flat, consistent, 37 ppw| (%)", 100 * std::fabs(flat[1]), 0.0098);
-  expect_at_most("|slope 1/4, consistent, 37 ppw| (%)", 100 * std::fabs(quarter[1]), 0.0088);
-  expect_at_most("|flat, consistent, 74 ppw| (%)", 100 * std::fabs(flat[2]), 0.0004, 1.25, 1e-4);
-  EXPECT_GE(std::log2(std::fabs(flat[0] / flat[1])), 3.5);
-  EXPECT_GE(std::log2(std::fabs(flat[1] / flat[2])), 3.5);
+  expect_as_measured("flat, consistent, 18.5 ppw (%)", 100 * flat[0], 0.06486, 0.05);
+  expect_as_measured("slope 1/4, consistent, 18.5 ppw (%)", 100 * quarter[0], 0.06364, 0.05);
+  expect_as_measured("slope 1/2, consistent, 18.5 ppw (%)", 100 * half[0], -0.00555, 0.05);
+  // 37 ppw and beyond: within 0.001 % on the flat surface from 37 ppw on, and converging from
+  // 18.5 to 74 (order 3.27 measured, 3.0 asserted) and from 74 to 148 (2.61, 2.3 asserted);
+  // on the 14-degree slope order 4.76 between 18.5 and 37 (3.5 asserted).
+  expect_at_most("|flat, consistent, 37 ppw| (%)", 100 * std::fabs(flat[1]), 0.000769);
+  expect_at_most("|flat, consistent, 74 ppw| (%)", 100 * std::fabs(flat[2]), 0.000702);
+  expect_at_most("|slope 1/4, consistent, 37 ppw| (%)", 100 * std::fabs(quarter[1]), 0.00234);
+  EXPECT_GE(0.5 * std::log2(std::fabs(flat[0] / flat[2])), 3.0);
+  EXPECT_GE(std::log2(std::fabs(flat[2] / flat[3])), 2.3);
   EXPECT_GE(std::log2(std::fabs(quarter[0] / quarter[1])), 3.5);
-  // What is left on slopes: a tail that does not converge (-0.0061 % at 74 ppw and -0.0055 %
-  // at 148 on 1/4; -0.024 / -0.0085 % at 37 / 74 on 1/2), asserted as measured so that a fix
+  // What is left on slopes: a tail that does not converge (-0.0073 % at 74 ppw and -0.0056 %
+  // at 148 on 1/4; -0.033 / -0.0091 % at 37 / 74 on 1/2), asserted as measured so that a fix
   // updates the docs.
-  expect_as_measured("slope 1/4, consistent, 74 ppw (%)", 100 * quarter[2], -0.0061, 0.2);
-  expect_as_measured("slope 1/2, consistent, 37 ppw (%)", 100 * half[1], -0.0242, 0.2);
-  expect_as_measured("slope 1/2, consistent, 74 ppw (%)", 100 * half[2], -0.0085, 0.2);
-  // The natural surface with the same interior: 16 times the error at 37 ppw, no convergence
+  expect_as_measured("slope 1/4, consistent, 74 ppw (%)", 100 * quarter[2], -0.00728, 0.2);
+  expect_as_measured("slope 1/2, consistent, 37 ppw (%)", 100 * half[1], -0.0325, 0.2);
+  expect_as_measured("slope 1/2, consistent, 74 ppw (%)", 100 * half[2], -0.00907, 0.2);
+  // The natural surface with the same interior: 200 times the error at 37 ppw, no convergence
   // between 18.5 and 37 (a wrong surface fails the thresholds above).
   expect_as_measured("flat, natural, 37 ppw (%)", 100 * natural[1], -0.1618, 0.05);
   EXPECT_GT(std::fabs(natural[1]), 10.0 * std::fabs(flat[1]));
