@@ -67,9 +67,10 @@ int particlize_command(const CommonOptions& options) {
     log.line(strprintf("  material %zu   %s: %zu particles", m, scene.materials[m].name.c_str(),
                        m < f.per_material.size() ? f.per_material[m] : 0));
   if (scene.surface == particles::SurfaceMode::fitted)
-    log.line(strprintf("  fitted       %zu columns bent to the free surface (largest shift %s m, "
-                       "faded out over %d rows)",
-                       f.n_fitted_columns, num(f.max_fit_shift).c_str(), particles::kFitRows));
+    log.line(strprintf("  fitted       %zu columns bent to the free surface (largest shift %s m "
+                       "on the top %d rows, faded out by row %d)",
+                       f.n_fitted_columns, num(f.max_fit_shift).c_str(), particles::kRigidRows,
+                       particles::kFitRows));
   log.line(strprintf("  surface      %zu particles within one spacing of the free surface, %zu of "
                      "an absorbing boundary",
                      n_free, n_absorbing));

@@ -31,13 +31,21 @@ void fit_to_surface(const geometry::Domain& d, const LatticeSpec& spec, Particle
            std::fabs(ps.y[members[members.size() - 2 - rows]] - (yt - static_cast<double>(rows + 1) * h)) < 1e-6 * h)
       ++rows;
     if (rows == 0) continue;  // a one-particle column (a thin peak) keeps its cell
-    // Shift of the top particle to h/2 below the surface, in [-h/2, h/2); linear fade-out.
+    // Shift of the top particle to h/2 below the surface, in [-h/2, h/2): the whole of it on
+    // the top `rigid` particles, then a linear fade-out to zero at row `rows` (a short column
+    // keeps at least one fading row).
     const double shift = (s - 0.5 * h) - yt;
     if (std::fabs(shift) <= 1e-9 * h) continue;  // already in place (a surface on the lattice)
+    const std::size_t rigid = std::max<std::size_t>(1, std::min(static_cast<std::size_t>(kRigidRows), rows - 1));
     y_new.assign(rows + 2, 0.0);  // y_new[k]: k-th particle from the top (k = rows: unshifted)
-    for (std::size_t k = 0; k <= rows + 1; ++k)
-      y_new[k] = yt - static_cast<double>(k) * h +
-                 (k < rows ? shift * (1.0 - static_cast<double>(k) / static_cast<double>(rows)) : 0.0);
+    for (std::size_t k = 0; k <= rows + 1; ++k) {
+      double w = 0.0;  // the share of the shift
+      if (k < rigid)
+        w = 1.0;
+      else if (k < rows)
+        w = 1.0 - static_cast<double>(k - rigid + 1) / static_cast<double>(rows - rigid + 1);
+      y_new[k] = yt - static_cast<double>(k) * h + shift * w;
+    }
     const bool layered = !d.regions.empty() || !d.interfaces.empty();
     for (std::size_t k = 0; k < rows; ++k) {
       const std::size_t i = members[members.size() - 1 - k];

@@ -170,11 +170,17 @@ TEST(Fill, FittedSurfacePutsEveryColumnTopHalfASpacingBelowTheSurface) {
     double s;
     ASSERT_TRUE(d.free_surface_height(fit.x[m.back()], s));
     EXPECT_NEAR(fit.y[m.back()], s - 0.5 * h, 1e-9 * h) << "column " << c;
-    // Bottom-up order kept; the spacing stays within h -+ h / (2 kFitRows).
+    // Bottom-up order kept; the top kRigidRows keep the lattice spacing, and below them it
+    // stays within h -+ h / (2 (kFitRows - kRigidRows + 1)).
+    const double fade = 0.5 / (particles::kFitRows - particles::kRigidRows + 1);
     for (std::size_t k = 1; k < m.size(); ++k) {
       const double gap = fit.y[m[k]] - fit.y[m[k - 1]];
-      ASSERT_GE(gap, h * (1.0 - 0.5 / particles::kFitRows) - 1e-12) << "column " << c;
-      ASSERT_LE(gap, h * (1.0 + 0.5 / particles::kFitRows) + 1e-12) << "column " << c;
+      if (k + particles::kRigidRows > m.size()) {  // between two of the top kRigidRows
+        ASSERT_NEAR(gap, h, 1e-9 * h) << "column " << c;
+        continue;
+      }
+      ASSERT_GE(gap, h * (1.0 - fade) - 1e-12) << "column " << c;
+      ASSERT_LE(gap, h * (1.0 + fade) + 1e-12) << "column " << c;
     }
     // Deeper than kFitRows below the top nothing moved.
     for (std::size_t k = 0; k + particles::kFitRows < m.size(); ++k)
