@@ -478,8 +478,8 @@ int validate() {
   const Today today[] = {
       {"flat staircase", particles::SurfaceMode::staircase, 0, 1, {-0.005303, -0.105837, -0.043773}},
       {"flat conforming", particles::SurfaceMode::conforming, 0, 1, {1.334006, 0.232923, 0.023382}},
-      {"fitted slope 1/4", particles::SurfaceMode::fitted, 1, 4, {0.059412, -0.096228, -0.050407}},
-      {"fitted slope 1/2", particles::SurfaceMode::fitted, 1, 2, {0.013688, -0.096749, -0.040309}},
+      {"fitted slope 1/4", particles::SurfaceMode::fitted, 1, 4, {0.047809, -0.086294, -0.041556}},
+      {"fitted slope 1/2", particles::SurfaceMode::fitted, 1, 2, {0.184084, -0.055417, -0.034811}},
   };
   for (const Today& t : today) {
     StripSpec ts;

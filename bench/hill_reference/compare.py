@@ -1,7 +1,13 @@
 #!/usr/bin/env python3
 """Relative L2 misfit (vx and vy together) of an hpmseis run of hill.toml against SPECFEM2D
-traces t,vx,vy named specfem2d_*_xXXX.csv (t = hpmseis time - t0), over the reference's
-window up to 0.30 s. Prints one JSON object per run directory.
+traces t,vx,vy named specfem2d_*_ppwNN_xXXX.csv (t = hpmseis time - t0), over the reference's
+window up to 0.30 s. Prints one JSON object per run directory: "xXXX" against the 20-ppw run,
+and, where the folder also holds the 12-ppw run, "xXXX_ext" against the Richardson
+extrapolation of the two, S20 + (S20 - S12) / ((20/12)^2 - 1) = S20 + 0.5625 (S20 - S12):
+SPECFEM2D's error is that of its second-order Newmark time scheme (the arrival shifts of its
+8-, 12- and 20-ppw runs converge at order 2.1), which the 20-ppw run alone still has (its
+Rayleigh wave about 0.01 ms early at the far side). The extrapolation from the 8- and 12-ppw runs
+differs from it by 0.11-0.32 %, so its own error is about 0.1 %.
 
     compare.py REFERENCE_DIR RUN_DIR [RUN_DIR ...]   (REFERENCE_DIR: the folder of the traces)
 """
@@ -40,6 +46,15 @@ def interp(t, ts, vs):
     return out
 
 
+def extrapolated(fine, coarse):
+    """S20 + 0.5625 (S20 - S12) on the 20-ppw run's samples."""
+    out = {"t": fine["t"]}
+    for c in ("vx", "vy"):
+        cs = interp(fine["t"], coarse["t"], coarse[c])
+        out[c] = [a + 0.5625 * (a - b) for a, b in zip(fine[c], cs)]
+    return out
+
+
 def misfit(ref, run):
     keep = [i for i, t in enumerate(ref["t"]) if t <= 0.30]
     t = [ref["t"][i] for i in keep]
@@ -68,10 +83,17 @@ def main():
             if len(refs) != 1:
                 sys.exit(f"compare.py: {refdir}: no single specfem2d_*ppw20_{rec}.csv")
             ref = read(refs[0])
-            out[rec] = round(misfit(ref, read(os.path.join(run, "seismograms", rec + ".csv"))), 3)
+            trace = read(os.path.join(run, "seismograms", rec + ".csv"))
+            out[rec] = round(misfit(ref, trace), 3)
+            coarse = glob.glob(os.path.join(refdir, f"specfem2d_*ppw12_{rec}.csv"))
+            ext = extrapolated(ref, read(coarse[0])) if len(coarse) == 1 else None
+            if ext:
+                out[rec + "_ext"] = round(misfit(ext, trace), 3)
             tdc = os.path.join(run, "seismograms", rec + ".tdc.csv")
             if os.path.exists(tdc):
                 out[rec + "_tdc"] = round(misfit(ref, read(tdc)), 3)
+                if ext:
+                    out[rec + "_tdc_ext"] = round(misfit(ext, read(tdc)), 3)
         print(json.dumps(out))
 
 

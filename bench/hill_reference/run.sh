@@ -6,7 +6,8 @@
 # (NAME.tdc.csv).
 #   bench/hill_reference/run.sh BUILD REFERENCE_DIR [WORK]
 # REFERENCE_DIR holds the SPECFEM2D traces specfem2d_*_ppw20_xXXX.csv (t, vx, vy; t = hpmseis
-# time - 0.024 s); they are not part of the repository. About 50 minutes on 2 cores.
+# time - 0.024 s) and, for the extrapolated reference ("_ext", compare.py), the 12-ppw ones;
+# they are not part of the repository. About 50 minutes on 2 cores.
 set -eu
 build=$1; ref=$2; work=${3:-hill_reference_runs}
 here=$(cd "$(dirname "$0")" && pwd)

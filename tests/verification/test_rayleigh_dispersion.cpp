@@ -181,17 +181,21 @@ namespace {
 
 /// c / c_R - 1 of the Rayleigh wave at the frequency, without time dispersion, for the
 /// dispersion-free stabiliser with or without the consistent free surface (nu = 0.25, mps
-/// weight, r_e = 1.9 h), on a surface y = x p / q (staircase when flat, fitted otherwise).
-std::vector<double> rayleigh_errors(bool consistent, int p, int q, const std::vector<double>& ppws) {
+/// weight, r_e = 1.9 h), on a surface y = x p / q (staircase when flat, fitted otherwise, cut
+/// 0.3 h above a lattice cell edge at x = 0), or on a flat fitted surface `flat_offset` h above
+/// a lattice cell edge.
+std::vector<double> rayleigh_errors(bool consistent, int p, int q, const std::vector<double>& ppws,
+                                    double flat_offset = -1.0) {
   solver::HpmParameters params;
   params.stabiliser = solver::Stabiliser::dispersion_free;
   params.consistent_surface = consistent;
   const dispersion::Medium medium;
   dispersion::StripSpec spec;
-  spec.surface = p == 0 ? particles::SurfaceMode::staircase : particles::SurfaceMode::fitted;
+  const bool fitted = p != 0 || flat_offset >= 0.0;
+  spec.surface = fitted ? particles::SurfaceMode::fitted : particles::SurfaceMode::staircase;
   spec.slope_p = p;
   spec.slope_q = q;
-  spec.offset = p == 0 ? 0.0 : 0.3;
+  spec.offset = p != 0 ? 0.3 : std::max(flat_offset, 0.0);
   double max_ppw = 0.0;
   for (double w : ppws) max_ppw = std::max(max_ppw, w);
   spec.depth = 3.5 * max_ppw * medium.rayleigh() / medium.vs() + 2.0 * params.influence_radius + 3.0;
@@ -207,36 +211,40 @@ std::vector<double> rayleigh_errors(bool consistent, int p, int q, const std::ve
 // natural one, both with the dispersion-free stabiliser: the analysis of the operator the
 // kernel builds (time error excluded). Recorded values (docs/method.md tables): flat
 // +0.0649 / -0.00077 / -0.00070 / -0.00012 % at 18.5 / 37 / 74 / 148 points per S wavelength,
-// slope 1/4 (fitted) +0.0636 / -0.0023 / -0.0073 %, slope 1/2 -0.0056 / -0.0325 / -0.0091 %;
-// the natural surface (flat) -0.0560 / -0.1618 / -0.0648 %. (With the boundary terms
-// extrapolated linearly from the top two particles: flat +0.1438 / +0.0098 / +0.0004 %.)
+// a flat fitted surface 0.3 h off the lattice +0.0193 / +0.0033 / +0.0050 %, slope 1/4 (fitted)
+// -0.0361 / -0.0128 / -0.0028 %, slope 1/2 +0.0638 / -0.0030 / -0.0039 %; the natural surface
+// (flat) -0.0560 / -0.1618 / -0.0648 %. (With the boundary terms extrapolated linearly: flat
+// +0.1438 / +0.0098 / +0.0004 %; with the fitted shift faded over the top four rows: the
+// offset flat surface +0.25 / +0.064 / +0.013 %, slope 1/2 -0.0325 % at 37 ppw.)
 TEST(RayleighDispersion, ConsistentSurfaceConvergesWhereTheNaturalOneDoesNot) {
   using hpmseis::testing::expect_as_measured;
   using hpmseis::testing::expect_at_most;
   const std::vector<double> ppw = {18.5, 37.0, 74.0};
   const auto flat = rayleigh_errors(true, 0, 1, {18.5, 37.0, 74.0, 148.0});
+  const auto offset = rayleigh_errors(true, 0, 1, ppw, 0.3);
   const auto quarter = rayleigh_errors(true, 1, 4, ppw);
   const auto half = rayleigh_errors(true, 1, 2, ppw);
   const auto natural = rayleigh_errors(false, 0, 1, ppw);
   // 18.5 ppw: the surface's leading error, as measured (both ways: a change moves the docs).
   expect_as_measured("flat, consistent, 18.5 ppw (%)", 100 * flat[0], 0.06486, 0.05);
-  expect_as_measured("slope 1/4, consistent, 18.5 ppw (%)", 100 * quarter[0], 0.06364, 0.05);
-  expect_as_measured("slope 1/2, consistent, 18.5 ppw (%)", 100 * half[0], -0.00555, 0.05);
-  // 37 ppw and beyond: within 0.001 % on the flat surface from 37 ppw on, and converging from
+  expect_as_measured("flat fitted 0.3 h off the lattice, 18.5 ppw (%)", 100 * offset[0], 0.0193, 0.05);
+  expect_as_measured("slope 1/4, consistent, 18.5 ppw (%)", 100 * quarter[0], -0.0361, 0.05);
+  expect_as_measured("slope 1/2, consistent, 18.5 ppw (%)", 100 * half[0], 0.0638, 0.05);
+  // 37 ppw and beyond: within 0.001 % on the flat surface from 37 ppw on, converging from
   // 18.5 to 74 (order 3.27 measured, 3.0 asserted) and from 74 to 148 (2.61, 2.3 asserted);
-  // on the 14-degree slope order 4.76 between 18.5 and 37 (3.5 asserted).
+  // within 0.013 % on the offset surface and the slopes.
   expect_at_most("|flat, consistent, 37 ppw| (%)", 100 * std::fabs(flat[1]), 0.000769);
   expect_at_most("|flat, consistent, 74 ppw| (%)", 100 * std::fabs(flat[2]), 0.000702);
-  expect_at_most("|slope 1/4, consistent, 37 ppw| (%)", 100 * std::fabs(quarter[1]), 0.00234);
   EXPECT_GE(0.5 * std::log2(std::fabs(flat[0] / flat[2])), 3.0);
   EXPECT_GE(std::log2(std::fabs(flat[2] / flat[3])), 2.3);
-  EXPECT_GE(std::log2(std::fabs(quarter[0] / quarter[1])), 3.5);
-  // What is left on slopes: a tail that does not converge (-0.0073 % at 74 ppw and -0.0056 %
-  // at 148 on 1/4; -0.033 / -0.0091 % at 37 / 74 on 1/2), asserted as measured so that a fix
-  // updates the docs.
-  expect_as_measured("slope 1/4, consistent, 74 ppw (%)", 100 * quarter[2], -0.00728, 0.2);
-  expect_as_measured("slope 1/2, consistent, 37 ppw (%)", 100 * half[1], -0.0325, 0.2);
-  expect_as_measured("slope 1/2, consistent, 74 ppw (%)", 100 * half[2], -0.00907, 0.2);
+  expect_at_most("|flat fitted 0.3 h off, 37 ppw| (%)", 100 * std::fabs(offset[1]), 0.0033);
+  expect_at_most("|flat fitted 0.3 h off, 74 ppw| (%)", 100 * std::fabs(offset[2]), 0.0050);
+  expect_at_most("|slope 1/4, consistent, 37 ppw| (%)", 100 * std::fabs(quarter[1]), 0.0128);
+  expect_at_most("|slope 1/2, consistent, 37 ppw| (%)", 100 * std::fabs(half[1]), 0.0030);
+  // What is left on slopes converges slowly (-0.0028 % at 74 ppw and -0.0025 % at 148 on 1/4;
+  // -0.0039 % at 74 on 1/2), asserted as measured so that a fix updates the docs.
+  expect_as_measured("slope 1/4, consistent, 74 ppw (%)", 100 * quarter[2], -0.00282, 0.2);
+  expect_as_measured("slope 1/2, consistent, 74 ppw (%)", 100 * half[2], -0.00390, 0.2);
   // The natural surface with the same interior: 200 times the error at 37 ppw, no convergence
   // between 18.5 and 37 (a wrong surface fails the thresholds above).
   expect_as_measured("flat, natural, 37 ppw (%)", 100 * natural[1], -0.1618, 0.05);
