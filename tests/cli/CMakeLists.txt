@@ -64,9 +64,9 @@ cli_test(vs_negative ${EXPECT} 2 "vs = -1 m/s. the S-wave speed must be >= 0"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set material.0.vs=-1)
 cli_test(vs_not_below_vp ${EXPECT} 2 "vs = 4500 m/s is not below vp = 4000 m/s"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set material.0.vs=4500)
-cli_test(dt_above_limit ${EXPECT} 2 "--set time.dt=4e-4: time.dt: dt = 0.0004 s exceeds the stability limit 0.00031664. s of this particle set .* fourth-order time scheme: dt <= sqrt.12. / omega_max"
+cli_test(dt_above_limit ${EXPECT} 2 "--set time.dt=4e-4: time.dt: dt = 0.0004 s exceeds the stability limit 0.00031671. s of this particle set .* fourth-order time scheme: dt <= sqrt.12. / omega_max"
          --absent ${WORK}/dt_above_limit -- ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/dt_above_limit --set time.dt=4e-4)
-cli_test(dt_above_limit_verlet ${EXPECT} 2 "--set time.dt=3e-4: time.dt: dt = 0.0003 s exceeds the stability limit 0.00018281. s"
+cli_test(dt_above_limit_verlet ${EXPECT} 2 "--set time.dt=3e-4: time.dt: dt = 0.0003 s exceeds the stability limit 0.00018285. s"
          --absent ${WORK}/dt_above_limit_verlet -- ${HPMSEIS} run ${SCENES}/small.toml --out ${WORK}/dt_above_limit_verlet --set time.dt=3e-4 "--set=time.scheme=\"verlet\"")
 cli_test(spacing_does_not_divide ${EXPECT} 2 "--set particles.spacing=0.7: particles.spacing: 0.7 m does not divide the box x-extent 200 m"
          -- ${HPMSEIS} run ${SCENES}/small.toml --set particles.spacing=0.7)

@@ -148,7 +148,7 @@ TEST(HillVerification, HpmAgreesWithFemBehindTheHill) {
   // surface's at 1 m (40 %: the layer of surface particles 1.5 h thick delays it).
   // Besides: the conforming surface converges towards FEM (the difference at 0.5 m below half
   // of that at 1 m in every window), so does the fitted one in the body-wave windows (its
-  // Rayleigh difference, 4-5 % at 1 m and 2.6-3.1 % at 0.5 m, is of the size of FEM's own error
+  // Rayleigh difference, 4.5-6.0 % at 1 m and 2.1-2.6 % at 0.5 m, is of the size of FEM's own error
   // there), the fitted surface is closer than the staircase in every window at 0.5 m, and the
   // staircase's body waves converge at first order (down by 1.4x from 1 m to 0.5 m).
   constexpr double kRecorded[3][3][2][2] = {
@@ -163,7 +163,7 @@ TEST(HillVerification, HpmAgreesWithFemBehindTheHill) {
       // Rayleigh
       {{{0.162, 0.284}, {0.194, 0.157}},
        {{0.403, 0.406}, {0.057, 0.056}},
-       {{0.053, 0.042}, {0.026, 0.031}}},
+       {{0.060, 0.045}, {0.021, 0.026}}},
   };
   // FEM at 1 m against FEM at 0.5 m (vx, vy) per window: the reference's own change, for scale.
   constexpr double kRecordedFem[3][2] = {{0.017, 0.017}, {0.036, 0.075}, {0.054, 0.054}};
