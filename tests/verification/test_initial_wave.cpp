@@ -116,9 +116,10 @@ TEST(InitialWaveVerification, RayleighPacketTravelsAtTheRayleighSpeedAndKeepsIts
   // Recorded in docs/verification.md (Initial waves): misfit vx, vy per receiver; HPM's
   // ellipticity error on the surface; the packet's speed error.
   // The defaults, fourth-order time scheme (with Verlet: 1.02 / 0.33, 0.68 / 0.28,
-  // 0.20 / 0.17 %, speed +0.012 %).
-  const double recorded_misfit[3][2] = {{0.0117, 0.0065}, {0.0065, 0.0014}, {0.0011, 0.0005}};
-  constexpr double kRecordedEllipticityError = 0.0075, kRecordedSpeedError = 0.000048;
+  // 0.20 / 0.17 %, speed +0.012 %; with the consistent surface's boundary terms extrapolated
+  // linearly: 1.17 / 0.65, 0.65 / 0.14, 0.11 / 0.05 %, ellipticity +0.75 %, speed +0.005 %).
+  const double recorded_misfit[3][2] = {{0.0122, 0.0070}, {0.0084, 0.0011}, {0.0009, 0.0003}};
+  constexpr double kRecordedEllipticityError = 0.0093, kRecordedSpeedError = 0.000010;
   using hpmseis::testing::expect_as_measured;
   using hpmseis::testing::expect_at_most;
   std::vector<double> hv_hpm;
@@ -192,7 +193,7 @@ TEST(InitialWaveVerification, PlanePulsesFromBelowDoubleAtTheFreeSurface) {
                 *std::max_element(got.begin(), got.end()) / *std::max_element(want.begin(), want.end()),
                 norm2(other) / norm2(got));
     hpmseis::testing::expect_at_most(std::string(type) + " misfit against twice the incident", m,
-                                     p ? 0.00019 : 0.00037, 1.25, 1e-4);
+                                     p ? 0.00015 : 0.00071, 1.25, 1e-4);
     EXPECT_LE(norm2(other), 1e-12 * norm2(got)) << type << ": a plane wave has one component";
   }
 }
