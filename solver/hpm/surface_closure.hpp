@@ -18,10 +18,11 @@
 //     J is chosen to see the first derivatives through the strain only, so that a rigid
 //     rotation carries no flux), and the midpoint rule of the cells misses (h^2/24) div grad e
 //     of every energy density e. The closure adds  E_s = sum over columns (h^2/24 Phi - h^2 J)
-//     . n dGamma  with Phi_c = sigma : d_c grad u (elastic part), J and Phi extrapolated from
-//     the top particle and the one below it with the particles' gradient H and, for the
-//     second derivatives, differences of H along the column (quadratic through its top three
-//     particles) and across to the same row of the neighbouring columns (a one-sided
+//     . n dGamma  with Phi_c = sigma : d_c grad u (elastic part), J and Phi extrapolated
+//     quadratically from the column's top three particles with the particles' gradient H and,
+//     for the second derivatives, differences of H along the column (quadratic through the
+//     particle and its neighbours in the column, the top three for the top particle) and
+//     across to the same row of the neighbouring columns (a one-sided
 //     least-squares gradient of H is first order only and leaves an O(h^3) error); the kinetic part
 //     (h^2/24) n . grad(rho |v|^2 / 2) dGamma is a change of the masses of the top three
 //     particles of each column (and of the neighbouring columns on a slope).
