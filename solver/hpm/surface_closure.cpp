@@ -655,6 +655,17 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
         add_block(l, k, {weight * x[0][0], weight * x[1][0], weight * x[0][1], weight * x[1][1]});
       }
   };
+  // Values and d/dy at y of the quadratic through a column's top three particles.
+  auto lagrange = [&](const std::vector<std::int32_t>& col, double y, double value[3], double slope[3]) {
+    double yy[3];
+    for (int a = 0; a < 3; ++a) yy[a] = ps.y[static_cast<std::size_t>(col[static_cast<std::size_t>(a)])];
+    for (int a = 0; a < 3; ++a) {
+      const int b = (a + 1) % 3, c = (a + 2) % 3;
+      const double den = (yy[a] - yy[b]) * (yy[a] - yy[c]);
+      value[a] = (y - yy[b]) * (y - yy[c]) / den;
+      slope[a] = ((y - yy[b]) + (y - yy[c])) / den;
+    }
+  };
   for (long long key : closure_keys) {
     const std::vector<std::int32_t>& col = columns[key];
     const double sl = slope_of.at(key), len = std::hypot(1.0, sl);
@@ -662,12 +673,11 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
     // The surface above the column, and the quadratic extrapolation to it from the top three
     // particles (weights 15/8, -5/4, 3/8 on a lattice column).
     const double ys = ps.y[static_cast<std::size_t>(col[0])] + 0.5 * h;
-    double yr[3];
-    for (int a = 0; a < 3; ++a) yr[a] = ps.y[static_cast<std::size_t>(col[static_cast<std::size_t>(a)])];
+    double to_surface[3], unused[3];
+    lagrange(col, ys, to_surface, unused);
     for (int row = 0; row < 3; ++row) {
       const auto r = static_cast<std::size_t>(col[static_cast<std::size_t>(row)]);
-      const int o1 = (row + 1) % 3, o2 = (row + 2) % 3;
-      const double w = (ys - yr[o1]) * (ys - yr[o2]) / ((yr[row] - yr[o1]) * (yr[row] - yr[o2]));
+      const double w = to_surface[row];
       double lam, mu;
       moduli(r, lam, mu);
       double px[4][6], py[4][6], mm[4][6];
@@ -688,16 +698,6 @@ SurfaceClosure::SurfaceClosure(const HpmModel& m, const particles::ParticleSet& 
   // dGamma = h sqrt(1 + s^2)); f_s and d_y f from the quadratic through the column's top three
   // particles. Every term is a sum of rho_i |v_i|^2 / 2: a change of the particles' masses.
   std::map<std::int32_t, double> dmass;
-  auto lagrange = [&](const std::vector<std::int32_t>& col, double y, double value[3], double slope[3]) {
-    double yy[3];
-    for (int a = 0; a < 3; ++a) yy[a] = ps.y[static_cast<std::size_t>(col[static_cast<std::size_t>(a)])];
-    for (int a = 0; a < 3; ++a) {
-      const int b = (a + 1) % 3, c = (a + 2) % 3;
-      const double den = (yy[a] - yy[b]) * (yy[a] - yy[c]);
-      value[a] = (y - yy[b]) * (y - yy[c]) / den;
-      slope[a] = ((y - yy[b]) + (y - yy[c])) / den;
-    }
-  };
   auto rho_of = [&](std::int32_t i) {
     return 1.0 / (m.inv_mass[static_cast<std::size_t>(i)] * ps.volume[static_cast<std::size_t>(i)]);
   };
